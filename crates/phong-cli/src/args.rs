@@ -1,0 +1,300 @@
+//! Flags as the user types them (clap), and their validation into a [`Job`] the library runs.
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use glam::Vec3;
+use phong::{Cull, LightSpace, Material, Mesh, RenderOptions, Scene, ShadingModel, SpecularModel};
+use std::path::PathBuf;
+
+/// Renders meshes with the Phong illumination model (flat, Gouraud or Phong shading) to PNG,
+/// on the CPU: no GPU, display or OpenGL needed.
+#[derive(Parser, Debug)]
+#[command(name = "phong", version, about, long_about = None, max_term_width = 100)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render a mesh or a scene file to a PNG image.
+    #[command(after_help = AFTER_RENDER)]
+    Render(RenderArgs),
+    /// List the material library: name, aliases, Ka, Kd, Ks, shininess.
+    Materials(MaterialsArgs),
+}
+
+const AFTER_RENDER: &str = "Examples:
+  phong render                                   the teapot in gold, Phong shading -> teapot.png
+  phong render sphere:64x32 --material rubí --shading gouraud -o ruby.png
+  phong render bunny.obj --specular blinn --size 1920x1080 --eye 1,1,3 -o bunny.png
+  phong render scene.toml -o scene.png          objects, transforms, camera, light from a file
+  phong render cube --shading flat -o - | display
+
+Built-in shapes: plane[:N] cube cone[:N] cylinder[:N] sphere[:SxT] torus[:MxN] teapot[:N]";
+
+#[derive(Args, Debug)]
+pub struct MaterialsArgs {
+    /// Only the lecture's 12.
+    #[arg(long)]
+    pub lecture: bool,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum ShadingArg {
+    Flat,
+    Gouraud,
+    Phong,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum SpecularArg {
+    /// (R.V)^s
+    Phong,
+    /// (N.H)^s, H = normalize(L + V)
+    Blinn,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum CullArg {
+    None,
+    Back,
+    Front,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum SpaceArg {
+    Eye,
+    World,
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// A mesh file (OBJ), a built-in shape (teapot, sphere:64x32, ...) or a scene file (.toml).
+    #[arg(default_value = "teapot")]
+    pub input: String,
+    /// Output PNG; `-` writes to standard output. [default: <mesh name>.png]
+    #[arg(short, long, value_name = "OUT.png")]
+    pub output: Option<PathBuf>,
+    /// Image size. [default: 512x512]
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Material from the library, English or Spanish (`phong materials`). [default: gold]
+    #[arg(long, short)]
+    pub material: Option<String>,
+    /// Ambient reflectance, overriding the material's.
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    pub ka: Option<Vec3>,
+    /// Diffuse reflectance, overriding the material's.
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    pub kd: Option<Vec3>,
+    /// Specular reflectance, overriding the material's.
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    pub ks: Option<Vec3>,
+    /// Specular exponent s (the lecture's 128 x alpha), overriding the material's.
+    #[arg(long, value_name = "S", value_parser = parse_f32)]
+    pub shininess: Option<f32>,
+    /// Where lighting is evaluated: per triangle, per vertex or per pixel. [default: phong]
+    #[arg(long, short)]
+    pub shading: Option<ShadingArg>,
+    /// Specular term: Phong's reflection vector or Blinn's half vector. [default: phong]
+    #[arg(long)]
+    pub specular: Option<SpecularArg>,
+    /// Light position, in eye space unless --light-space world. [default: 10,10,0]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    pub light: Option<Vec3>,
+    /// Frame of --light: eye (moves with the camera) or world. [default: eye]
+    #[arg(long)]
+    pub light_space: Option<SpaceArg>,
+    /// Ambient light intensity La. [default: 1,1,1]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    pub la: Option<Vec3>,
+    /// Diffuse light intensity Ld. [default: 1,1,1]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    pub ld: Option<Vec3>,
+    /// Specular light intensity Ls. [default: 1,1,1]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    pub ls: Option<Vec3>,
+    /// Camera position, world space (meshes are fitted to the unit sphere). [default: 0,0,3]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    pub eye: Option<Vec3>,
+    /// The point the camera looks at. [default: 0,0,0]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    pub target: Option<Vec3>,
+    /// The camera's up direction. [default: 0,1,0]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    pub up: Option<Vec3>,
+    /// Vertical field of view in degrees. [default: 45]
+    #[arg(long, value_name = "DEG", value_parser = parse_f32)]
+    pub fov: Option<f32>,
+    /// Near plane distance. [default: 0.1]
+    #[arg(long, value_parser = parse_f32)]
+    pub near: Option<f32>,
+    /// Far plane distance. [default: 100]
+    #[arg(long, value_parser = parse_f32)]
+    pub far: Option<f32>,
+    /// Background colour, each channel in [0, 1]. [default: 0,0,0]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    pub bg: Option<Vec3>,
+    /// Skip back faces (or front faces). [default: none]
+    #[arg(long)]
+    pub cull: Option<CullArg>,
+    /// Worker threads. [default: one per core]
+    #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
+    /// Print nothing on success.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Where the PNG goes.
+pub enum Output {
+    File(PathBuf),
+    Stdout,
+}
+
+/// A validated render job.
+pub struct Job {
+    pub scene: Scene,
+    pub options: RenderOptions,
+    pub output: Output,
+    pub quiet: bool,
+}
+
+impl RenderArgs {
+    /// Loads the mesh or scene, applies the flags over its settings and checks the result.
+    pub fn into_job(self) -> Result<Job> {
+        let is_scene = self.input.to_ascii_lowercase().ends_with(".toml");
+        let (mut scene, mut options, name) = if is_scene {
+            let path = PathBuf::from(&self.input);
+            let (scene, options) = Scene::load_toml(&path)?;
+            let stem = path.file_stem().map_or("scene".into(), |s| s.to_string_lossy().into_owned());
+            (scene, options, stem)
+        } else {
+            let mesh = Mesh::load(&self.input)?;
+            let name = mesh.name.clone();
+            (Scene::single(mesh, Material::default()), RenderOptions::default(), name)
+        };
+        if let Some((w, h)) = self.size {
+            (options.width, options.height) = (w, h);
+        }
+        if let Some(s) = self.shading {
+            options.shading = match s {
+                ShadingArg::Flat => ShadingModel::Flat,
+                ShadingArg::Gouraud => ShadingModel::Gouraud,
+                ShadingArg::Phong => ShadingModel::Phong,
+            };
+        }
+        if let Some(s) = self.specular {
+            options.specular = match s {
+                SpecularArg::Phong => SpecularModel::Phong,
+                SpecularArg::Blinn => SpecularModel::Blinn,
+            };
+        }
+        if let Some(c) = self.cull {
+            options.cull = match c {
+                CullArg::None => Cull::None,
+                CullArg::Back => Cull::Back,
+                CullArg::Front => Cull::Front,
+            };
+        }
+        let named = self.material.as_deref().map(Material::named).transpose()?;
+        for object in &mut scene.objects {
+            let m = &mut object.material;
+            if let Some(n) = named {
+                *m = n;
+            }
+            m.ka = self.ka.unwrap_or(m.ka);
+            m.kd = self.kd.unwrap_or(m.kd);
+            m.ks = self.ks.unwrap_or(m.ks);
+            m.shininess = self.shininess.unwrap_or(m.shininess);
+            m.validate().context("the material given by the flags")?;
+        }
+        let light = &mut scene.light;
+        light.position = self.light.unwrap_or(light.position);
+        if let Some(s) = self.light_space {
+            light.space = match s {
+                SpaceArg::Eye => LightSpace::Eye,
+                SpaceArg::World => LightSpace::World,
+            };
+        }
+        light.la = self.la.unwrap_or(light.la);
+        light.ld = self.ld.unwrap_or(light.ld);
+        light.ls = self.ls.unwrap_or(light.ls);
+        let cam = &mut scene.camera;
+        cam.eye = self.eye.unwrap_or(cam.eye);
+        cam.target = self.target.unwrap_or(cam.target);
+        cam.up = self.up.unwrap_or(cam.up);
+        cam.fov_y_deg = self.fov.unwrap_or(cam.fov_y_deg);
+        cam.near = self.near.unwrap_or(cam.near);
+        cam.far = self.far.unwrap_or(cam.far);
+        if let Some(bg) = self.bg {
+            if bg.min_element() < 0.0 || bg.max_element() > 1.0 {
+                bail!("--bg: {bg} is not in [0, 1]");
+            }
+            scene.background = bg;
+        }
+        options.validate()?;
+        scene.validate()?;
+        let output = match self.output {
+            Some(p) if p.as_os_str() == "-" => Output::Stdout,
+            Some(p) => Output::File(p),
+            None => Output::File(PathBuf::from(format!("{name}.png"))),
+        };
+        if let Output::File(p) = &output {
+            if p.is_dir() {
+                bail!("{}: is a directory; give a file name, e.g. {}", p.display(), p.join(format!("{name}.png")).display());
+            }
+        }
+        Ok(Job { scene, options, output, quiet: self.quiet })
+    }
+}
+
+fn parse_f32(s: &str) -> Result<f32, String> {
+    match s.trim().parse::<f32>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(v) => Err(format!("{v} is not a finite number")),
+        Err(_) => Err(format!("'{s}' is not a number")),
+    }
+}
+
+fn parse_vec3(s: &str) -> Result<Vec3, String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 3 {
+        return Err(format!("'{s}' is not three comma-separated numbers like 1,0.5,0"));
+    }
+    let v: Result<Vec<f32>, String> = parts.iter().map(|p| parse_f32(p)).collect();
+    let v = v?;
+    Ok(Vec3::new(v[0], v[1], v[2]))
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("'{s}' is not WIDTHxHEIGHT like 640x480"))?;
+    let side = |v: &str| -> Result<u32, String> {
+        let n: u64 = v.trim().parse().map_err(|_| format!("'{v}' is not a whole number"))?;
+        if n == 0 || n > u64::from(phong::MAX_SIZE) {
+            return Err(format!("{n} is not from 1 to {}", phong::MAX_SIZE));
+        }
+        Ok(n as u32)
+    };
+    Ok((side(w)?, side(h)?))
+}
+
+/// The material library as an aligned table.
+pub fn materials_table(lecture_only: bool) -> String {
+    let v = |c: Vec3| format!("{:.6},{:.6},{:.6}", c.x, c.y, c.z);
+    let mut out = format!("{:<16} {:<18} {:<27} {:<27} {:<27} {}\n", "name", "aliases", "Ka", "Kd", "Ks", "shininess");
+    for row in phong::material::LIBRARY.iter().filter(|r| r.in_lecture || !lecture_only) {
+        let m = row.material;
+        out += &format!(
+            "{:<16} {:<18} {:<27} {:<27} {:<27} {}\n",
+            row.name,
+            row.aliases.join(","),
+            v(m.ka),
+            v(m.kd),
+            v(m.ks),
+            m.shininess
+        );
+    }
+    out
+}

@@ -1,0 +1,32 @@
+#![doc = include_str!("../README.md")]
+//!
+//! # Conventions
+//!
+//! Right-handed, Y up, column vectors; transforms are named destination-from-source
+//! (`view_from_world`). Eye space has the camera at the origin looking down -Z; front faces
+//! are counter-clockwise. Pixel centres are at `(x + 0.5, y + 0.5)`, row 0 at the top; edge
+//! pixels follow the top-left rule. Colours are linear and written as `round(255 c)`.
+//! `shared/MODEL.md` (in the project's repository) is the normative definition.
+
+pub mod camera;
+pub mod color;
+pub mod error;
+pub mod light;
+pub mod material;
+pub mod mesh;
+mod output;
+mod raster;
+mod render;
+pub mod scene;
+pub mod shading;
+
+pub use camera::Camera;
+pub use error::{Error, Result};
+pub use light::{Light, LightSpace};
+pub use material::Material;
+pub use mesh::Mesh;
+pub use output::Image;
+pub use raster::Cull;
+pub use render::{render, RenderOptions, MAX_SIZE};
+pub use scene::{Object, Scene};
+pub use shading::{ShadingModel, SpecularModel};

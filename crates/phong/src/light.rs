@@ -1,0 +1,60 @@
+//! The one point light of the lecture: `La`, `Ld`, `Ls` and a position, in eye or world space.
+
+use crate::color::Rgb;
+use glam::{DMat4, Vec3};
+
+/// The frame a light position is given in.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LightSpace {
+    /// Eye space: the light moves with the camera (the lecture's and MODEL.md's default).
+    #[default]
+    Eye,
+    /// World space: the light stays put while the camera moves.
+    World,
+}
+
+/// A point light.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    /// Ambient intensity `La`.
+    pub la: Rgb,
+    /// Diffuse intensity `Ld`.
+    pub ld: Rgb,
+    /// Specular intensity `Ls`.
+    pub ls: Rgb,
+    /// Position, in `space`.
+    pub position: Vec3,
+    /// The frame of `position`.
+    pub space: LightSpace,
+}
+
+impl Default for Light {
+    /// The lecture's light: white `La`, `Ld`, `Ls`, at (10, 10, 0) in eye space.
+    fn default() -> Self {
+        Self {
+            la: Vec3::ONE,
+            ld: Vec3::ONE,
+            ls: Vec3::ONE,
+            position: Vec3::new(10.0, 10.0, 0.0),
+            space: LightSpace::Eye,
+        }
+    }
+}
+
+impl Light {
+    /// The position in eye space, given the camera's `view_from_world`.
+    #[must_use]
+    pub fn position_in_view(&self, view_from_world: &DMat4) -> Vec3 {
+        match self.space {
+            LightSpace::Eye => self.position,
+            LightSpace::World => view_from_world.transform_point3(self.position.as_dvec3()).as_vec3(),
+        }
+    }
+
+    /// The same light with its position moved to eye space, as [`crate::shading::illuminate`] wants it.
+    #[must_use]
+    pub fn in_view(&self, view_from_world: &DMat4) -> Self {
+        Self { position: self.position_in_view(view_from_world), space: LightSpace::Eye, ..*self }
+    }
+}

@@ -1,0 +1,242 @@
+//! Wavefront OBJ files, read by `tobj`: positions, and normals when every face corner has
+//! one (else area-weighted vertex normals); polygons fanned into triangles; all objects and
+//! groups of the file in one mesh; materials (`mtllib`) ignored.
+//!
+//! `tobj` says what went wrong but not where, so on any failure (and for numbers it accepts
+//! but the renderer cannot draw, such as `nan`) this module scans the text itself to name
+//! the line and what it expected there.
+
+use super::{area_weighted_normals, Mesh};
+use crate::error::{Error, Result};
+use glam::Vec3;
+use std::collections::HashMap;
+use std::path::Path;
+
+/// Loads an OBJ file.
+///
+/// # Errors
+/// [`Error::Io`] when it cannot be read, [`Error::Mesh`] (with the line) when it is
+/// malformed, [`Error::EmptyMesh`] when it has no faces.
+pub fn load_obj(path: &Path) -> Result<Mesh> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    parse_obj(&bytes, path)
+}
+
+fn mesh_error(path: &Path, line: Option<usize>, message: impl Into<String>) -> Error {
+    Error::Mesh { path: path.to_owned(), line, message: message.into() }
+}
+
+/// Parses OBJ text; `path` is only for messages.
+pub(crate) fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
+    let every_corner_has_a_normal = scan(bytes).map_err(|(line, message)| mesh_error(path, Some(line), message))?;
+    let options = tobj::LoadOptions { triangulate: true, single_index: false, ..Default::default() };
+    let (models, _materials) = tobj::load_obj_buf(&mut std::io::Cursor::new(bytes), &options, |_| {
+        Err(tobj::LoadError::OpenFileFailed) // MTL files are not read: phong's materials are its own
+    })
+    .map_err(|e| mesh_error(path, None, format!("not a readable OBJ file: {e}")))?;
+
+    let mut positions: Vec<Vec3> = Vec::new();
+    let mut normals: Vec<Vec3> = Vec::new();
+    let mut triangles = Vec::new();
+    for model in &models {
+        let m = &model.mesh;
+        let pos = |i: u32| -> Result<Vec3> {
+            let i = i as usize * 3;
+            m.positions
+                .get(i..i + 3)
+                .map(|p| Vec3::new(p[0], p[1], p[2]))
+                .ok_or_else(|| mesh_error(path, None, format!("a face indexes vertex {} of {}", i / 3 + 1, m.positions.len() / 3)))
+        };
+        if every_corner_has_a_normal {
+            // One output vertex per distinct (position, normal) pair.
+            let mut corners: HashMap<(u32, u32), u32> = HashMap::new();
+            let mut index = Vec::with_capacity(m.indices.len());
+            for (&p, &n) in m.indices.iter().zip(&m.normal_indices) {
+                let next = positions.len() as u32;
+                let v = match corners.get(&(p, n)) {
+                    Some(&v) => v,
+                    None => {
+                        positions.push(pos(p)?);
+                        let k = n as usize * 3;
+                        let nv = m.normals.get(k..k + 3).ok_or_else(|| {
+                            mesh_error(path, None, format!("a face indexes normal {} of {}", n + 1, m.normals.len() / 3))
+                        })?;
+                        normals.push(Vec3::new(nv[0], nv[1], nv[2]));
+                        corners.insert((p, n), next);
+                        next
+                    }
+                };
+                index.push(v);
+            }
+            triangles.extend(index.chunks_exact(3).map(|t| [t[0], t[1], t[2]]));
+        } else {
+            let base = positions.len() as u32;
+            for i in 0..(m.positions.len() / 3) as u32 {
+                positions.push(pos(i)?);
+            }
+            triangles.extend(m.indices.chunks_exact(3).map(|t| [t[0] + base, t[1] + base, t[2] + base]));
+        }
+    }
+    if !every_corner_has_a_normal {
+        normals = area_weighted_normals(&positions, &triangles);
+    }
+    let name = path.file_stem().map_or_else(|| "mesh".to_owned(), |s| s.to_string_lossy().into_owned());
+    if triangles.is_empty() {
+        return Err(Error::EmptyMesh { what: path.display().to_string() });
+    }
+    let mesh = Mesh { name, positions, normals, triangles };
+    mesh.validate().map_err(|e| mesh_error(path, None, e.to_string()))?;
+    Ok(mesh)
+}
+
+/// Checks every line the renderer reads, and tells whether every face corner names a normal
+/// (`tobj` makes one up for corners without). On the first line that a renderer cannot take:
+/// its number and what was expected there.
+fn scan(bytes: &[u8]) -> std::result::Result<bool, (usize, String)> {
+    let found = |line: usize, m: String| Err((line, m));
+    let (mut vertices, mut normals, mut texcoords) = (0i64, 0i64, 0i64);
+    let mut every_corner_has_a_normal = true;
+    for (n, raw) in bytes.split(|&b| b == b'\n').enumerate() {
+        let line = n + 1;
+        let Ok(text) = std::str::from_utf8(raw) else {
+            return found(line, "is not UTF-8 text; expected an OBJ statement".into());
+        };
+        let text = text.split('#').next().unwrap_or("").trim();
+        let mut words = text.split_whitespace();
+        let Some(keyword) = words.next() else { continue };
+        let rest: Vec<&str> = words.collect();
+        let numbers = |what: &str| -> Option<String> {
+            if rest.len() < 3 {
+                return Some(format!("'{keyword}' has {} numbers; expected {what} x y z", rest.len()));
+            }
+            for w in &rest[..3] {
+                match w.parse::<f32>() {
+                    Ok(v) if v.is_finite() => {}
+                    Ok(_) => return Some(format!("'{w}' is not a finite number; expected {what} x y z")),
+                    Err(_) => return Some(format!("'{w}' is not a number; expected {what} x y z")),
+                }
+            }
+            None
+        };
+        match keyword {
+            "v" => {
+                if let Some(m) = numbers("a vertex position") {
+                    return found(line, m);
+                }
+                vertices += 1;
+            }
+            "vn" => {
+                if let Some(m) = numbers("a normal") {
+                    return found(line, m);
+                }
+                normals += 1;
+            }
+            "vt" => texcoords += 1,
+            "f" => {
+                if rest.len() < 3 {
+                    return found(line, format!("a face with {} corners; expected at least 3", rest.len()));
+                }
+                for corner in &rest {
+                    let fields: Vec<&str> = corner.split('/').collect();
+                    let check = |field: &str, count: i64, what: &str| -> Option<String> {
+                        match field.parse::<i64>() {
+                            Err(_) => Some(format!("'{corner}' is not a face corner; expected v, v/vt, v//vn or v/vt/vn")),
+                            Ok(0) => Some(format!("'{corner}': {what} index 0; OBJ indices start at 1 (or -1 from the end)")),
+                            Ok(i) if i > count || -i > count => {
+                                Some(format!("'{corner}': {what} {i} does not exist; {count} defined so far"))
+                            }
+                            Ok(_) => None,
+                        }
+                    };
+                    if fields.len() > 3 {
+                        return found(line, format!("'{corner}' is not a face corner; expected v, v/vt, v//vn or v/vt/vn"));
+                    }
+                    if let Some(m) = check(fields[0], vertices, "vertex") {
+                        return found(line, m);
+                    }
+                    if let Some(t) = fields.get(1).filter(|t| !t.is_empty()) {
+                        if let Some(m) = check(t, texcoords, "texture coordinate") {
+                            return found(line, m);
+                        }
+                    }
+                    match fields.get(2).filter(|n| !n.is_empty()) {
+                        Some(n) => {
+                            if let Some(m) = check(n, normals, "normal") {
+                                return found(line, m);
+                            }
+                        }
+                        None => every_corner_has_a_normal = false,
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(every_corner_has_a_normal)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Mesh> {
+        parse_obj(text.as_bytes(), Path::new("t.obj"))
+    }
+
+    #[test]
+    fn normals_are_used_when_every_corner_has_one() {
+        let m = parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 2\nf 1//1 2//1 3//1\n").unwrap();
+        assert_eq!(m.normals, vec![Vec3::new(0.0, 0.0, 2.0); 3]);
+    }
+
+    #[test]
+    fn otherwise_area_weighted_normals_and_polygons_fanned() {
+        let m = parse("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 1 0 0\nf 1 2 3 4\n").unwrap();
+        assert_eq!(m.triangles.len(), 2);
+        assert!(m.normals.iter().all(|n| (*n - Vec3::Z).length() < 1e-6));
+    }
+
+    #[test]
+    fn negative_indices_and_several_objects() {
+        let m = parse("o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\no b\nv 0 0 1\nv 1 0 1\nv 0 1 1\nf 4 5 6\n").unwrap();
+        assert_eq!(m.triangles.len(), 2);
+        let z: Vec<f32> = m.triangles.iter().map(|t| m.positions[t[0] as usize].z).collect();
+        assert_eq!(z, [0.0, 1.0]);
+    }
+
+    #[test]
+    fn malformed_files_name_the_line() {
+        for (text, line, needle) in [
+            ("v 0 0 0\nv 1 0\n", 2, "expected a vertex position"),
+            ("v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n", 2, "not a finite number"),
+            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", 4, "does not exist"),
+            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", 4, "start at 1"),
+            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n", 4, "at least 3"),
+            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/a 2 3\n", 4, "not a face corner"),
+            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1//2 2//1 3//1\n", 4, "normal 2 does not exist"),
+            ("v 0 0 0\nv \u{fffd} 1 2\n", 2, "not a number"),
+        ] {
+            match parse(text) {
+                Err(Error::Mesh { line: Some(l), message, .. }) => {
+                    assert_eq!(l, line, "{text:?}: {message}");
+                    assert!(message.contains(needle), "{text:?}: {message}");
+                }
+                other => panic!("{text:?}: {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn bytes_that_are_not_utf8_name_the_line() {
+        match parse_obj(b"v 0 0 0\n\xff\xfe 1 2\n", Path::new("t.obj")) {
+            Err(Error::Mesh { line: Some(2), message, .. }) => assert!(message.contains("UTF-8"), "{message}"),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn no_faces_is_an_empty_mesh() {
+        assert!(matches!(parse("v 0 0 0\n"), Err(Error::EmptyMesh { .. })));
+        assert!(matches!(parse(""), Err(Error::EmptyMesh { .. })));
+    }
+}

@@ -1,0 +1,87 @@
+//! The finished picture and its one output format: 8-bit RGB PNG, written atomically (to a
+//! temporary file beside the target, renamed over it only once complete).
+
+use crate::error::{Error, Result};
+use std::io::Write;
+use std::path::Path;
+
+/// An RGB image, 8 bits per channel, rows top to bottom.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Image {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width * height` pixels of `[r, g, b]`, row-major, top row first.
+    pub data: Vec<u8>,
+}
+
+impl Image {
+    /// The pixel at column `x`, row `y` (row 0 at the top).
+    ///
+    /// # Panics
+    /// When `(x, y)` is outside the image.
+    #[must_use]
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
+        assert!(x < self.width && y < self.height, "pixel ({x}, {y}) outside {}x{}", self.width, self.height);
+        let i = 3 * (y as usize * self.width as usize + x as usize);
+        [self.data[i], self.data[i + 1], self.data[i + 2]]
+    }
+
+    /// Encodes the image as PNG into `out`. Large images use the fastest compression level:
+    /// past a megapixel the encoder would otherwise take longer than the render.
+    ///
+    /// # Errors
+    /// [`Error::Png`] when the writer fails.
+    pub fn write_png<W: Write>(&self, out: W) -> Result<()> {
+        let mut encoder = png::Encoder::new(out, self.width, self.height);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        let pixels = u64::from(self.width) * u64::from(self.height);
+        encoder.set_compression(if pixels > 1 << 20 { png::Compression::Fastest } else { png::Compression::Fast });
+        let mut writer = encoder.write_header()?;
+        writer.write_image_data(&self.data)?;
+        writer.finish()?;
+        Ok(())
+    }
+
+    /// Writes the image as PNG to `path`, atomically: on any error no file is left at `path`
+    /// (and an existing one is untouched).
+    ///
+    /// # Errors
+    /// [`Error::Io`] naming `path`, or [`Error::Png`].
+    pub fn save_png(&self, path: &Path) -> Result<()> {
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let mut tmp = tempfile::Builder::new()
+            .prefix(".phong-")
+            .suffix(".png.tmp")
+            .tempfile_in(dir)
+            .map_err(|e| Error::io(dir, e))?;
+        self.write_png(std::io::BufWriter::new(tmp.as_file_mut()))?;
+        tmp.as_file().sync_all().map_err(|e| Error::io(path, e))?;
+        tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
+        Ok(())
+    }
+
+    /// Decodes an 8-bit RGB or RGBA PNG (alpha dropped), e.g. a reference image.
+    ///
+    /// # Errors
+    /// [`Error::Io`] or [`Error::Invalid`] for other PNG kinds.
+    pub fn load_png(path: &Path) -> Result<Self> {
+        let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+        let bad = |m: String| Error::invalid(path.display().to_string(), m);
+        let mut reader = png::Decoder::new(std::io::BufReader::new(file)).read_info().map_err(|e| bad(e.to_string()))?;
+        let mut buf = vec![0; reader.output_buffer_size().ok_or_else(|| bad("image too large".into()))?];
+        let info = reader.next_frame(&mut buf).map_err(|e| bad(e.to_string()))?;
+        let channels = match (info.color_type, info.bit_depth) {
+            (png::ColorType::Rgb, png::BitDepth::Eight) => 3,
+            (png::ColorType::Rgba, png::BitDepth::Eight) => 4,
+            other => return Err(bad(format!("{other:?} PNG; expected 8-bit RGB or RGBA"))),
+        };
+        let data = buf[..info.buffer_size()].chunks_exact(channels).flat_map(|p| [p[0], p[1], p[2]]).collect();
+        Ok(Self { width: info.width, height: info.height, data })
+    }
+}

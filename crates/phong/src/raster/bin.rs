@@ -1,0 +1,31 @@
+//! Binning: the list of triangles touching each 64 x 64 tile, in submission order, so that
+//! tiles can be rasterised independently (one thread per tile) and still draw triangles in
+//! the order the depth test's ties need.
+
+use super::{Setup, TILE};
+
+/// Per-tile lists of indices into the setup array.
+pub(crate) struct Bins {
+    /// Tiles across.
+    pub tiles_x: usize,
+    /// Row-major, one list per tile.
+    pub lists: Vec<Vec<u32>>,
+}
+
+impl Bins {
+    /// Bins every setup by its pixel bounds.
+    pub(crate) fn new(setups: &[Setup], width: u32, height: u32) -> Self {
+        let tiles_x = (width as usize).div_ceil(TILE);
+        let tiles_y = (height as usize).div_ceil(TILE);
+        let mut lists = vec![Vec::new(); tiles_x * tiles_y];
+        for (i, s) in setups.iter().enumerate() {
+            let [x0, y0, x1, y1] = s.bounds.map(|v| v as usize / TILE);
+            for ty in y0..=y1 {
+                for tx in x0..=x1 {
+                    lists[ty * tiles_x + tx].push(i as u32);
+                }
+            }
+        }
+        Self { tiles_x, lists }
+    }
+}

@@ -1,0 +1,106 @@
+//! The one place that strings the stages together:
+//! vertex stage -> clip and setup -> bin -> per tile (rasterise, then shade) -> image.
+
+use crate::color::to_rgb8;
+use crate::error::{Error, Result};
+use crate::output::Image;
+use crate::raster::{rasterize_tile, setup_triangles, Bins, Cull, Visibility, TILE};
+use crate::scene::Scene;
+use crate::shading::fragment::shade_pixel;
+use crate::shading::vertex::{transform, DrawObject};
+use crate::shading::{ShadingModel, SpecularModel};
+use rayon::prelude::*;
+
+/// The largest width or height accepted.
+pub const MAX_SIZE: u32 = 16384;
+
+/// How to draw a scene: image size and the choices of the lecture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderOptions {
+    /// Width in pixels, 1 to [`MAX_SIZE`].
+    pub width: u32,
+    /// Height in pixels, 1 to [`MAX_SIZE`].
+    pub height: u32,
+    /// Where the illumination is evaluated.
+    pub shading: ShadingModel,
+    /// Which specular term.
+    pub specular: SpecularModel,
+    /// Which faces to skip.
+    pub cull: Cull,
+}
+
+impl Default for RenderOptions {
+    /// 512 x 512, Phong shading, Phong specular, no culling.
+    fn default() -> Self {
+        Self { width: 512, height: 512, shading: ShadingModel::Phong, specular: SpecularModel::Phong, cull: Cull::None }
+    }
+}
+
+impl RenderOptions {
+    /// Checks the size.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] when a side is 0 or over [`MAX_SIZE`].
+    pub fn validate(&self) -> Result<()> {
+        for (what, v) in [("width", self.width), ("height", self.height)] {
+            if v == 0 || v > MAX_SIZE {
+                return Err(Error::invalid("size", format!("{what} {v} is not from 1 to {MAX_SIZE}")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Renders `scene` on the current rayon thread pool. The image is the same whatever the
+/// number of threads.
+///
+/// # Errors
+/// An invalid size, camera, light, material or mesh ([`Error::Invalid`], [`Error::EmptyMesh`]).
+pub fn render(scene: &Scene, options: &RenderOptions) -> Result<Image> {
+    options.validate()?;
+    scene.validate()?;
+    let (width, height) = (options.width, options.height);
+    let view_from_world = scene.camera.view_from_world();
+    let clip_from_view = scene.camera.clip_from_view(f64::from(width) / f64::from(height));
+    let light = scene.light.in_view(&view_from_world);
+    let objects: Vec<DrawObject<'_>> = scene
+        .objects
+        .iter()
+        .map(|o| DrawObject { mesh: &o.mesh, view_from_object: view_from_world * o.world_from_object, material: o.material })
+        .collect();
+
+    let transformed = transform(&objects, &clip_from_view, &light, options.shading, options.specular);
+    let setups = setup_triangles(&transformed.clip, &transformed.triangles, width, height, options.cull);
+    let bins = Bins::new(&setups, width, height);
+
+    let background = to_rgb8(scene.background);
+    let (w, h) = (width as usize, height as usize);
+    let mut data = vec![0u8; w * h * 3];
+    // One band of tiles per task: a band is a contiguous slice of the image.
+    data.par_chunks_mut(TILE * w * 3).enumerate().for_each(|(ty, band)| {
+        let mut vis = Visibility::new();
+        let y0 = ty * TILE;
+        let th = TILE.min(h - y0);
+        for tx in 0..bins.tiles_x {
+            let x0 = tx * TILE;
+            let tw = TILE.min(w - x0);
+            let list = &bins.lists[ty * bins.tiles_x + tx];
+            rasterize_tile(&mut vis, &setups, list, x0 as i32, y0 as i32, tw as i32, th as i32);
+            for y in 0..th {
+                let row = &mut band[3 * (y * w + x0)..3 * (y * w + x0 + tw)];
+                for (x, out) in row.chunks_exact_mut(3).enumerate() {
+                    let at = y * TILE + x;
+                    let id = vis.id[at];
+                    let rgb = if id == crate::raster::EMPTY {
+                        background
+                    } else {
+                        let s = &setups[id as usize];
+                        to_rgb8(shade_pixel(&transformed, s, vis.l[at], options.shading, options.specular, &light))
+                    };
+                    out.copy_from_slice(&rgb);
+                }
+            }
+        }
+    });
+    Ok(Image { width, height, data })
+}

@@ -1,0 +1,265 @@
+//! Scenes: objects (a mesh, a transform, a material), a camera, a light and a background;
+//! built in code, or read from a TOML scene file.
+//!
+//! ```toml
+//! size = [640, 480]            # the render settings are optional, as every field here
+//! shading = "phong"            # flat | gouraud | phong
+//! specular = "blinn"           # phong | blinn
+//! cull = "none"                # none | back | front
+//! background = [0, 0, 0]
+//!
+//! [camera]
+//! eye = [0, 1, 4]
+//! target = [0, 0, 0]
+//! up = [0, 1, 0]
+//! fov = 45                     # degrees, vertical
+//! near = 0.1
+//! far = 100
+//!
+//! [light]
+//! position = [10, 10, 0]
+//! space = "eye"                # eye | world
+//! la = [1, 1, 1]
+//! ld = [1, 1, 1]
+//! ls = [1, 1, 1]
+//!
+//! [[object]]
+//! mesh = "teapot"              # a built-in shape, or a file relative to this one
+//! material = "oro"             # any library name; ka/kd/ks/shininess override it
+//! fit = true                   # first fit the mesh into the unit sphere (default)
+//! scale = 0.8                  # a number or [x, y, z]; then rotate (degrees about X, Y, Z)
+//! rotate = [0, 30, 0]
+//! translate = [-0.6, 0, 0]
+//! ```
+
+use crate::camera::Camera;
+use crate::color::Rgb;
+use crate::error::{Error, Result};
+use crate::light::{Light, LightSpace};
+use crate::material::Material;
+use crate::mesh::Mesh;
+use crate::raster::Cull;
+use crate::render::RenderOptions;
+use crate::shading::{ShadingModel, SpecularModel};
+use glam::{DMat4, DVec3, Vec3};
+use serde::Deserialize;
+use std::path::Path;
+use std::sync::Arc;
+
+/// A mesh placed in the world with a material.
+#[derive(Clone, Debug)]
+pub struct Object {
+    /// The mesh (shared, so many objects can use one).
+    pub mesh: Arc<Mesh>,
+    /// Object to world transform.
+    pub world_from_object: DMat4,
+    /// Its material.
+    pub material: Material,
+}
+
+/// Everything an image shows.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The objects, drawn in order.
+    pub objects: Vec<Object>,
+    /// The camera.
+    pub camera: Camera,
+    /// The light.
+    pub light: Light,
+    /// The colour of pixels no object covers.
+    pub background: Rgb,
+}
+
+impl Scene {
+    /// MODEL.md's default scene for one mesh: fitted to the unit sphere, default camera and
+    /// light, black background.
+    #[must_use]
+    pub fn single(mesh: Mesh, material: Material) -> Self {
+        let world_from_object = mesh.unit_sphere_fit();
+        Self {
+            objects: vec![Object { mesh: Arc::new(mesh), world_from_object, material }],
+            camera: Camera::default(),
+            light: Light::default(),
+            background: Vec3::ZERO,
+        }
+    }
+
+    /// Checks camera, light, background, meshes, materials and transforms.
+    ///
+    /// # Errors
+    /// The first problem found, naming it.
+    pub fn validate(&self) -> Result<()> {
+        self.camera.validate()?;
+        for (what, v) in [("la", self.light.la), ("ld", self.light.ld), ("ls", self.light.ls), ("light", self.light.position)] {
+            if !v.is_finite() {
+                return Err(Error::invalid(what, format!("{v} is not finite")));
+            }
+        }
+        if !self.background.is_finite() {
+            return Err(Error::invalid("background", format!("{} is not finite", self.background)));
+        }
+        for o in &self.objects {
+            o.mesh.validate()?;
+            o.material.validate().map_err(|e| Error::invalid(&o.mesh.name, e.to_string()))?;
+            if !o.world_from_object.is_finite() || o.world_from_object.determinant() == 0.0 {
+                return Err(Error::invalid(&o.mesh.name, "its transform is singular or not finite"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Reads a TOML scene file; meshes named by relative paths are found beside it.
+    /// Returns the scene and the render settings it gives (defaults for those it omits).
+    ///
+    /// # Errors
+    /// [`Error::Scene`] with line and column for malformed files; the errors of
+    /// [`Mesh::load`] and [`Material::named`] for what it names.
+    pub fn load_toml(path: &Path) -> Result<(Self, RenderOptions)> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let file: SceneFile = toml::from_str(&text).map_err(|e| Error::Scene {
+            path: path.to_owned(),
+            message: format_toml_error(&text, &e),
+        })?;
+        let bad = |message: String| Error::Scene { path: path.to_owned(), message };
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let mut options = RenderOptions::default();
+        if let Some([w, h]) = file.size {
+            (options.width, options.height) = (w, h);
+        }
+        options.shading = file.shading.unwrap_or(options.shading);
+        options.specular = file.specular.unwrap_or(options.specular);
+        options.cull = file.cull.unwrap_or(options.cull);
+
+        let c = file.camera.unwrap_or_default();
+        let d = Camera::default();
+        let camera = Camera {
+            eye: c.eye.map_or(d.eye, Vec3::from),
+            target: c.target.map_or(d.target, Vec3::from),
+            up: c.up.map_or(d.up, Vec3::from),
+            fov_y_deg: c.fov.unwrap_or(d.fov_y_deg),
+            near: c.near.unwrap_or(d.near),
+            far: c.far.unwrap_or(d.far),
+        };
+        let l = file.light.unwrap_or_default();
+        let dl = Light::default();
+        let light = Light {
+            la: l.la.map_or(dl.la, Vec3::from),
+            ld: l.ld.map_or(dl.ld, Vec3::from),
+            ls: l.ls.map_or(dl.ls, Vec3::from),
+            position: l.position.map_or(dl.position, Vec3::from),
+            space: l.space.unwrap_or(LightSpace::Eye),
+        };
+        if file.object.is_empty() {
+            return Err(bad("no [[object]]: a scene needs at least one".into()));
+        }
+        let mut objects = Vec::new();
+        for (i, o) in file.object.into_iter().enumerate() {
+            let spec = if Path::new(&o.mesh).is_relative() && dir.join(&o.mesh).exists() {
+                dir.join(&o.mesh).to_string_lossy().into_owned()
+            } else {
+                o.mesh.clone()
+            };
+            let mesh = Mesh::load(&spec)?;
+            let base = match &o.material {
+                Some(name) => Material::named(name)?,
+                None => Material::default(),
+            };
+            let material = Material {
+                ka: o.ka.map_or(base.ka, Vec3::from),
+                kd: o.kd.map_or(base.kd, Vec3::from),
+                ks: o.ks.map_or(base.ks, Vec3::from),
+                shininess: o.shininess.unwrap_or(base.shininess),
+            };
+            material.validate().map_err(|e| bad(format!("object {} ({}): {e}", i + 1, o.mesh)))?;
+            let fit = if o.fit.unwrap_or(true) { mesh.unit_sphere_fit() } else { DMat4::IDENTITY };
+            let scale = match o.scale {
+                None => DVec3::ONE,
+                Some(Scale::Uniform(s)) => DVec3::splat(s),
+                Some(Scale::Axes(v)) => DVec3::from(v),
+            };
+            let [rx, ry, rz] = o.rotate.unwrap_or([0.0; 3]).map(f64::to_radians);
+            let world_from_object = DMat4::from_translation(DVec3::from(o.translate.unwrap_or([0.0; 3])))
+                * DMat4::from_rotation_z(rz)
+                * DMat4::from_rotation_y(ry)
+                * DMat4::from_rotation_x(rx)
+                * DMat4::from_scale(scale)
+                * fit;
+            objects.push(Object { mesh: Arc::new(mesh), world_from_object, material });
+        }
+        let scene = Self { objects, camera, light, background: file.background.map_or(Vec3::ZERO, Vec3::from) };
+        scene.validate().map_err(|e| bad(e.to_string()))?;
+        options.validate().map_err(|e| bad(e.to_string()))?;
+        Ok((scene, options))
+    }
+}
+
+/// "line L, column C: message".
+fn format_toml_error(text: &str, e: &toml::de::Error) -> String {
+    let msg = e.message().trim().to_owned();
+    match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!("line {line}, column {col}: {msg}")
+        }
+        None => msg,
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    size: Option<[u32; 2]>,
+    shading: Option<ShadingModel>,
+    specular: Option<SpecularModel>,
+    cull: Option<Cull>,
+    background: Option<[f32; 3]>,
+    camera: Option<CameraFile>,
+    light: Option<LightFile>,
+    #[serde(default)]
+    object: Vec<ObjectFile>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct CameraFile {
+    eye: Option<[f32; 3]>,
+    target: Option<[f32; 3]>,
+    up: Option<[f32; 3]>,
+    fov: Option<f32>,
+    near: Option<f32>,
+    far: Option<f32>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct LightFile {
+    position: Option<[f32; 3]>,
+    space: Option<LightSpace>,
+    la: Option<[f32; 3]>,
+    ld: Option<[f32; 3]>,
+    ls: Option<[f32; 3]>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum Scale {
+    Uniform(f64),
+    Axes([f64; 3]),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObjectFile {
+    mesh: String,
+    material: Option<String>,
+    ka: Option<[f32; 3]>,
+    kd: Option<[f32; 3]>,
+    ks: Option<[f32; 3]>,
+    shininess: Option<f32>,
+    fit: Option<bool>,
+    scale: Option<Scale>,
+    rotate: Option<[f64; 3]>,
+    translate: Option<[f64; 3]>,
+}

@@ -1,0 +1,131 @@
+//! The vertex stage: objects to eye and clip space, and the lighting that happens before
+//! rasterisation. What it hands on is all that tells the three shading models apart:
+//! flat gets one colour per triangle (lit at its centroid), Gouraud one colour per vertex,
+//! Phong the eye-space position and normal per vertex, to be interpolated and lit per pixel.
+
+use super::{illuminate, ShadingModel, SpecularModel};
+use crate::color::Rgb;
+use crate::light::Light;
+use crate::material::Material;
+use crate::mesh::Mesh;
+use glam::{DMat3, DMat4, Mat3, Mat4, Vec3, Vec4};
+use rayon::prelude::*;
+
+/// One object as the vertex stage sees it.
+pub(crate) struct DrawObject<'a> {
+    pub mesh: &'a Mesh,
+    pub view_from_object: DMat4,
+    pub material: Material,
+}
+
+/// Every vertex and triangle of the scene, transformed and (for flat and Gouraud) lit.
+#[derive(Default)]
+pub(crate) struct Transformed {
+    /// Clip-space position per vertex.
+    pub clip: Vec<Vec4>,
+    /// Eye-space position per vertex (Phong).
+    pub eye_pos: Vec<Vec3>,
+    /// Eye-space normal per vertex, `normal_matrix * n`, not renormalised (Phong).
+    pub eye_normal: Vec<Vec3>,
+    /// Lit colour per vertex (Gouraud).
+    pub vertex_color: Vec<Rgb>,
+    /// Triangles, indexing the per-vertex arrays.
+    pub triangles: Vec<[u32; 3]>,
+    /// Lit colour per triangle (flat).
+    pub face_color: Vec<Rgb>,
+    /// Index into `materials` per triangle (Phong).
+    pub material: Vec<u32>,
+    /// The objects' materials.
+    pub materials: Vec<Material>,
+}
+
+/// The normal matrix: the inverse transpose of the upper 3x3 of `view_from_object`, in f64
+/// then rounded (it stays right under non-uniform scale, where the 3x3 itself would not).
+#[must_use]
+pub fn normal_matrix(view_from_object: &DMat4) -> Mat3 {
+    DMat3::from_mat4(*view_from_object).inverse().transpose().as_mat3()
+}
+
+pub(crate) fn transform(
+    objects: &[DrawObject<'_>],
+    clip_from_view: &DMat4,
+    light: &Light,
+    shading: ShadingModel,
+    specular: SpecularModel,
+) -> Transformed {
+    let mut out = Transformed::default();
+    for (index, object) in objects.iter().enumerate() {
+        let mesh = object.mesh;
+        let view = object.view_from_object.as_mat4(); // the references' MV uniform
+        let proj = clip_from_view.as_mat4(); // and P
+        let nm = normal_matrix(&object.view_from_object);
+        let m = &object.material;
+        let base = out.clip.len() as u32;
+
+        let eye: Vec<Vec4> = mesh.positions.par_iter().map(|p| view * p.extend(1.0)).collect();
+        out.clip.par_extend(eye.par_iter().map(|e| proj * *e));
+        match shading {
+            ShadingModel::Phong => {
+                out.eye_pos.par_extend(eye.par_iter().map(|e| e.truncate()));
+                out.eye_normal.par_extend(mesh.normals.par_iter().map(|n| nm * *n));
+            }
+            ShadingModel::Gouraud => {
+                out.vertex_color.par_extend(
+                    eye.par_iter()
+                        .zip(&mesh.normals)
+                        .map(|(e, n)| illuminate(e.truncate(), nm * *n, light, m, specular)),
+                );
+            }
+            ShadingModel::Flat => {
+                out.face_color.par_extend(
+                    mesh.triangles.par_iter().map(|t| flat_color(mesh, t, &view, &nm, light, m, specular)),
+                );
+            }
+        }
+        out.triangles.extend(mesh.triangles.iter().map(|t| t.map(|i| i + base)));
+        out.material.extend(std::iter::repeat_n(index as u32, mesh.triangles.len()));
+        out.materials.push(*m);
+    }
+    out
+}
+
+/// MODEL.md's flat shading: lit once, at the centroid, with the face normal
+/// `normalize(cross(b - a, c - a))` taken to eye space by the normal matrix. (For a transform
+/// that keeps orientation this is the eye-space cross product; under a mirror it still
+/// points out of the surface.) Centroid and normal in f64, as the references compute them.
+fn flat_color(mesh: &Mesh, t: &[u32; 3], view: &Mat4, nm: &Mat3, light: &Light, m: &Material, specular: SpecularModel) -> Rgb {
+    let [a, b, c] = t.map(|i| mesh.positions[i as usize].as_dvec3());
+    let centroid = ((a + b + c) / 3.0).as_vec3();
+    let face = (b - a).cross(c - a).normalize_or_zero().as_vec3();
+    illuminate(view.transform_point3(centroid), *nm * face, light, m, specular)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+
+    /// Under a non-uniform scale, transformed tangents must stay perpendicular to the
+    /// transformed normal. The normal of the plane x + y = 0 is (1, 1, 0)/sqrt 2; scaling x by
+    /// 4 makes the plane 4y + x' = 0 ... by hand: tangent (1, -1, 0) -> (4, -1, 0); the normal
+    /// matrix diag(1/4, 1, 1) sends (1, 1, 0) to (1/4, 1, 0), and (4, -1, 0) . (1/4, 1, 0) = 0.
+    #[test]
+    fn normal_matrix_stays_right_under_non_uniform_scale() {
+        let m = DMat4::from_scale(DVec3::new(4.0, 1.0, 1.0));
+        let nm = normal_matrix(&m);
+        let n = nm * Vec3::new(1.0, 1.0, 0.0);
+        assert!((n - Vec3::new(0.25, 1.0, 0.0)).length() < 1e-7, "{n}");
+        let tangent = m.transform_vector3(DVec3::new(1.0, -1.0, 0.0)).as_vec3();
+        assert_eq!(n.dot(tangent), 0.0);
+        // The naive choice, the 3x3 itself, would give (4, 1, 0): not perpendicular.
+        assert!((Mat3::from_mat4(m.as_mat4()) * Vec3::new(1.0, 1.0, 0.0)).dot(tangent) > 1.0);
+    }
+
+    #[test]
+    fn normal_matrix_of_a_rotation_is_the_rotation() {
+        let m = DMat4::from_rotation_y(0.7) * DMat4::from_translation(DVec3::new(1.0, 2.0, 3.0));
+        let nm = normal_matrix(&m);
+        let r = Mat3::from_mat4(m.as_mat4());
+        assert!((nm * Vec3::X - r * Vec3::X).length() < 1e-6);
+    }
+}
