@@ -22,6 +22,17 @@ pub enum Command {
     Render(RenderArgs),
     /// List the material library: name, aliases, Ka, Kd, Ks, shininess.
     Materials(MaterialsArgs),
+    /// Write a mesh (a built-in shape or a file) as OBJ with its normals, e.g. for another renderer.
+    Export(ExportArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    /// A built-in shape (teapot, sphere:64x32, ...) or a mesh file.
+    pub input: String,
+    /// The OBJ file to write; `-` for standard output.
+    #[arg(short, long, value_name = "OUT.obj")]
+    pub output: PathBuf,
 }
 
 const AFTER_RENDER: &str = "Examples:

@@ -54,6 +54,18 @@ fn run(cli: args::Cli) -> Result<()> {
             }
             Ok(())
         }
+        args::Command::Export(e) => {
+            let mesh = phong::Mesh::load(&e.input)?;
+            if e.output.as_os_str() == "-" {
+                mesh.write_obj(std::io::BufWriter::new(std::io::stdout().lock())).context("writing to standard output")?;
+            } else {
+                let dir = e.output.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+                let mut tmp = tempfile::NamedTempFile::new_in(dir).with_context(|| dir.display().to_string())?;
+                mesh.write_obj(std::io::BufWriter::new(tmp.as_file_mut())).with_context(|| e.output.display().to_string())?;
+                tmp.persist(&e.output).with_context(|| e.output.display().to_string())?;
+            }
+            Ok(())
+        }
         args::Command::Materials(m) => {
             print!("{}", args::materials_table(m.lecture));
             Ok(())

@@ -68,6 +68,26 @@ impl Mesh {
         Ok(())
     }
 
+    /// Writes the mesh as OBJ (`v`, `vn`, `f v//vn`). Numbers are printed in the shortest form
+    /// that reads back to the same `f32`, so a reader sees bit-identical input.
+    ///
+    /// # Errors
+    /// Whatever the writer returns.
+    pub fn write_obj<W: std::io::Write>(&self, mut out: W) -> std::io::Result<()> {
+        writeln!(out, "# {}: {} vertices, {} triangles, written by phong", self.name, self.positions.len(), self.triangles.len())?;
+        for p in &self.positions {
+            writeln!(out, "v {} {} {}", p.x, p.y, p.z)?;
+        }
+        for n in &self.normals {
+            writeln!(out, "vn {} {} {}", n.x, n.y, n.z)?;
+        }
+        for t in &self.triangles {
+            let [a, b, c] = t.map(|i| i + 1);
+            writeln!(out, "f {a}//{a} {b}//{b} {c}//{c}")?;
+        }
+        out.flush()
+    }
+
     /// MODEL.md's fit: `scale(1/r) * translate(-c)`, `c` the centre of the bounding box and
     /// `r` the largest distance of a vertex from `c` (so the mesh fits in the unit sphere).
     #[must_use]
@@ -116,6 +136,17 @@ mod tests {
         let fit = m.unit_sphere_fit();
         let r = m.positions.iter().map(|p| fit.transform_point3(p.as_dvec3()).length()).fold(0.0, f64::max);
         assert!((r - 1.0).abs() < 1e-6, "{r}");
+    }
+
+    #[test]
+    fn obj_round_trip_is_bit_exact() {
+        let mesh = builtin("teapot:3").unwrap();
+        let mut text = Vec::new();
+        mesh.write_obj(&mut text).unwrap();
+        let back = obj::parse_obj(&text, Path::new("teapot3.obj")).unwrap();
+        assert_eq!(back.positions, mesh.positions);
+        assert_eq!(back.normals, mesh.normals);
+        assert_eq!(back.triangles, mesh.triangles);
     }
 
     #[test]
