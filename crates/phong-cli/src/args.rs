@@ -19,7 +19,7 @@ pub struct Cli {
 pub enum Command {
     /// Render a mesh or a scene file to a PNG image.
     #[command(after_help = AFTER_RENDER)]
-    Render(RenderArgs),
+    Render(Box<RenderArgs>),
     /// List the material library: name, aliases, Ka, Kd, Ks, shininess.
     Materials(MaterialsArgs),
     /// Write a mesh (a built-in shape or a file) as OBJ with its normals, e.g. for another renderer.
@@ -254,7 +254,11 @@ impl RenderArgs {
         };
         if let Output::File(p) = &output {
             if p.is_dir() {
-                bail!("{}: is a directory; give a file name, e.g. {}", p.display(), p.join(format!("{name}.png")).display());
+                bail!(
+                    "{}: is a directory; give a file name, e.g. {}",
+                    p.display(),
+                    p.join(format!("{name}.png")).display()
+                );
             }
         }
         Ok(Job { scene, options, output, quiet: self.quiet })

@@ -24,7 +24,10 @@ fn run(cli: args::Cli) -> Result<()> {
     match cli.command {
         args::Command::Render(render) => {
             if let Some(n) = render.threads {
-                rayon::ThreadPoolBuilder::new().num_threads(usize::from(n)).build_global().context("starting threads")?;
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(usize::from(n))
+                    .build_global()
+                    .context("starting threads")?;
             }
             let job = render.into_job()?;
             let start = Instant::now();
@@ -57,11 +60,13 @@ fn run(cli: args::Cli) -> Result<()> {
         args::Command::Export(e) => {
             let mesh = phong::Mesh::load(&e.input)?;
             if e.output.as_os_str() == "-" {
-                mesh.write_obj(std::io::BufWriter::new(std::io::stdout().lock())).context("writing to standard output")?;
+                mesh.write_obj(std::io::BufWriter::new(std::io::stdout().lock()))
+                    .context("writing to standard output")?;
             } else {
                 let dir = e.output.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
                 let mut tmp = tempfile::NamedTempFile::new_in(dir).with_context(|| dir.display().to_string())?;
-                mesh.write_obj(std::io::BufWriter::new(tmp.as_file_mut())).with_context(|| e.output.display().to_string())?;
+                mesh.write_obj(std::io::BufWriter::new(tmp.as_file_mut()))
+                    .with_context(|| e.output.display().to_string())?;
                 tmp.persist(&e.output).with_context(|| e.output.display().to_string())?;
             }
             Ok(())

@@ -24,14 +24,7 @@ pub struct Camera {
 impl Default for Camera {
     /// MODEL.md's default: eye (0, 0, 3), target origin, up +Y, fovy 45, near 0.1, far 100.
     fn default() -> Self {
-        Self {
-            eye: Vec3::new(0.0, 0.0, 3.0),
-            target: Vec3::ZERO,
-            up: Vec3::Y,
-            fov_y_deg: 45.0,
-            near: 0.1,
-            far: 100.0,
-        }
+        Self { eye: Vec3::new(0.0, 0.0, 3.0), target: Vec3::ZERO, up: Vec3::Y, fov_y_deg: 45.0, near: 0.1, far: 100.0 }
     }
 }
 
@@ -77,7 +70,7 @@ impl Camera {
         let f = (target - eye).normalize(); // forward
         let s = f.cross(up).normalize(); // side (+X of the eye)
         let u = s.cross(f); // true up (+Y of the eye)
-        // Rows s, u, -f; translation -R * eye. glam's constructors take columns.
+                            // Rows s, u, -f; translation -R * eye. glam's constructors take columns.
         DMat4::from_cols(
             DVec4::new(s.x, u.x, -f.x, 0.0),
             DVec4::new(s.y, u.y, -f.y, 0.0),

@@ -43,12 +43,7 @@ pub struct NamedMaterial {
 }
 
 const fn m(ka: [f32; 3], kd: [f32; 3], ks: [f32; 3], shininess: f32) -> Material {
-    Material {
-        ka: Vec3::from_array(ka),
-        kd: Vec3::from_array(kd),
-        ks: Vec3::from_array(ks),
-        shininess,
-    }
+    Material { ka: Vec3::from_array(ka), kd: Vec3::from_array(kd), ks: Vec3::from_array(ks), shininess }
 }
 
 const fn row(
@@ -61,6 +56,7 @@ const fn row(
 }
 
 /// The library, the lecture's 12 first in the lecture's order.
+#[expect(clippy::excessive_precision, reason = "the values as published, digit for digit")]
 pub const LIBRARY: &[NamedMaterial] = &[
     row("emerald", &["esmeralda"], true, m([0.022, 0.17, 0.02], [0.08, 0.61, 0.08], [0.63, 0.73, 0.63], 76.8)),
     row("jade", &[], true, m([0.14, 0.22, 0.16], [0.54, 0.89, 0.63], [0.32, 0.32, 0.32], 12.8)),
@@ -74,10 +70,20 @@ pub const LIBRARY: &[NamedMaterial] = &[
     row("silver", &["plata"], true, m([0.2, 0.2, 0.2], [0.51, 0.51, 0.51], [0.51, 0.51, 0.51], 51.2)),
     row("plastic", &["plástico"], true, m([0.0, 0.0, 0.0], [0.55, 0.55, 0.55], [0.7, 0.7, 0.7], 32.0)),
     row("rubber", &["goma"], true, m([0.05, 0.05, 0.05], [0.5, 0.5, 0.5], [0.7, 0.7, 0.7], 10.24)),
-    row("brass", &["latón"], false, m([0.329412, 0.223529, 0.027451], [0.780392, 0.568627, 0.113725], [0.992157, 0.941176, 0.807843], 27.897436)),
+    row(
+        "brass",
+        &["latón"],
+        false,
+        m([0.329412, 0.223529, 0.027451], [0.780392, 0.568627, 0.113725], [0.992157, 0.941176, 0.807843], 27.897436),
+    ),
     row("chrome", &["cromo"], false, m([0.25, 0.25, 0.25], [0.4, 0.4, 0.4], [0.774597, 0.774597, 0.774597], 76.8)),
     row("black_plastic", &["plástico_negro"], false, m([0.0, 0.0, 0.0], [0.01, 0.01, 0.01], [0.5, 0.5, 0.5], 32.0)),
-    row("cyan_plastic", &["plástico_cian"], false, m([0.0, 0.1, 0.06], [0.0, 0.50980392, 0.50980392], [0.50196078, 0.50196078, 0.50196078], 32.0)),
+    row(
+        "cyan_plastic",
+        &["plástico_cian"],
+        false,
+        m([0.0, 0.1, 0.06], [0.0, 0.50980392, 0.50980392], [0.50196078, 0.50196078, 0.50196078], 32.0),
+    ),
     row("green_plastic", &["plástico_verde"], false, m([0.0, 0.0, 0.0], [0.1, 0.35, 0.1], [0.45, 0.55, 0.45], 32.0)),
     row("red_plastic", &["plástico_rojo"], false, m([0.0, 0.0, 0.0], [0.5, 0.0, 0.0], [0.7, 0.6, 0.6], 32.0)),
     row("white_plastic", &["plástico_blanco"], false, m([0.0, 0.0, 0.0], [0.55, 0.55, 0.55], [0.7, 0.7, 0.7], 32.0)),
@@ -88,11 +94,36 @@ pub const LIBRARY: &[NamedMaterial] = &[
     row("red_rubber", &["goma_roja"], false, m([0.05, 0.0, 0.0], [0.5, 0.4, 0.4], [0.7, 0.04, 0.04], 10.0)),
     row("white_rubber", &["goma_blanca"], false, m([0.05, 0.05, 0.05], [0.5, 0.5, 0.5], [0.7, 0.7, 0.7], 10.0)),
     row("yellow_rubber", &["goma_amarilla"], false, m([0.05, 0.05, 0.0], [0.5, 0.5, 0.4], [0.7, 0.7, 0.04], 10.0)),
-    row("polished_bronze", &["bronce_pulido"], false, m([0.25, 0.148, 0.06475], [0.4, 0.2368, 0.1036], [0.774597, 0.458561, 0.200621], 76.8)),
-    row("polished_copper", &["cobre_pulido"], false, m([0.2295, 0.08825, 0.0275], [0.5508, 0.2118, 0.066], [0.580594, 0.223257, 0.0695701], 51.2)),
-    row("polished_gold", &["oro_pulido"], false, m([0.24725, 0.2245, 0.0645], [0.34615, 0.3143, 0.0903], [0.797357, 0.723991, 0.208006], 83.2)),
-    row("polished_silver", &["plata_pulida"], false, m([0.23125, 0.23125, 0.23125], [0.2775, 0.2775, 0.2775], [0.773911, 0.773911, 0.773911], 89.6)),
-    row("pewter", &["peltre"], false, m([0.105882, 0.058824, 0.113725], [0.427451, 0.470588, 0.541176], [0.333333, 0.333333, 0.521569], 9.84615)),
+    row(
+        "polished_bronze",
+        &["bronce_pulido"],
+        false,
+        m([0.25, 0.148, 0.06475], [0.4, 0.2368, 0.1036], [0.774597, 0.458561, 0.200621], 76.8),
+    ),
+    row(
+        "polished_copper",
+        &["cobre_pulido"],
+        false,
+        m([0.2295, 0.08825, 0.0275], [0.5508, 0.2118, 0.066], [0.580594, 0.223257, 0.0695701], 51.2),
+    ),
+    row(
+        "polished_gold",
+        &["oro_pulido"],
+        false,
+        m([0.24725, 0.2245, 0.0645], [0.34615, 0.3143, 0.0903], [0.797357, 0.723991, 0.208006], 83.2),
+    ),
+    row(
+        "polished_silver",
+        &["plata_pulida"],
+        false,
+        m([0.23125, 0.23125, 0.23125], [0.2775, 0.2775, 0.2775], [0.773911, 0.773911, 0.773911], 89.6),
+    ),
+    row(
+        "pewter",
+        &["peltre"],
+        false,
+        m([0.105882, 0.058824, 0.113725], [0.427451, 0.470588, 0.541176], [0.333333, 0.333333, 0.521569], 9.84615),
+    ),
 ];
 
 /// Folds a name for lookup: lower case, accents dropped, spaces and hyphens as `_`.

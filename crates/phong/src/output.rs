@@ -55,13 +55,24 @@ impl Image {
             Some(d) if !d.as_os_str().is_empty() => d,
             _ => Path::new("."),
         };
-        let mut tmp = tempfile::Builder::new()
-            .prefix(".phong-")
-            .suffix(".png.tmp")
-            .tempfile_in(dir)
-            .map_err(|e| Error::io(dir, e))?;
+        if !dir.is_dir() {
+            return Err(Error::invalid(
+                path.display().to_string(),
+                format!("cannot write: there is no folder {}", dir.display()),
+            ));
+        }
+        let mut tmp = tempfile::Builder::new().prefix(".phong-").suffix(".png.tmp").tempfile_in(dir).map_err(|e| {
+            Error::io(path, std::io::Error::new(e.kind(), format!("cannot write in {}: {}", dir.display(), e.kind())))
+        })?;
         self.write_png(std::io::BufWriter::new(tmp.as_file_mut()))?;
         tmp.as_file().sync_all().map_err(|e| Error::io(path, e))?;
+        // Temporary files are created private (0600); a picture is for others to see too.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let mode = std::fs::Permissions::from_mode(0o644);
+            tmp.as_file().set_permissions(mode).map_err(|e| Error::io(path, e))?;
+        }
         tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
         Ok(())
     }
@@ -73,7 +84,8 @@ impl Image {
     pub fn load_png(path: &Path) -> Result<Self> {
         let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
         let bad = |m: String| Error::invalid(path.display().to_string(), m);
-        let mut reader = png::Decoder::new(std::io::BufReader::new(file)).read_info().map_err(|e| bad(e.to_string()))?;
+        let mut reader =
+            png::Decoder::new(std::io::BufReader::new(file)).read_info().map_err(|e| bad(e.to_string()))?;
         let mut buf = vec![0; reader.output_buffer_size().ok_or_else(|| bad("image too large".into()))?];
         let info = reader.next_frame(&mut buf).map_err(|e| bad(e.to_string()))?;
         let channels = match (info.color_type, info.bit_depth) {

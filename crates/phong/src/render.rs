@@ -66,7 +66,11 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<Image> {
     let objects: Vec<DrawObject<'_>> = scene
         .objects
         .iter()
-        .map(|o| DrawObject { mesh: &o.mesh, view_from_object: view_from_world * o.world_from_object, material: o.material })
+        .map(|o| DrawObject {
+            mesh: &o.mesh,
+            view_from_object: view_from_world * o.world_from_object,
+            material: o.material,
+        })
         .collect();
 
     let transformed = transform(&objects, &clip_from_view, &light, options.shading, options.specular);

@@ -90,7 +90,9 @@ impl Scene {
     /// The first problem found, naming it.
     pub fn validate(&self) -> Result<()> {
         self.camera.validate()?;
-        for (what, v) in [("la", self.light.la), ("ld", self.light.ld), ("ls", self.light.ls), ("light", self.light.position)] {
+        for (what, v) in
+            [("la", self.light.la), ("ld", self.light.ld), ("ls", self.light.ls), ("light", self.light.position)]
+        {
             if !v.is_finite() {
                 return Err(Error::invalid(what, format!("{v} is not finite")));
             }
@@ -116,10 +118,8 @@ impl Scene {
     /// [`Mesh::load`] and [`Material::named`] for what it names.
     pub fn load_toml(path: &Path) -> Result<(Self, RenderOptions)> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let file: SceneFile = toml::from_str(&text).map_err(|e| Error::Scene {
-            path: path.to_owned(),
-            message: format_toml_error(&text, &e),
-        })?;
+        let file: SceneFile = toml::from_str(&text)
+            .map_err(|e| Error::Scene { path: path.to_owned(), message: format_toml_error(&text, &e) })?;
         let bad = |message: String| Error::Scene { path: path.to_owned(), message };
         let dir = path.parent().unwrap_or(Path::new("."));
         let mut options = RenderOptions::default();

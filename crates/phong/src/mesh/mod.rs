@@ -35,7 +35,8 @@ impl Mesh {
     /// Unreadable or malformed files, unknown shapes, empty meshes.
     pub fn load(spec: &str) -> Result<Self> {
         let path = Path::new(spec);
-        let looks_like_file = spec.contains('/') || spec.contains('\\') || (path.extension().is_some() && !spec.contains(':'));
+        let looks_like_file =
+            spec.contains('/') || spec.contains('\\') || (path.extension().is_some() && !spec.contains(':'));
         if path.exists() || looks_like_file {
             load_obj(path)
         } else {
@@ -53,7 +54,10 @@ impl Mesh {
             return Err(Error::EmptyMesh { what: self.name.clone() });
         }
         if self.normals.len() != self.positions.len() {
-            return Err(Error::invalid(&self.name, format!("{} normals for {} vertices", self.normals.len(), self.positions.len())));
+            return Err(Error::invalid(
+                &self.name,
+                format!("{} normals for {} vertices", self.normals.len(), self.positions.len()),
+            ));
         }
         let n = self.positions.len();
         if let Some(t) = self.triangles.iter().find(|t| t.iter().any(|&i| i as usize >= n)) {
@@ -74,7 +78,13 @@ impl Mesh {
     /// # Errors
     /// Whatever the writer returns.
     pub fn write_obj<W: std::io::Write>(&self, mut out: W) -> std::io::Result<()> {
-        writeln!(out, "# {}: {} vertices, {} triangles, written by phong", self.name, self.positions.len(), self.triangles.len())?;
+        writeln!(
+            out,
+            "# {}: {} vertices, {} triangles, written by phong",
+            self.name,
+            self.positions.len(),
+            self.triangles.len()
+        )?;
         for p in &self.positions {
             writeln!(out, "v {} {} {}", p.x, p.y, p.z)?;
         }
@@ -130,7 +140,11 @@ mod tests {
     fn fit_maps_into_the_unit_sphere_with_one_vertex_on_it() {
         let mesh = builtin("cube").unwrap();
         let m = Mesh {
-            positions: mesh.positions.iter().map(|p| *p * Vec3::new(3.0, 1.0, 0.5) + Vec3::new(10.0, -2.0, 7.0)).collect(),
+            positions: mesh
+                .positions
+                .iter()
+                .map(|p| *p * Vec3::new(3.0, 1.0, 0.5) + Vec3::new(10.0, -2.0, 7.0))
+                .collect(),
             ..mesh
         };
         let fit = m.unit_sphere_fit();
@@ -144,9 +158,11 @@ mod tests {
         let mut text = Vec::new();
         mesh.write_obj(&mut text).unwrap();
         let back = obj::parse_obj(&text, Path::new("teapot3.obj")).unwrap();
-        assert_eq!(back.positions, mesh.positions);
-        assert_eq!(back.normals, mesh.normals);
-        assert_eq!(back.triangles, mesh.triangles);
+        // The reader may number vertices differently; every corner must read back bit-exact.
+        let corners = |m: &Mesh| -> Vec<(Vec3, Vec3)> {
+            m.triangles.iter().flatten().map(|&i| (m.positions[i as usize], m.normals[i as usize])).collect()
+        };
+        assert!(corners(&back) == corners(&mesh), "corners differ after the round trip");
     }
 
     #[test]
@@ -159,7 +175,13 @@ mod tests {
     #[test]
     fn area_weighting_favours_the_big_triangle() {
         // Vertex 0 between a large triangle facing +Z and a small one facing +X.
-        let positions = vec![Vec3::ZERO, Vec3::new(10.0, 0.0, 0.0), Vec3::new(0.0, 10.0, 0.0), Vec3::new(0.0, 0.0, -1.0), Vec3::new(0.0, 1.0, 0.0)];
+        let positions = vec![
+            Vec3::ZERO,
+            Vec3::new(10.0, 0.0, 0.0),
+            Vec3::new(0.0, 10.0, 0.0),
+            Vec3::new(0.0, 0.0, -1.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        ];
         let n = area_weighted_normals(&positions, &[[0, 1, 2], [0, 3, 4]]);
         // Cross products: (0,0,100) and (1,0,0) -> normalize((1, 0, 100)).
         assert!((n[0] - Vec3::new(1.0, 0.0, 100.0).normalize()).length() < 1e-6, "{}", n[0]);

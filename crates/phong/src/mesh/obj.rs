@@ -42,10 +42,9 @@ pub(crate) fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
         let m = &model.mesh;
         let pos = |i: u32| -> Result<Vec3> {
             let i = i as usize * 3;
-            m.positions
-                .get(i..i + 3)
-                .map(|p| Vec3::new(p[0], p[1], p[2]))
-                .ok_or_else(|| mesh_error(path, None, format!("a face indexes vertex {} of {}", i / 3 + 1, m.positions.len() / 3)))
+            m.positions.get(i..i + 3).map(|p| Vec3::new(p[0], p[1], p[2])).ok_or_else(|| {
+                mesh_error(path, None, format!("a face indexes vertex {} of {}", i / 3 + 1, m.positions.len() / 3))
+            })
         };
         if every_corner_has_a_normal {
             // One output vertex per distinct (position, normal) pair.
@@ -59,7 +58,11 @@ pub(crate) fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
                         positions.push(pos(p)?);
                         let k = n as usize * 3;
                         let nv = m.normals.get(k..k + 3).ok_or_else(|| {
-                            mesh_error(path, None, format!("a face indexes normal {} of {}", n + 1, m.normals.len() / 3))
+                            mesh_error(
+                                path,
+                                None,
+                                format!("a face indexes normal {} of {}", n + 1, m.normals.len() / 3),
+                            )
                         })?;
                         normals.push(Vec3::new(nv[0], nv[1], nv[2]));
                         corners.insert((p, n), next);
@@ -140,8 +143,12 @@ fn scan(bytes: &[u8]) -> std::result::Result<bool, (usize, String)> {
                     let fields: Vec<&str> = corner.split('/').collect();
                     let check = |field: &str, count: i64, what: &str| -> Option<String> {
                         match field.parse::<i64>() {
-                            Err(_) => Some(format!("'{corner}' is not a face corner; expected v, v/vt, v//vn or v/vt/vn")),
-                            Ok(0) => Some(format!("'{corner}': {what} index 0; OBJ indices start at 1 (or -1 from the end)")),
+                            Err(_) => {
+                                Some(format!("'{corner}' is not a face corner; expected v, v/vt, v//vn or v/vt/vn"))
+                            }
+                            Ok(0) => {
+                                Some(format!("'{corner}': {what} index 0; OBJ indices start at 1 (or -1 from the end)"))
+                            }
                             Ok(i) if i > count || -i > count => {
                                 Some(format!("'{corner}': {what} {i} does not exist; {count} defined so far"))
                             }
@@ -149,7 +156,10 @@ fn scan(bytes: &[u8]) -> std::result::Result<bool, (usize, String)> {
                         }
                     };
                     if fields.len() > 3 {
-                        return found(line, format!("'{corner}' is not a face corner; expected v, v/vt, v//vn or v/vt/vn"));
+                        return found(
+                            line,
+                            format!("'{corner}' is not a face corner; expected v, v/vt, v//vn or v/vt/vn"),
+                        );
                     }
                     if let Some(m) = check(fields[0], vertices, "vertex") {
                         return found(line, m);

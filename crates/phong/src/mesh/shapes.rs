@@ -39,9 +39,9 @@ pub fn builtin(spec: &str) -> Result<Mesh> {
     };
     let two = |default: (u32, u32), lo: (u32, u32), hi: u32| -> Result<(u32, u32)> {
         let Some(p) = params else { return Ok(default) };
-        let (a, b) = p
-            .split_once(['x', 'X'])
-            .ok_or_else(|| Error::Shape(format!("{spec}: expected {name}:AxB, e.g. {name}:{}x{}", default.0, default.1)))?;
+        let (a, b) = p.split_once(['x', 'X']).ok_or_else(|| {
+            Error::Shape(format!("{spec}: expected {name}:AxB, e.g. {name}:{}x{}", default.0, default.1))
+        })?;
         Ok((parse_count(spec, a, lo.0, hi)?, parse_count(spec, b, lo.1, hi)?))
     };
     let mut mesh = match name.as_str() {
@@ -308,7 +308,13 @@ mod tests {
 
     #[test]
     fn bad_specs_are_errors_that_say_why() {
-        for (spec, needle) in [("sphere:0x4", "from 3"), ("sphere:12", "AxB"), ("torus:axb", "whole number"), ("dodecahedron", "the shapes are"), ("cube:3", "the shapes are")] {
+        for (spec, needle) in [
+            ("sphere:0x4", "from 3"),
+            ("sphere:12", "AxB"),
+            ("torus:axb", "whole number"),
+            ("dodecahedron", "the shapes are"),
+            ("cube:3", "the shapes are"),
+        ] {
             let e = builtin(spec).unwrap_err().to_string();
             assert!(e.contains(needle), "{spec}: {e}");
         }

@@ -124,7 +124,16 @@ mod tests {
         let t = teapot(8);
         let axis = |p: Vec3| Vec3::new(p.x, 0.0, p.z);
         // Triangles of the body (well away from the axis, spout and handle): outward = away from the Y axis.
-        let body: Vec<_> = t.triangles.iter().filter(|tri| tri.iter().all(|&i| { let p = t.positions[i as usize]; axis(p).length() > 1.6 && p.x.abs() < 1.2 })).collect();
+        let body: Vec<_> = t
+            .triangles
+            .iter()
+            .filter(|tri| {
+                tri.iter().all(|&i| {
+                    let p = t.positions[i as usize];
+                    axis(p).length() > 1.6 && p.x.abs() < 1.2
+                })
+            })
+            .collect();
         assert!(body.len() > 50);
         assert!(body.iter().all(|tri| {
             let [a, b, c] = tri.map(|i| t.positions[i as usize]);

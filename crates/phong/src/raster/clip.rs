@@ -35,7 +35,7 @@ fn distances(p: Vec4) -> [f32; 6] {
 /// Outcode: bit `i` set when outside plane `i`.
 #[inline]
 fn outcode(p: Vec4) -> u8 {
-    distances(p).iter().enumerate().fold(0, |code, (i, &d)| code | (u8::from(!(d >= 0.0)) << i))
+    distances(p).iter().enumerate().fold(0, |code, (i, &d)| code | (u8::from(d < 0.0 || d.is_nan()) << i))
 }
 
 /// What clipping makes of one triangle.
@@ -57,8 +57,7 @@ pub(super) fn clip_triangle(p: [Vec4; 3]) -> Clipped {
     if codes[0] & codes[1] & codes[2] != 0 {
         return Clipped::Outside;
     }
-    let mut poly: Vec<ClipVertex> =
-        (0..3).map(|i| ClipVertex { pos: p[i], bary: Vec3::AXES[i] }).collect();
+    let mut poly: Vec<ClipVertex> = (0..3).map(|i| ClipVertex { pos: p[i], bary: Vec3::AXES[i] }).collect();
     let mut next = Vec::with_capacity(9);
     for plane in 0..6 {
         if (codes[0] | codes[1] | codes[2]) & (1 << plane) == 0 {

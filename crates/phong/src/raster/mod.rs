@@ -37,3 +37,6 @@ pub(crate) const SUBPIXEL_BITS: u32 = 8;
 pub(crate) const ONE: i64 = 1 << SUBPIXEL_BITS;
 /// Tile edge in pixels: a tile's visibility buffer (64 x 64 x 16 bytes = 64 KiB) stays in L2.
 pub(crate) const TILE: usize = 64;
+
+#[cfg(test)]
+mod tests;

@@ -7,7 +7,7 @@
 //! identically, and the top-left rule gives each pixel centre on it to exactly one of them.
 
 use super::clip::{clip_triangle, ClipVertex, Clipped};
-use super::{Cull, ONE, SUBPIXEL_BITS};
+use super::{Cull, ONE};
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
@@ -38,7 +38,13 @@ pub(crate) struct Setup {
 
 /// Sets up every triangle of `clip` (clip-space positions) indexed by `triangles`, in order
 /// (a clipped triangle gives its fan in order), dropping culled, empty and off-screen ones.
-pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], width: u32, height: u32, cull: Cull) -> Vec<Setup> {
+pub(crate) fn setup_triangles(
+    clip: &[Vec4],
+    triangles: &[[u32; 3]],
+    width: u32,
+    height: u32,
+    cull: Cull,
+) -> Vec<Setup> {
     // Chunks keep the output order independent of the thread count.
     triangles
         .par_chunks(4096)
@@ -125,7 +131,6 @@ fn setup_one(v: [ClipVertex; 3], prim: u32, width: u32, height: u32, cull: Cull)
     if x0 > x1 || y0 > y1 {
         return None;
     }
-    debug_assert!(SUBPIXEL_BITS == 8);
     Some(Setup {
         a,
         b,

@@ -20,7 +20,14 @@ pub(crate) fn source_barycentrics(s: &Setup, l: [f32; 3]) -> Vec3 {
 
 /// The colour of a pixel whose visible triangle is `s`, with screen weights `l`.
 #[inline]
-pub(crate) fn shade_pixel(t: &Transformed, s: &Setup, l: [f32; 3], shading: ShadingModel, specular: SpecularModel, light: &Light) -> Rgb {
+pub(crate) fn shade_pixel(
+    t: &Transformed,
+    s: &Setup,
+    l: [f32; 3],
+    shading: ShadingModel,
+    specular: SpecularModel,
+    light: &Light,
+) -> Rgb {
     let prim = s.prim as usize;
     match shading {
         ShadingModel::Flat => t.face_color[prim],

@@ -30,7 +30,11 @@ pub fn illuminate(p: Vec3, n: Vec3, light: &Light, material: &Material, specular
             SpecularModel::Phong => (2.0 * n_dot_l * n - l).dot(v), // R = reflect(-L, N)
             SpecularModel::Blinn => {
                 let h = l + v; // the lecture's H = L + V, normalised; zero length: no highlight
-                if h.length_squared() > 0.0 { n.dot(h.normalize()) } else { 0.0 }
+                if h.length_squared() > 0.0 {
+                    n.dot(h.normalize())
+                } else {
+                    0.0
+                }
             }
         };
         color += material.ks * light.ls * cos.max(0.0).powf(material.shininess);

@@ -77,9 +77,8 @@ pub(crate) fn transform(
                 );
             }
             ShadingModel::Flat => {
-                out.face_color.par_extend(
-                    mesh.triangles.par_iter().map(|t| flat_color(mesh, t, &view, &nm, light, m, specular)),
-                );
+                out.face_color
+                    .par_extend(mesh.triangles.par_iter().map(|t| flat_color(mesh, t, &view, &nm, light, m, specular)));
             }
         }
         out.triangles.extend(mesh.triangles.iter().map(|t| t.map(|i| i + base)));
@@ -93,7 +92,15 @@ pub(crate) fn transform(
 /// `normalize(cross(b - a, c - a))` taken to eye space by the normal matrix. (For a transform
 /// that keeps orientation this is the eye-space cross product; under a mirror it still
 /// points out of the surface.) Centroid and normal in f64, as the references compute them.
-fn flat_color(mesh: &Mesh, t: &[u32; 3], view: &Mat4, nm: &Mat3, light: &Light, m: &Material, specular: SpecularModel) -> Rgb {
+fn flat_color(
+    mesh: &Mesh,
+    t: &[u32; 3],
+    view: &Mat4,
+    nm: &Mat3,
+    light: &Light,
+    m: &Material,
+    specular: SpecularModel,
+) -> Rgb {
     let [a, b, c] = t.map(|i| mesh.positions[i as usize].as_dvec3());
     let centroid = ((a + b + c) / 3.0).as_vec3();
     let face = (b - a).cross(c - a).normalize_or_zero().as_vec3();

@@ -1,0 +1,147 @@
+//! The command line as a user meets it: defaults, standard output, the material list, and
+//! bad input, which must give one clear line on stderr, a non-zero exit and no output file.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn phong(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_phong")).current_dir(dir).args(args).output().unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn render_with_no_arguments_writes_the_gold_teapot() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = phong(dir.path(), &["render", "--size", "64x48"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = phong::Image::load_png(&dir.path().join("teapot.png")).unwrap();
+    assert_eq!((img.width, img.height), (64, 48));
+    // Gold: red > green > blue wherever the teapot is.
+    let lit: Vec<&[u8]> = img.data.chunks_exact(3).filter(|p| p != &[0, 0, 0]).collect();
+    assert!(lit.len() > 300 && lit.iter().all(|p| p[0] >= p[1] && p[1] >= p[2]));
+    assert!(stderr(&o).contains("wrote teapot.png"));
+}
+
+#[test]
+fn dash_writes_the_png_to_standard_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = phong(dir.path(), &["render", "cube", "-o", "-", "--size", "16x16", "-q"]);
+    assert!(o.status.success());
+    assert_eq!(&o.stdout[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(o.stderr.is_empty());
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+#[test]
+fn materials_lists_the_library() {
+    let o = phong(Path::new("."), &["materials"]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(text.lines().count(), 1 + 31);
+    assert!(text.lines().any(|l| l.starts_with("emerald") && l.contains("esmeralda") && l.contains("76.8")));
+    let o = phong(Path::new("."), &["materials", "--lecture"]);
+    assert_eq!(String::from_utf8(o.stdout).unwrap().lines().count(), 1 + 12);
+}
+
+#[test]
+fn flags_override_the_material_field_by_field() {
+    let dir = tempfile::tempdir().unwrap();
+    // All reflectance zero but ambient pure blue: the sphere is (0, 0, 255) wherever drawn.
+    let o = phong(
+        dir.path(),
+        &[
+            "render",
+            "sphere:16x8",
+            "--material",
+            "silver",
+            "--ka",
+            "0,0,1",
+            "--kd",
+            "0,0,0",
+            "--ks",
+            "0,0,0",
+            "--size",
+            "32x32",
+            "-o",
+            "s.png",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = phong::Image::load_png(&dir.path().join("s.png")).unwrap();
+    assert_eq!(img.pixel(16, 16), [0, 0, 255]);
+}
+
+#[test]
+fn bad_input_is_one_clear_line_and_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("bad.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n").unwrap();
+    std::fs::write(dir.path().join("empty.obj"), "# nothing\n").unwrap();
+    std::fs::write(dir.path().join("nan.obj"), "v 0 0 0\nv NaN 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    std::fs::create_dir(dir.path().join("adir.obj")).unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (&["render", "missing.obj"], "missing.obj"),
+        (&["render", "bad.obj"], "bad.obj:4"),
+        (&["render", "nan.obj"], "nan.obj:2"),
+        (&["render", "empty.obj"], "no triangles"),
+        (&["render", "adir.obj"], "adir.obj"),
+        (&["render", "dodecahedron"], "built-in shape"),
+        (&["render", "cube", "--material", "goldd"], "did you mean 'gold'"),
+        (&["render", "cube", "--size", "0x10"], "not from 1 to 16384"),
+        (&["render", "cube", "--size", "16385x10"], "not from 1 to 16384"),
+        (&["render", "cube", "--light", "1,nan,0"], "not a finite number"),
+        (&["render", "cube", "--eye", "0,inf,0"], "not a finite number"),
+        (&["render", "cube", "--eye", "0,3,0"], "parallel"),
+        (&["render", "cube", "--ka", "2,0,0"], "not in [0, 1]"),
+        (&["render", "cube", "--fov", "180"], "fov"),
+        (&["render", "cube", "--near", "5", "--far", "1"], "far"),
+    ];
+    for (args, needle) in cases {
+        let mut full = args.to_vec();
+        full.extend(["-o", "out.png"]);
+        let o = phong(dir.path(), &full);
+        let err = stderr(&o);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(err.trim().lines().count() <= 3, "{args:?}: not short: {err}");
+        assert!(!dir.path().join("out.png").exists(), "{args:?} left out.png");
+    }
+    // Nothing half-written either: only the files the test made.
+    let names: Vec<String> =
+        std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(names.len(), 4, "{names:?}");
+}
+
+#[test]
+fn an_existing_output_survives_a_failed_render() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("keep.png"), b"old").unwrap();
+    let o = phong(dir.path(), &["render", "cube", "--material", "nope", "-o", "keep.png"]);
+    assert!(!o.status.success());
+    assert_eq!(std::fs::read(dir.path().join("keep.png")).unwrap(), b"old");
+}
+
+#[test]
+fn export_writes_an_obj_that_renders_the_same() {
+    let dir = tempfile::tempdir().unwrap();
+    assert!(phong(dir.path(), &["export", "teapot:4", "-o", "t.obj"]).status.success());
+    for (input, out) in [("teapot:4", "a.png"), ("t.obj", "b.png")] {
+        let o = phong(dir.path(), &["render", input, "--size", "64x64", "-o", out]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    assert_eq!(std::fs::read(dir.path().join("a.png")).unwrap(), std::fs::read(dir.path().join("b.png")).unwrap());
+}
+
+#[test]
+fn the_readme_scene_file_renders() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/two-teapots.toml");
+    let o = phong(dir.path(), &["render", scene.to_str().unwrap(), "--size", "80x50", "-o", "s.png"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = phong::Image::load_png(&dir.path().join("s.png")).unwrap();
+    // Gold on the left, jade (green above red) on the right.
+    let (l, r) = (img.pixel(20, 30), img.pixel(60, 30));
+    assert!(l[0] > l[2] && r[1] > r[0], "{l:?} {r:?}");
+}

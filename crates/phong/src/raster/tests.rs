@@ -1,0 +1,156 @@
+//! Properties of the rasteriser, checked on the real stages (clip, setup, bin, rasterise):
+//! triangles that share edges cover every pixel exactly once, with or without clipping.
+
+use super::{rasterize_tile, setup_triangles, Bins, Cull, Visibility, EMPTY, TILE};
+use glam::{Vec3, Vec4};
+
+/// A small deterministic generator (xorshift), so failures reproduce.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f32 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 40) as f32 / (1u64 << 24) as f32
+    }
+}
+
+/// How many triangles cover each pixel, each triangle rasterised alone through the real path.
+fn coverage(clip: &[Vec4], triangles: &[[u32; 3]], w: u32, h: u32) -> Vec<u32> {
+    let setups = setup_triangles(clip, triangles, w, h, Cull::None);
+    let bins = Bins::new(&setups, w, h);
+    let mut count = vec![0u32; (w * h) as usize];
+    let mut vis = Visibility::new();
+    for (ti, list) in bins.lists.iter().enumerate() {
+        let (x0, y0) = ((ti % bins.tiles_x * TILE) as i32, (ti / bins.tiles_x * TILE) as i32);
+        let (tw, th) = ((w as i32 - x0).min(TILE as i32), (h as i32 - y0).min(TILE as i32));
+        for &s in list {
+            rasterize_tile(&mut vis, &setups, &[s], x0, y0, tw, th);
+            for y in 0..th {
+                for x in 0..tw {
+                    if vis.id[(y as usize) * TILE + x as usize] != EMPTY {
+                        count[((y0 + y) as u32 * w + (x0 + x) as u32) as usize] += 1;
+                    }
+                }
+            }
+        }
+    }
+    count
+}
+
+/// A grid of `n x n` cells over NDC [-1.2, 1.2]^2 (past the image on every side), vertices
+/// jittered to multiples of half a pixel (so many edges run exactly through pixel centres),
+/// each cell split along a random diagonal, each vertex given a random `w` (the projection
+/// is unchanged, the arithmetic is not).
+fn jittered_grid(rng: &mut Rng, n: usize, w: u32, h: u32) -> (Vec<Vec4>, Vec<[u32; 3]>) {
+    let mut clip = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let (mut x, mut y) = (-1.2 + 2.4 * i as f32 / n as f32, -1.2 + 2.4 * j as f32 / n as f32);
+            if i > 0 && i < n && j > 0 && j < n {
+                x += (rng.next() - 0.5) * 1.2 / n as f32;
+                y += (rng.next() - 0.5) * 1.2 / n as f32;
+            }
+            // Snap to half pixels in window space.
+            let snap =
+                |v: f32, size: u32| ((v * 0.5 + 0.5) * size as f32 * 2.0).round() / (size as f32 * 2.0) * 2.0 - 1.0;
+            let (x, y) = (snap(x, w), snap(y, h));
+            let ww = 0.5 + 2.0 * rng.next();
+            clip.push(Vec4::new(x * ww, y * ww, 0.3 * ww, ww));
+        }
+    }
+    let at = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let mut tris = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+            if rng.next() < 0.5 {
+                tris.extend([[a, b, c], [a, c, d]]);
+            } else {
+                tris.extend([[a, b, d], [b, c, d]]);
+            }
+        }
+    }
+    (clip, tris)
+}
+
+#[test]
+fn shared_edges_cover_every_pixel_exactly_once() {
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    for (w, h, n) in [(64, 64, 7), (97, 61, 13), (200, 130, 40), (1, 1, 3), (5, 300, 9)] {
+        let (clip, tris) = jittered_grid(&mut rng, n, w, h);
+        let count = coverage(&clip, &tris, w, h);
+        let wrong: Vec<usize> = (0..count.len()).filter(|&i| count[i] != 1).collect();
+        assert!(
+            wrong.is_empty(),
+            "{w}x{h}: {} pixels not covered exactly once, first at {:?} (count {})",
+            wrong.len(),
+            wrong.first().map(|&i| (i as u32 % w, i as u32 / w)),
+            count[wrong[0]]
+        );
+    }
+}
+
+#[test]
+fn a_fan_of_thin_triangles_around_a_pixel_centre_covers_it_once() {
+    // Many triangles meeting at one vertex placed exactly on a pixel centre.
+    let (w, h) = (33u32, 33u32);
+    let centre = Vec4::new(0.0, 0.0, 0.0, 1.0); // pixel (16, 16)'s centre is at NDC (1/33, -1/33): not this
+    let px = |x: f32, y: f32| Vec4::new((x + 0.5) / w as f32 * 2.0 - 1.0, 1.0 - (y + 0.5) / h as f32 * 2.0, 0.0, 1.0);
+    let mut clip = vec![px(16.0, 16.0), centre];
+    let k = 37;
+    for i in 0..k {
+        let a = std::f32::consts::TAU * i as f32 / k as f32;
+        clip.push(px(16.0 + 40.0 * a.cos(), 16.0 + 40.0 * a.sin()));
+    }
+    let tris: Vec<[u32; 3]> = (0..k).map(|i| [0, 2 + i as u32, 2 + ((i + 1) % k) as u32]).collect();
+    let count = coverage(&clip, &tris, w, h);
+    assert!(count.iter().all(|&c| c == 1), "{:?}", count.iter().filter(|&&c| c != 1).count());
+}
+
+#[test]
+fn a_plane_through_the_near_plane_is_clipped_not_dropped_and_stays_watertight() {
+    // The ground y = -1 from 5 units behind the camera to 50 ahead, in eye space, projected
+    // with a 45 degree camera: every pixel whose ray meets it is covered exactly once.
+    let (w, h) = (160u32, 120u32);
+    let proj = crate::Camera::default().clip_from_view(f64::from(w) / f64::from(h)).as_mat4();
+    let n = 24;
+    let mut clip = Vec::new();
+    let mut rng = Rng(7);
+    for j in 0..=n {
+        for i in 0..=n {
+            let x = -50.0 + 100.0 * i as f32 / n as f32 + (rng.next() - 0.5);
+            let z = 5.0 - 55.0 * j as f32 / n as f32 + (rng.next() - 0.5);
+            clip.push(proj * Vec3::new(x, -1.0, z).extend(1.0));
+        }
+    }
+    let at = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let mut tris = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            tris.extend([[at(i, j), at(i + 1, j), at(i + 1, j + 1)], [at(i, j), at(i + 1, j + 1), at(i, j + 1)]]);
+        }
+    }
+    let count = coverage(&clip, &tris, w, h);
+    assert!(count.iter().all(|&c| c <= 1), "double coverage");
+    // Rows well below the horizon look at ground at most ~30 units away: all covered.
+    for y in (h * 5 / 8)..h {
+        for x in 0..w {
+            assert_eq!(count[(y * w + x) as usize], 1, "pixel ({x}, {y}) not covered");
+        }
+    }
+    // And the rows above the horizon see no ground.
+    assert!(count[..(w * h / 2 - w) as usize].iter().all(|&c| c == 0));
+}
+
+#[test]
+fn culling_keeps_exactly_one_side() {
+    let (clip, tris) = jittered_grid(&mut Rng(3), 5, 32, 32);
+    let front = setup_triangles(&clip, &tris, 32, 32, Cull::Back).len();
+    let back = setup_triangles(&clip, &tris, 32, 32, Cull::Front).len();
+    let all = setup_triangles(&clip, &tris, 32, 32, Cull::None).len();
+    assert_eq!(front + back, all);
+    // The grid is counter-clockwise in NDC, so every triangle is a front face.
+    assert_eq!(back, 0);
+}

@@ -1,0 +1,154 @@
+//! The library end to end: closed-form images, independence from the thread count, sizes,
+//! and scene files.
+
+use glam::{DMat4, Vec3};
+use phong::{render, Camera, Image, Light, Material, Mesh, RenderOptions, Scene, ShadingModel, SpecularModel};
+use std::sync::Arc;
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(f)
+}
+
+fn options(width: u32, height: u32, shading: ShadingModel) -> RenderOptions {
+    RenderOptions { width, height, shading, ..RenderOptions::default() }
+}
+
+/// A plane facing the camera under a head-on light: N.L = 1, so flat shading gives
+/// Ka La + Kd Ld + Ks Ls = 0.1 + 0.3 + 0.2 = 0.6 -> 153 on every covered pixel (exponent 0
+/// makes the highlight Ks Ls wherever N.L > 0), and the background elsewhere.
+#[test]
+fn a_plane_under_a_head_on_light_is_ka_plus_kd_plus_ks() {
+    let m = Material { ka: Vec3::splat(0.1), kd: Vec3::splat(0.3), ks: Vec3::splat(0.2), shininess: 0.0 };
+    let mut scene = Scene::single(Mesh::load("plane").unwrap(), m);
+    scene.light = Light { position: Vec3::new(0.0, 0.0, 1e6), ..Light::default() };
+    scene.background = Vec3::new(0.0, 0.0, 1.0);
+    let img = render(&scene, &options(64, 64, ShadingModel::Flat)).unwrap();
+    assert_eq!(img.pixel(32, 32), [153; 3]);
+    assert_eq!(img.pixel(0, 0), [0, 0, 255]);
+    // The fitted plane spans [-1/sqrt 2, 1/sqrt 2] at distance 3 with fovy 45: the square's
+    // half size in pixels is 32 * (0.7071 / 3) / tan(22.5 deg) = 18.2.
+    let covered = img.data.chunks_exact(3).filter(|p| p == &[153, 153, 153]).count();
+    assert!((36 * 36..=37 * 37).contains(&covered), "{covered}");
+    // Per pixel, with the light at the eye and a real exponent, the pixel at the centre has
+    // R.V = 1 to within 1e-4, so it still gets 0.6 (up to rounding of the normalised vectors).
+    scene.objects[0].material.shininess = 30.0;
+    scene.light.position = Vec3::ZERO;
+    let img = render(&scene, &options(64, 64, ShadingModel::Phong)).unwrap();
+    assert!(img.pixel(32, 32).iter().all(|&c| c.abs_diff(153) <= 1), "{:?}", img.pixel(32, 32));
+}
+
+#[test]
+fn the_image_does_not_depend_on_the_thread_count() {
+    for (mesh, shading) in
+        [("teapot", ShadingModel::Phong), ("torus:64x48", ShadingModel::Gouraud), ("sphere:24x12", ShadingModel::Flat)]
+    {
+        let mut scene = Scene::single(Mesh::load(mesh).unwrap(), Material::named("jade").unwrap());
+        scene.camera.eye = Vec3::new(0.4, 0.9, 1.6); // close: some clipping, lots of overlap
+        let opts = RenderOptions { specular: SpecularModel::Blinn, ..options(333, 187, shading) };
+        let one = in_pool(1, || render(&scene, &opts).unwrap());
+        for threads in [2, 3, 8] {
+            assert!(one == in_pool(threads, || render(&scene, &opts).unwrap()), "{mesh}: {threads} threads differ");
+        }
+    }
+}
+
+#[test]
+fn any_size_from_one_pixel_and_any_aspect() {
+    let scene = Scene::single(Mesh::load("sphere:16x8").unwrap(), Material::default());
+    let img = render(&scene, &options(1, 1, ShadingModel::Phong)).unwrap();
+    assert_ne!(img.pixel(0, 0), [0, 0, 0], "the sphere covers the only pixel centre");
+    for (w, h) in [(1, 700), (700, 1), (65, 64), (129, 3)] {
+        let img = render(&scene, &options(w, h, ShadingModel::Gouraud)).unwrap();
+        assert_eq!(img.data.len(), (w * h * 3) as usize);
+    }
+    for (w, h) in [(0, 10), (10, 0), (phong::MAX_SIZE + 1, 1)] {
+        let e = render(&scene, &options(w, h, ShadingModel::Phong)).unwrap_err();
+        assert!(e.to_string().contains("not from 1 to 16384"), "{e}");
+    }
+}
+
+#[test]
+fn the_teapot_is_drawn_whole() {
+    // No cracks: along the body's middle row every pixel between the silhouette's ends is lit.
+    let scene = Scene::single(Mesh::load("teapot:4").unwrap(), Material::default());
+    let img = render(&scene, &options(256, 256, ShadingModel::Phong)).unwrap();
+    let row: Vec<bool> = (0..256).map(|x| img.pixel(x, 150) != [0, 0, 0]).collect();
+    let (first, last) = (row.iter().position(|&b| b).unwrap(), row.iter().rposition(|&b| b).unwrap());
+    assert!(last - first > 100);
+    assert!(row[first..=last].iter().all(|&b| b), "a gap in the teapot's row 150");
+}
+
+#[test]
+fn several_objects_occlude_each_other_by_depth() {
+    let mesh = Arc::new(Mesh::load("sphere:32x16").unwrap());
+    let red = Material { ka: Vec3::new(1.0, 0.0, 0.0), kd: Vec3::ZERO, ks: Vec3::ZERO, shininess: 1.0 };
+    let green = Material { ka: Vec3::new(0.0, 1.0, 0.0), ..red };
+    let fit = mesh.unit_sphere_fit();
+    let at = |z: f64| DMat4::from_translation(glam::DVec3::new(0.0, 0.0, z)) * fit;
+    let scene = Scene {
+        // The far (red) sphere is drawn second: depth, not order, decides.
+        objects: vec![
+            phong::Object { mesh: mesh.clone(), world_from_object: at(0.5), material: green },
+            phong::Object { mesh, world_from_object: at(-1.0), material: red },
+        ],
+        camera: Camera::default(),
+        light: Light::default(),
+        background: Vec3::ZERO,
+    };
+    let img: Image = render(&scene, &options(64, 64, ShadingModel::Flat)).unwrap();
+    assert_eq!(img.pixel(32, 32), [0, 255, 0]);
+}
+
+#[test]
+fn scene_files_describe_objects_camera_and_light() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("two.toml");
+    std::fs::write(
+        &path,
+        r#"
+size = [96, 64]
+shading = "gouraud"
+[camera]
+eye = [0, 0, 4]
+[light]
+position = [0, 0, 10]
+space = "world"
+[[object]]
+mesh = "cube"
+material = "Rubí"
+translate = [-1, 0, 0]
+scale = 0.5
+[[object]]
+mesh = "sphere:16x8"
+material = "jade"
+kd = [0, 0, 1]
+translate = [1, 0, 0]
+"#,
+    )
+    .unwrap();
+    let (scene, opts) = Scene::load_toml(&path).unwrap();
+    assert_eq!((opts.width, opts.height, opts.shading), (96, 64, ShadingModel::Gouraud));
+    assert_eq!(scene.objects.len(), 2);
+    assert_eq!(scene.objects[1].material.kd, Vec3::new(0.0, 0.0, 1.0));
+    assert_eq!(scene.objects[1].material.ka, Material::named("jade").unwrap().ka);
+    let img = render(&scene, &opts).unwrap();
+    let (left, right) = (img.pixel(24, 32), img.pixel(72, 32));
+    assert!(left[0] > left[2] && right[2] > right[0], "{left:?} {right:?}");
+
+    std::fs::write(&path, "size = [96, 64]\n[camera]\neye = [0, 0]\n").unwrap();
+    let e = Scene::load_toml(&path).unwrap_err().to_string();
+    assert!(e.contains("two.toml") && e.contains("line 3"), "{e}");
+    std::fs::write(&path, "[[object]]\nmesh = \"cube\"\nmaterial = \"unobtainium\"\n").unwrap();
+    assert!(Scene::load_toml(&path).unwrap_err().to_string().contains("unknown material"));
+    std::fs::write(&path, "[[object]]\nmesh = \"cube\"\ncolour = 3\n").unwrap();
+    assert!(Scene::load_toml(&path).unwrap_err().to_string().contains("unknown field"));
+}
+
+#[test]
+fn a_camera_inside_the_mesh_sees_its_inside() {
+    // From the centre of a sphere every pixel sees the (back-facing) inside: ambient only.
+    let mut scene = Scene::single(Mesh::load("sphere:32x16").unwrap(), Material::named("gold").unwrap());
+    scene.camera.eye = Vec3::new(0.0, 0.0, 0.01);
+    let img = render(&scene, &options(32, 32, ShadingModel::Phong)).unwrap();
+    assert!(img.data.chunks_exact(3).all(|p| p != [0, 0, 0]), "a hole in the inside view");
+}
