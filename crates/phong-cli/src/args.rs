@@ -24,6 +24,23 @@ pub enum Command {
     Materials(MaterialsArgs),
     /// Write a mesh (a built-in shape or a file) as OBJ with its normals, e.g. for another renderer.
     Export(ExportArgs),
+    /// Time the rendering of a scene: N frames after a warm-up, file loading and PNG excluded.
+    Bench(Box<BenchArgs>),
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub render: RenderArgs,
+    /// Timed frames.
+    #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub frames: u32,
+    /// Untimed frames first.
+    #[arg(long, default_value_t = 3)]
+    pub warmup: u32,
+    /// Print one JSON line (with `ms_median`) instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Args, Debug)]

@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 use crate::output::Image;
 use crate::raster::{rasterize_tile, setup_triangles, Bins, Cull, Visibility, TILE};
 use crate::scene::Scene;
-use crate::shading::fragment::shade_pixel;
+use crate::shading::fragment::{Scratch, Shader};
 use crate::shading::vertex::{transform, DrawObject};
 use crate::shading::{ShadingModel, SpecularModel};
 use rayon::prelude::*;
@@ -77,32 +77,40 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<Image> {
     let setups = setup_triangles(&transformed.clip, &transformed.triangles, width, height, options.cull);
     let bins = Bins::new(&setups, width, height);
 
-    let background = to_rgb8(scene.background);
+    let shader = Shader {
+        transformed: &transformed,
+        setups: &setups,
+        shading: options.shading,
+        specular: options.specular,
+        light: &light,
+        background: to_rgb8(scene.background),
+    };
     let (w, h) = (width as usize, height as usize);
     let mut data = vec![0u8; w * h * 3];
-    // One band of tiles per task: a band is a contiguous slice of the image.
+    // One band of tiles per task, a contiguous slice of the image; within a band each tile
+    // is a task too (rayon steals), so a few heavy tiles do not hold a whole band back.
     data.par_chunks_mut(TILE * w * 3).enumerate().for_each(|(ty, band)| {
-        let mut vis = Visibility::new();
         let y0 = ty * TILE;
         let th = TILE.min(h - y0);
-        for tx in 0..bins.tiles_x {
-            let x0 = tx * TILE;
-            let tw = TILE.min(w - x0);
-            let list = &bins.lists[ty * bins.tiles_x + tx];
-            rasterize_tile(&mut vis, &setups, list, x0 as i32, y0 as i32, tw as i32, th as i32);
+        let tiles: Vec<Vec<u8>> = (0..bins.tiles_x)
+            .into_par_iter()
+            .map_init(
+                || (Visibility::new(), Scratch::new()),
+                |(vis, scratch), tx| {
+                    let x0 = tx * TILE;
+                    let tw = TILE.min(w - x0);
+                    let list = &bins.lists[ty * bins.tiles_x + tx];
+                    rasterize_tile(vis, &setups, list, x0 as i32, y0 as i32, tw as i32, th as i32);
+                    let mut rgb = vec![0u8; tw * th * 3];
+                    shader.shade_tile(vis, scratch, x0 as i32, y0 as i32, tw, th, &mut rgb);
+                    rgb
+                },
+            )
+            .collect();
+        for (tx, rgb) in tiles.iter().enumerate() {
+            let (x0, tw) = (tx * TILE, TILE.min(w - tx * TILE));
             for y in 0..th {
-                let row = &mut band[3 * (y * w + x0)..3 * (y * w + x0 + tw)];
-                for (x, out) in row.chunks_exact_mut(3).enumerate() {
-                    let at = y * TILE + x;
-                    let id = vis.id[at];
-                    let rgb = if id == crate::raster::EMPTY {
-                        background
-                    } else {
-                        let s = &setups[id as usize];
-                        to_rgb8(shade_pixel(&transformed, s, vis.l[at], options.shading, options.specular, &light))
-                    };
-                    out.copy_from_slice(&rgb);
-                }
+                band[3 * (y * w + x0)..3 * (y * w + x0 + tw)].copy_from_slice(&rgb[3 * y * tw..3 * (y + 1) * tw]);
             }
         }
     });

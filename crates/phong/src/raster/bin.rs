@@ -2,7 +2,7 @@
 //! tiles can be rasterised independently (one thread per tile) and still draw triangles in
 //! the order the depth test's ties need.
 
-use super::{Setup, TILE};
+use super::{Setups, TILE};
 
 /// Per-tile lists of indices into the setup array.
 pub(crate) struct Bins {
@@ -14,11 +14,11 @@ pub(crate) struct Bins {
 
 impl Bins {
     /// Bins every setup by its pixel bounds.
-    pub(crate) fn new(setups: &[Setup], width: u32, height: u32) -> Self {
+    pub(crate) fn new(setups: &Setups, width: u32, height: u32) -> Self {
         let tiles_x = (width as usize).div_ceil(TILE);
         let tiles_y = (height as usize).div_ceil(TILE);
         let mut lists = vec![Vec::new(); tiles_x * tiles_y];
-        for (i, s) in setups.iter().enumerate() {
+        for (i, s) in setups.tris.iter().enumerate() {
             let [x0, y0, x1, y1] = s.bounds.map(|v| v as usize / TILE);
             for ty in y0..=y1 {
                 for tx in x0..=x1 {

@@ -5,71 +5,123 @@
 //! area at vertex `k`, so `E_k / area2` is vertex `k`'s screen-space barycentric weight. The
 //! functions are exact in 64-bit integers: two triangles sharing an edge evaluate it
 //! identically, and the top-left rule gives each pixel centre on it to exactly one of them.
+//!
+//! Depth and the perspective-correct barycentrics are affine (or ratios of affine) functions
+//! of the pixel position, so setup turns them into planes once per triangle; the rasteriser
+//! and the shader then evaluate a plane with two multiply-adds per pixel.
 
-use super::clip::{clip_triangle, ClipVertex, Clipped};
+use super::clip::{clip_triangle, Clipped};
 use super::{Cull, ONE};
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
+
+/// An affine function of the pixel position, `at + dx (x - x0) + dy (y - y0)`, where
+/// `(x0, y0)` is the top-left pixel of the triangle's bounds (so values stay small and f32
+/// keeps its precision at any image size).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Plane {
+    pub at: f32,
+    pub dx: f32,
+    pub dy: f32,
+}
+
+impl Plane {
+    /// The value at pixel `(x, y)`, given relative to the bounds' corner.
+    #[inline]
+    pub fn eval(&self, x: f32, y: f32) -> f32 {
+        self.at + self.dx * x + self.dy * y
+    }
+}
 
 /// A triangle ready to rasterise.
 #[derive(Clone, Debug)]
 pub(crate) struct Setup {
     /// Edge functions `E_k(X, Y) = a_k X + b_k Y + c_k` over fixed-point pixel coordinates,
-    /// positive inside.
-    pub a: [i64; 3],
-    pub b: [i64; 3],
+    /// `>= 0` inside: `c_k` includes the fill rule (one less on edges that are neither top
+    /// nor left, so their pixel centres fall outside).
+    pub a: [i32; 3],
+    pub b: [i32; 3],
     pub c: [i64; 3],
-    /// A pixel is covered when `E_k > threshold_k` for all `k`: `-1` (so `E >= 0`) on top and
-    /// left edges, `0` (so `E > 0`) on the others.
-    pub threshold: [i64; 3],
-    /// `1 / (2 area)` in fixed-point units.
-    pub inv_area2: f64,
     /// Inclusive pixel bounds `[x0, y0, x1, y1]`, within the image.
     pub bounds: [i32; 4],
-    /// Window depth of each vertex.
-    pub z: [f32; 3],
-    /// `1 / w` of each vertex, for perspective-correct interpolation.
-    pub inv_w: [f32; 3],
-    /// Barycentrics of each vertex in the source triangle (identity unless clipped).
-    pub bary: [Vec3; 3],
+    /// Window depth.
+    pub z: Plane,
+    /// Perspective-correct barycentrics: `b_k = num[k] / den` (k = 1, 2; `b_0 = 1 - b_1 - b_2`).
+    pub num: [Plane; 2],
+    pub den: Plane,
     /// Index of the source triangle.
     pub prim: u32,
+    /// For a piece of a clipped triangle: index into [`Setups::clipped`] of its vertices'
+    /// barycentrics in the source triangle; `u32::MAX` otherwise.
+    pub clipped: u32,
+}
+
+/// The set-up triangles of a frame, in draw order.
+pub(crate) struct Setups {
+    pub tris: Vec<Setup>,
+    /// Barycentrics of the vertices of clipped pieces, in their source triangle.
+    pub clipped: Vec<[Vec3; 3]>,
+}
+
+impl Setups {
+    /// The barycentrics in the source triangle of pixel `(x, y)` (relative to the bounds' corner).
+    #[inline]
+    pub fn source_barycentrics(&self, s: &Setup, x: f32, y: f32) -> Vec3 {
+        let den = s.den.eval(x, y);
+        let (b1, b2) = (s.num[0].eval(x, y) / den, s.num[1].eval(x, y) / den);
+        let b = Vec3::new(1.0 - b1 - b2, b1, b2);
+        if s.clipped == u32::MAX {
+            b
+        } else {
+            let m = &self.clipped[s.clipped as usize];
+            m[0] * b.x + m[1] * b.y + m[2] * b.z
+        }
+    }
 }
 
 /// Sets up every triangle of `clip` (clip-space positions) indexed by `triangles`, in order
 /// (a clipped triangle gives its fan in order), dropping culled, empty and off-screen ones.
-pub(crate) fn setup_triangles(
-    clip: &[Vec4],
-    triangles: &[[u32; 3]],
-    width: u32,
-    height: u32,
-    cull: Cull,
-) -> Vec<Setup> {
+pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], width: u32, height: u32, cull: Cull) -> Setups {
     // Chunks keep the output order independent of the thread count.
-    triangles
-        .par_chunks(4096)
+    const CHUNK: usize = 8192;
+    let parts: Vec<(Vec<Setup>, Vec<[Vec3; 3]>)> = triangles
+        .par_chunks(CHUNK)
         .enumerate()
-        .flat_map_iter(|(chunk, tris)| {
+        .map(|(chunk, tris)| {
             let mut out = Vec::with_capacity(tris.len());
+            let mut clipped = Vec::new();
             for (i, t) in tris.iter().enumerate() {
-                let prim = (chunk * 4096 + i) as u32;
+                let prim = (chunk * CHUNK + i) as u32;
                 let p = t.map(|v| clip[v as usize]);
                 match clip_triangle(p) {
-                    Clipped::Inside => {
-                        let v = [0, 1, 2].map(|k| ClipVertex { pos: p[k], bary: Vec3::AXES[k] });
-                        out.extend(setup_one(v, prim, width, height, cull));
-                    }
+                    Clipped::Inside => out.extend(setup_one(p, prim, u32::MAX, width, height, cull)),
                     Clipped::Outside => {}
                     Clipped::Polygon(poly) => {
                         for k in 1..poly.len() - 1 {
-                            out.extend(setup_one([poly[0], poly[k], poly[k + 1]], prim, width, height, cull));
+                            let v = [poly[0], poly[k], poly[k + 1]];
+                            let index = clipped.len() as u32;
+                            if let Some(s) = setup_one(v.map(|v| v.pos), prim, index, width, height, cull) {
+                                clipped.push(v.map(|v| v.bary));
+                                out.push(s);
+                            }
                         }
                     }
                 }
             }
-            out
+            (out, clipped)
         })
-        .collect()
+        .collect();
+    let total = parts.iter().map(|p| p.0.len()).sum();
+    let mut setups = Setups { tris: Vec::with_capacity(total), clipped: Vec::new() };
+    for (mut tris, clipped) in parts {
+        let base = setups.clipped.len() as u32;
+        for t in tris.iter_mut().filter(|t| t.clipped != u32::MAX) {
+            t.clipped += base;
+        }
+        setups.tris.append(&mut tris);
+        setups.clipped.extend(clipped);
+    }
+    setups
 }
 
 /// Whether an edge with inward normal `(a, b)` is a top or a left edge (y grows downwards):
@@ -80,14 +132,21 @@ fn is_top_left(a: i64, b: i64) -> bool {
     a > 0 || (a == 0 && b > 0)
 }
 
-fn setup_one(v: [ClipVertex; 3], prim: u32, width: u32, height: u32, cull: Cull) -> Option<Setup> {
+/// `round(v)` without a call into libm (x86-64's baseline has no rounding instruction);
+/// halves go away from zero.
+#[inline]
+fn round_to_i64(v: f32) -> i64 {
+    (v + 0.5f32.copysign(v)) as i64
+}
+
+fn setup_one(v: [Vec4; 3], prim: u32, clipped: u32, width: u32, height: u32, cull: Cull) -> Option<Setup> {
     let (w2, h2) = (width as f32 * 0.5, height as f32 * 0.5);
-    let inv_w = v.map(|v| 1.0 / v.pos.w);
+    let inv_w = v.map(|v| 1.0 / v.w);
     // Window coordinates: x right, y down (row 0 at the top), snapped to 1/256 pixel.
     let snap = |k: usize| {
-        let (x, y) = (v[k].pos.x * inv_w[k], v[k].pos.y * inv_w[k]);
+        let (x, y) = (v[k].x * inv_w[k], v[k].y * inv_w[k]);
         let (xw, yw) = (x * w2 + w2, h2 - y * h2);
-        ((xw * ONE as f32).round() as i64, (yw * ONE as f32).round() as i64)
+        (round_to_i64(xw * ONE as f32), round_to_i64(yw * ONE as f32))
     };
     let s = [snap(0), snap(1), snap(2)];
     let mut a = [0i64; 3];
@@ -113,12 +172,12 @@ fn setup_one(v: [ClipVertex; 3], prim: u32, width: u32, height: u32, cull: Cull)
         _ => {}
     }
     let sign = area2.signum();
+    let area2 = area2 * sign;
     for k in 0..3 {
         a[k] *= sign;
         b[k] *= sign;
         c[k] *= sign;
     }
-    let threshold = [0, 1, 2].map(|k| if is_top_left(a[k], b[k]) { -1 } else { 0 });
     // Pixel x is a candidate when its centre x * ONE + ONE / 2 lies within the snapped bounds.
     let half = ONE / 2;
     let lo = |m: i64| (m - half + ONE - 1).div_euclid(ONE);
@@ -131,16 +190,42 @@ fn setup_one(v: [ClipVertex; 3], prim: u32, width: u32, height: u32, cull: Cull)
     if x0 > x1 || y0 > y1 {
         return None;
     }
+    // Screen-space barycentric k at the centre of pixel (x0 + x, y0 + y) is
+    // E_k / area2 = (a_k ONE x + b_k ONE y + E_k(corner)) / area2: an affine function.
+    let (cx, cy) = (x0 * ONE + half, y0 * ONE + half);
+    let inv_area = 1.0 / area2 as f64;
+    let l = |k: usize| {
+        let at = (a[k] * cx + b[k] * cy + c[k]) as f64 * inv_area;
+        (at, (a[k] * ONE) as f64 * inv_area, (b[k] * ONE) as f64 * inv_area)
+    };
+    let ls = [l(0), l(1), l(2)];
+    let plane = |f: &dyn Fn(usize) -> f64| {
+        let (mut at, mut dx, mut dy) = (0.0, 0.0, 0.0);
+        for (k, &(lk, lx, ly)) in ls.iter().enumerate() {
+            at += lk * f(k);
+            dx += lx * f(k);
+            dy += ly * f(k);
+        }
+        Plane { at: at as f32, dx: dx as f32, dy: dy as f32 }
+    };
+    let z = v.map(|v| f64::from(v.z * (1.0 / v.w) * 0.5 + 0.5));
+    let iw = inv_w.map(f64::from);
+    let only = |k: usize| move |j: usize| if j == k { iw[j] } else { 0.0 };
+    // The fill rule, folded into c: a pixel on an edge that is neither top nor left is out.
+    for k in 0..3 {
+        if !is_top_left(a[k], b[k]) {
+            c[k] -= 1;
+        }
+    }
     Some(Setup {
-        a,
-        b,
+        a: a.map(|v| v as i32),
+        b: b.map(|v| v as i32),
         c,
-        threshold,
-        inv_area2: 1.0 / (area2 * sign) as f64,
         bounds: [x0 as i32, y0 as i32, x1 as i32, y1 as i32],
-        z: [0, 1, 2].map(|k| v[k].pos.z * inv_w[k] * 0.5 + 0.5),
-        inv_w,
-        bary: v.map(|v| v.bary),
+        z: plane(&|k| z[k]),
+        num: [plane(&only(1)), plane(&only(2))],
+        den: plane(&|k| iw[k]),
         prim,
+        clipped,
     })
 }

@@ -147,9 +147,9 @@ fn a_plane_through_the_near_plane_is_clipped_not_dropped_and_stays_watertight() 
 #[test]
 fn culling_keeps_exactly_one_side() {
     let (clip, tris) = jittered_grid(&mut Rng(3), 5, 32, 32);
-    let front = setup_triangles(&clip, &tris, 32, 32, Cull::Back).len();
-    let back = setup_triangles(&clip, &tris, 32, 32, Cull::Front).len();
-    let all = setup_triangles(&clip, &tris, 32, 32, Cull::None).len();
+    let front = setup_triangles(&clip, &tris, 32, 32, Cull::Back).tris.len();
+    let back = setup_triangles(&clip, &tris, 32, 32, Cull::Front).tris.len();
+    let all = setup_triangles(&clip, &tris, 32, 32, Cull::None).tris.len();
     assert_eq!(front + back, all);
     // The grid is counter-clockwise in NDC, so every triangle is a front face.
     assert_eq!(back, 0);

@@ -1,48 +1,134 @@
-//! The fragment stage: one colour per visible pixel, from the visibility buffer. The
-//! attributes of the source triangle are interpolated perspective-correct: the screen-space
-//! weights are divided by each vertex's `w` and renormalised, then mapped through the clipped
-//! triangle's barycentrics back to the source triangle's three vertices.
+//! The fragment stage: one colour per visible pixel of a tile, from its visibility buffer.
+//!
+//! Flat shading looks up its triangle's colour; Gouraud interpolates vertex colours; Phong
+//! interpolates eye-space position and normal, gathers them for the whole tile, then lights
+//! them eight at a time (`illuminate_x8`). Attributes are interpolated perspective-correct,
+//! from the source triangle's three vertices even when it was clipped.
 
-use super::{illuminate, ShadingModel, SpecularModel};
-use crate::color::Rgb;
+use super::illumination::{illuminate, illuminate_x8};
+use super::{ShadingModel, SpecularModel};
+use crate::color::{to_rgb8, Rgb};
 use crate::light::Light;
-use crate::raster::Setup;
+use crate::raster::{Setups, Visibility, EMPTY, TILE};
 use crate::shading::vertex::Transformed;
 use glam::Vec3;
+use wide::f32x8;
 
-/// The perspective-correct barycentrics in the source triangle, from screen weights `l`.
-#[inline]
-pub(crate) fn source_barycentrics(s: &Setup, l: [f32; 3]) -> Vec3 {
-    let q = Vec3::new(l[0] * s.inv_w[0], l[1] * s.inv_w[1], l[2] * s.inv_w[2]);
-    let q = q / q.element_sum();
-    s.bary[0] * q.x + s.bary[1] * q.y + s.bary[2] * q.z
+/// What shading a tile needs, shared by every tile of a frame.
+pub(crate) struct Shader<'a> {
+    pub transformed: &'a Transformed,
+    pub setups: &'a Setups,
+    pub shading: ShadingModel,
+    pub specular: SpecularModel,
+    pub light: &'a Light,
+    pub background: [u8; 3],
 }
 
-/// The colour of a pixel whose visible triangle is `s`, with screen weights `l`.
+/// Per-thread buffers for one tile of Phong shading, structure of arrays.
+pub(crate) struct Scratch {
+    p: [Vec<f32>; 3],
+    n: [Vec<f32>; 3],
+    material: Vec<u32>,
+    pixel: Vec<u32>,
+}
+
+impl Scratch {
+    pub(crate) fn new() -> Self {
+        let v = || Vec::with_capacity(TILE * TILE + 8);
+        Self { p: [v(), v(), v()], n: [v(), v(), v()], material: Vec::new(), pixel: Vec::new() }
+    }
+}
+
 #[inline]
-pub(crate) fn shade_pixel(
-    t: &Transformed,
-    s: &Setup,
-    l: [f32; 3],
-    shading: ShadingModel,
-    specular: SpecularModel,
-    light: &Light,
-) -> Rgb {
-    let prim = s.prim as usize;
-    match shading {
-        ShadingModel::Flat => t.face_color[prim],
-        ShadingModel::Gouraud => {
-            let b = source_barycentrics(s, l);
-            let [i, j, k] = t.triangles[prim].map(|v| v as usize);
-            t.vertex_color[i] * b.x + t.vertex_color[j] * b.y + t.vertex_color[k] * b.z
+fn put(out: &mut [u8], pixel: usize, rgb: [u8; 3]) {
+    out[3 * pixel..3 * pixel + 3].copy_from_slice(&rgb);
+}
+
+impl Shader<'_> {
+    /// Shades the `w x h` tile at `(x0, y0)` into `out` (`w * h` RGB pixels, row-major).
+    pub(crate) fn shade_tile(
+        &self,
+        vis: &Visibility,
+        scratch: &mut Scratch,
+        x0: i32,
+        y0: i32,
+        w: usize,
+        h: usize,
+        out: &mut [u8],
+    ) {
+        let t = self.transformed;
+        let tris = &self.setups.tris;
+        if self.shading == ShadingModel::Phong {
+            for v in scratch.p.iter_mut().chain(scratch.n.iter_mut()) {
+                v.clear();
+            }
+            scratch.material.clear();
+            scratch.pixel.clear();
         }
-        ShadingModel::Phong => {
-            let b = source_barycentrics(s, l);
-            let [i, j, k] = t.triangles[prim].map(|v| v as usize);
-            let p = t.eye_pos[i] * b.x + t.eye_pos[j] * b.y + t.eye_pos[k] * b.z;
-            let n = t.eye_normal[i] * b.x + t.eye_normal[j] * b.y + t.eye_normal[k] * b.z;
-            let material = &t.materials[t.material[prim] as usize];
-            illuminate(p, n, light, material, specular)
+        for y in 0..h {
+            for x in 0..w {
+                let (at, pixel) = (y * TILE + x, y * w + x);
+                let id = vis.id[at];
+                if id == EMPTY {
+                    put(out, pixel, self.background);
+                    continue;
+                }
+                let s = &tris[id as usize];
+                let prim = s.prim as usize;
+                if self.shading == ShadingModel::Flat {
+                    put(out, pixel, to_rgb8(t.face_color[prim]));
+                    continue;
+                }
+                let (fx, fy) = ((x0 + x as i32 - s.bounds[0]) as f32, (y0 + y as i32 - s.bounds[1]) as f32);
+                let b = self.setups.source_barycentrics(s, fx, fy);
+                let [i, j, k] = t.triangles[prim].map(|v| v as usize);
+                if self.shading == ShadingModel::Gouraud {
+                    let c = t.vertex_color[i] * b.x + t.vertex_color[j] * b.y + t.vertex_color[k] * b.z;
+                    put(out, pixel, to_rgb8(c));
+                    continue;
+                }
+                let p = t.eye_pos[i] * b.x + t.eye_pos[j] * b.y + t.eye_pos[k] * b.z;
+                let n = t.eye_normal[i] * b.x + t.eye_normal[j] * b.y + t.eye_normal[k] * b.z;
+                for (lane, v) in scratch.p.iter_mut().zip(p.to_array()) {
+                    lane.push(v);
+                }
+                for (lane, v) in scratch.n.iter_mut().zip(n.to_array()) {
+                    lane.push(v);
+                }
+                scratch.material.push(t.material[prim]);
+                scratch.pixel.push(pixel as u32);
+            }
+        }
+        if self.shading == ShadingModel::Phong {
+            self.light_gathered(scratch, out);
+        }
+    }
+
+    /// Lights the gathered Phong pixels, eight at a time where the eight share a material.
+    fn light_gathered(&self, s: &mut Scratch, out: &mut [u8]) {
+        let count = s.pixel.len();
+        let materials = &self.transformed.materials;
+        let mut start = 0;
+        while start < count {
+            let end = (start + 8).min(count);
+            let m = s.material[start];
+            if end - start == 8 && s.material[start..end].iter().all(|&x| x == m) {
+                let lane = |v: &[f32]| f32x8::from(<[f32; 8]>::try_from(&v[start..end]).unwrap());
+                let p = [lane(&s.p[0]), lane(&s.p[1]), lane(&s.p[2])];
+                let n = [lane(&s.n[0]), lane(&s.n[1]), lane(&s.n[2])];
+                let c = illuminate_x8(p, n, self.light, &materials[m as usize], self.specular).map(|c| c.to_array());
+                for i in 0..8 {
+                    put(out, s.pixel[start + i] as usize, to_rgb8(Vec3::new(c[0][i], c[1][i], c[2][i])));
+                }
+            } else {
+                for i in start..end {
+                    let p = Vec3::new(s.p[0][i], s.p[1][i], s.p[2][i]);
+                    let n = Vec3::new(s.n[0][i], s.n[1][i], s.n[2][i]);
+                    let c: Rgb = illuminate(p, n, self.light, &materials[s.material[i] as usize], self.specular);
+                    put(out, s.pixel[i] as usize, to_rgb8(c));
+                }
+            }
+            start = end;
         }
     }
 }

@@ -10,6 +10,7 @@ use crate::color::Rgb;
 use crate::light::Light;
 use crate::material::Material;
 use glam::Vec3;
+use wide::{f32x8, CmpGt};
 
 /// The colour of eye-space point `p` with normal `n` (any length > 0; it is normalised here),
 /// lit by `light` whose position is in eye space, clamped to `[0, 1]` per channel.
@@ -40,6 +41,55 @@ pub fn illuminate(p: Vec3, n: Vec3, light: &Light, material: &Material, specular
         color += material.ks * light.ls * cos.max(0.0).powf(material.shininess);
     }
     color.clamp(Vec3::ZERO, Vec3::ONE)
+}
+
+/// Eight points at once: three lanes of x, y, z.
+pub(crate) type Vec3x8 = [f32x8; 3];
+
+#[inline]
+fn dot8(a: Vec3x8, b: Vec3x8) -> f32x8 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// `v / |v|`, or zero where `|v| = 0` (as `Vec3::normalize_or_zero`).
+#[inline]
+fn normalize8(v: Vec3x8) -> Vec3x8 {
+    let len2 = dot8(v, v);
+    let inv = len2.cmp_gt(f32x8::ZERO).blend(f32x8::ONE / len2.sqrt(), f32x8::ZERO);
+    [v[0] * inv, v[1] * inv, v[2] * inv]
+}
+
+/// [`illuminate`] for eight points sharing one material: the same formulas, line for line,
+/// on 8-wide lanes (the per-pixel kernel of Phong shading). `pow` is `wide`'s polynomial
+/// `exp(s ln x)`, within a few ulp of libm's; `tests::simd_matches_scalar` holds the two
+/// together.
+#[inline]
+pub(crate) fn illuminate_x8(p: Vec3x8, n: Vec3x8, light: &Light, m: &Material, specular: SpecularModel) -> Vec3x8 {
+    let splat3 = |v: Vec3| [f32x8::splat(v.x), f32x8::splat(v.y), f32x8::splat(v.z)];
+    let n = normalize8(n);
+    let lp = splat3(light.position);
+    let l = normalize8([lp[0] - p[0], lp[1] - p[1], lp[2] - p[2]]);
+    let v = normalize8([-p[0], -p[1], -p[2]]);
+    let n_dot_l = dot8(n, l);
+    let lit = n_dot_l.cmp_gt(f32x8::ZERO);
+    let cos = match specular {
+        SpecularModel::Phong => {
+            let two_nl = n_dot_l + n_dot_l;
+            dot8([two_nl * n[0] - l[0], two_nl * n[1] - l[1], two_nl * n[2] - l[2]], v)
+        }
+        SpecularModel::Blinn => dot8(n, normalize8([l[0] + v[0], l[1] + v[1], l[2] + v[2]])),
+    };
+    let s = f32x8::splat(m.shininess);
+    let zero_pow = if m.shininess == 0.0 { f32x8::ONE } else { f32x8::ZERO }; // pow(0, 0) = 1
+    let highlight = cos.cmp_gt(f32x8::ZERO).blend(cos.pow_f32x8(s), zero_pow);
+    let highlight = lit.blend(highlight, f32x8::ZERO);
+    let diffuse = n_dot_l.max(f32x8::ZERO);
+    let (ambient, kd_ld, ks_ls) = (light.la * m.ka, m.kd * light.ld, m.ks * light.ls);
+    let channel = |i: usize| {
+        let c = f32x8::splat(ambient[i]) + f32x8::splat(kd_ld[i]) * diffuse + f32x8::splat(ks_ls[i]) * highlight;
+        c.max(f32x8::ZERO).min(f32x8::ONE)
+    };
+    [channel(0), channel(1), channel(2)]
 }
 
 #[cfg(test)]
@@ -127,6 +177,40 @@ mod tests {
         let light = light_at(p + Vec3::new(1.0, 0.0, 0.001)); // grazing
         let c = illuminate(p, Vec3::Z, &light, &mat(0.0, 0.0, 0.5, 0.0), SpecularModel::Phong);
         assert!((c.x - 0.5).abs() < 1e-6);
+    }
+
+    /// The 8-wide kernel agrees with the scalar definition to well under 1/255, over random
+    /// points, normals, lights and both specular models, including grazing and back-facing.
+    #[test]
+    fn simd_matches_scalar() {
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+        };
+        let mut worst = 0f32;
+        for round in 0..2000 {
+            let m = Material {
+                ka: Vec3::new(rnd().abs(), rnd().abs(), rnd().abs()) * 0.3,
+                kd: Vec3::new(rnd().abs(), rnd().abs(), rnd().abs()),
+                ks: Vec3::new(rnd().abs(), rnd().abs(), rnd().abs()),
+                shininess: if round % 50 == 0 { 0.0 } else { 128.0 * rnd().abs() },
+            };
+            let light = light_at(Vec3::new(rnd(), rnd(), rnd()) * 10.0);
+            let spec = if round % 2 == 0 { SpecularModel::Phong } else { SpecularModel::Blinn };
+            let pts: Vec<(Vec3, Vec3)> =
+                (0..8).map(|_| (Vec3::new(rnd(), rnd(), rnd() - 3.0), Vec3::new(rnd(), rnd(), rnd()))).collect();
+            let lane = |f: &dyn Fn(&(Vec3, Vec3)) -> f32| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&pts[i])));
+            let p = [lane(&|q| q.0.x), lane(&|q| q.0.y), lane(&|q| q.0.z)];
+            let n = [lane(&|q| q.1.x), lane(&|q| q.1.y), lane(&|q| q.1.z)];
+            let out = illuminate_x8(p, n, &light, &m, spec).map(|c| c.to_array());
+            for (i, (pi, ni)) in pts.iter().enumerate() {
+                let want = illuminate(*pi, *ni, &light, &m, spec);
+                let got = Vec3::new(out[0][i], out[1][i], out[2][i]);
+                worst = worst.max((want - got).abs().max_element());
+            }
+        }
+        assert!(worst < 1e-4, "worst difference {worst}");
     }
 
     #[test]
