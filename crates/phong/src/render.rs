@@ -4,7 +4,7 @@
 use crate::color::to_rgb8;
 use crate::error::{Error, Result};
 use crate::output::Image;
-use crate::raster::{rasterize_tile, setup_triangles, Bins, Cull, Visibility, TILE};
+use crate::raster::{rasterize_tile, setup_triangles, Bins, Cull, Target, Visibility, TILE};
 use crate::scene::Scene;
 use crate::shading::fragment::{Scratch, Shader};
 use crate::shading::vertex::{transform, DrawObject};
@@ -74,7 +74,9 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<Image> {
         .collect();
 
     let transformed = transform(&objects, &clip_from_view, &light, options.shading, options.specular);
-    let setups = setup_triangles(&transformed.clip, &transformed.triangles, width, height, options.cull);
+    let barycentrics = options.shading != ShadingModel::Flat;
+    let target = Target { width, height, cull: options.cull, barycentrics };
+    let setups = setup_triangles(&transformed.clip, &transformed.triangles, target);
     let bins = Bins::new(&setups, width, height);
 
     let shader = Shader {
@@ -100,6 +102,11 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<Image> {
                     let x0 = tx * TILE;
                     let tw = TILE.min(w - x0);
                     let list = &bins.lists[ty * bins.tiles_x + tx];
+                    if list.is_empty() {
+                        // Nothing here: no clearing, rasterising or shading (at 1080p most
+                        // tiles of a centred mesh are empty).
+                        return shader.background.repeat(tw * th);
+                    }
                     rasterize_tile(vis, &setups, list, x0 as i32, y0 as i32, tw as i32, th as i32);
                     let mut rgb = vec![0u8; tw * th * 3];
                     shader.shade_tile(vis, scratch, x0 as i32, y0 as i32, tw, th, &mut rgb);

@@ -67,8 +67,8 @@ impl Setups {
     /// The barycentrics in the source triangle of pixel `(x, y)` (relative to the bounds' corner).
     #[inline]
     pub fn source_barycentrics(&self, s: &Setup, x: f32, y: f32) -> Vec3 {
-        let den = s.den.eval(x, y);
-        let (b1, b2) = (s.num[0].eval(x, y) / den, s.num[1].eval(x, y) / den);
+        let inv = 1.0 / s.den.eval(x, y);
+        let (b1, b2) = (s.num[0].eval(x, y) * inv, s.num[1].eval(x, y) * inv);
         let b = Vec3::new(1.0 - b1 - b2, b1, b2);
         if s.clipped == u32::MAX {
             b
@@ -79,9 +79,19 @@ impl Setups {
     }
 }
 
+/// What setup is for: the image size, which faces to skip, whether the fragment stage will
+/// need perspective-correct barycentrics (Gouraud and Phong do, flat does not).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Target {
+    pub width: u32,
+    pub height: u32,
+    pub cull: Cull,
+    pub barycentrics: bool,
+}
+
 /// Sets up every triangle of `clip` (clip-space positions) indexed by `triangles`, in order
 /// (a clipped triangle gives its fan in order), dropping culled, empty and off-screen ones.
-pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], width: u32, height: u32, cull: Cull) -> Setups {
+pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Target) -> Setups {
     // Chunks keep the output order independent of the thread count.
     const CHUNK: usize = 8192;
     let parts: Vec<(Vec<Setup>, Vec<[Vec3; 3]>)> = triangles
@@ -94,13 +104,13 @@ pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], width: u32,
                 let prim = (chunk * CHUNK + i) as u32;
                 let p = t.map(|v| clip[v as usize]);
                 match clip_triangle(p) {
-                    Clipped::Inside => out.extend(setup_one(p, prim, u32::MAX, width, height, cull)),
+                    Clipped::Inside => out.extend(setup_one(p, prim, u32::MAX, &target)),
                     Clipped::Outside => {}
                     Clipped::Polygon(poly) => {
                         for k in 1..poly.len() - 1 {
                             let v = [poly[0], poly[k], poly[k + 1]];
                             let index = clipped.len() as u32;
-                            if let Some(s) = setup_one(v.map(|v| v.pos), prim, index, width, height, cull) {
+                            if let Some(s) = setup_one(v.map(|v| v.pos), prim, index, &target) {
                                 clipped.push(v.map(|v| v.bary));
                                 out.push(s);
                             }
@@ -139,7 +149,8 @@ fn round_to_i64(v: f32) -> i64 {
     (v + 0.5f32.copysign(v)) as i64
 }
 
-fn setup_one(v: [Vec4; 3], prim: u32, clipped: u32, width: u32, height: u32, cull: Cull) -> Option<Setup> {
+fn setup_one(v: [Vec4; 3], prim: u32, clipped: u32, target: &Target) -> Option<Setup> {
+    let Target { width, height, cull, barycentrics } = *target;
     let (w2, h2) = (width as f32 * 0.5, height as f32 * 0.5);
     let inv_w = v.map(|v| 1.0 / v.w);
     // Window coordinates: x right, y down (row 0 at the top), snapped to 1/256 pixel.
@@ -191,26 +202,26 @@ fn setup_one(v: [Vec4; 3], prim: u32, clipped: u32, width: u32, height: u32, cul
         return None;
     }
     // Screen-space barycentric k at the centre of pixel (x0 + x, y0 + y) is
-    // E_k / area2 = (a_k ONE x + b_k ONE y + E_k(corner)) / area2: an affine function.
+    // E_k / area2 = (a_k ONE x + b_k ONE y + E_k(corner)) / area2: an affine function, and so
+    // is any sum of the l_k weighted by per-vertex values.
     let (cx, cy) = (x0 * ONE + half, y0 * ONE + half);
     let inv_area = 1.0 / area2 as f64;
-    let l = |k: usize| {
-        let at = (a[k] * cx + b[k] * cy + c[k]) as f64 * inv_area;
-        (at, (a[k] * ONE) as f64 * inv_area, (b[k] * ONE) as f64 * inv_area)
+    let l_at = [0, 1, 2].map(|k| (a[k] * cx + b[k] * cy + c[k]) as f64 * inv_area);
+    let l_dx = a.map(|a| (a * ONE) as f64 * inv_area);
+    let l_dy = b.map(|b| (b * ONE) as f64 * inv_area);
+    let weighted = |w: [f64; 3]| Plane {
+        at: (l_at[0] * w[0] + l_at[1] * w[1] + l_at[2] * w[2]) as f32,
+        dx: (l_dx[0] * w[0] + l_dx[1] * w[1] + l_dx[2] * w[2]) as f32,
+        dy: (l_dy[0] * w[0] + l_dy[1] * w[1] + l_dy[2] * w[2]) as f32,
     };
-    let ls = [l(0), l(1), l(2)];
-    let plane = |f: &dyn Fn(usize) -> f64| {
-        let (mut at, mut dx, mut dy) = (0.0, 0.0, 0.0);
-        for (k, &(lk, lx, ly)) in ls.iter().enumerate() {
-            at += lk * f(k);
-            dx += lx * f(k);
-            dy += ly * f(k);
-        }
-        Plane { at: at as f32, dx: dx as f32, dy: dy as f32 }
-    };
-    let z = v.map(|v| f64::from(v.z * (1.0 / v.w) * 0.5 + 0.5));
+    let z = weighted(v.map(|v| f64::from(v.z * (1.0 / v.w) * 0.5 + 0.5)));
     let iw = inv_w.map(f64::from);
-    let only = |k: usize| move |j: usize| if j == k { iw[j] } else { 0.0 };
+    // Perspective-correct barycentrics (only the Gouraud and Phong fragment stages need them).
+    let (num, den) = if barycentrics {
+        ([weighted([0.0, iw[1], 0.0]), weighted([0.0, 0.0, iw[2]])], weighted(iw))
+    } else {
+        ([Plane::default(); 2], Plane::default())
+    };
     // The fill rule, folded into c: a pixel on an edge that is neither top nor left is out.
     for k in 0..3 {
         if !is_top_left(a[k], b[k]) {
@@ -222,9 +233,9 @@ fn setup_one(v: [Vec4; 3], prim: u32, clipped: u32, width: u32, height: u32, cul
         b: b.map(|v| v as i32),
         c,
         bounds: [x0 as i32, y0 as i32, x1 as i32, y1 as i32],
-        z: plane(&|k| z[k]),
-        num: [plane(&only(1)), plane(&only(2))],
-        den: plane(&|k| iw[k]),
+        z,
+        num,
+        den,
         prim,
         clipped,
     })

@@ -1,7 +1,11 @@
 //! Properties of the rasteriser, checked on the real stages (clip, setup, bin, rasterise):
 //! triangles that share edges cover every pixel exactly once, with or without clipping.
 
-use super::{rasterize_tile, setup_triangles, Bins, Cull, Visibility, EMPTY, TILE};
+use super::{rasterize_tile, setup_triangles, Bins, Cull, Target, Visibility, EMPTY, TILE};
+
+fn target(width: u32, height: u32, cull: Cull) -> Target {
+    Target { width, height, cull, barycentrics: true }
+}
 use glam::{Vec3, Vec4};
 
 /// A small deterministic generator (xorshift), so failures reproduce.
@@ -18,7 +22,7 @@ impl Rng {
 
 /// How many triangles cover each pixel, each triangle rasterised alone through the real path.
 fn coverage(clip: &[Vec4], triangles: &[[u32; 3]], w: u32, h: u32) -> Vec<u32> {
-    let setups = setup_triangles(clip, triangles, w, h, Cull::None);
+    let setups = setup_triangles(clip, triangles, target(w, h, Cull::None));
     let bins = Bins::new(&setups, w, h);
     let mut count = vec![0u32; (w * h) as usize];
     let mut vis = Visibility::new();
@@ -29,7 +33,7 @@ fn coverage(clip: &[Vec4], triangles: &[[u32; 3]], w: u32, h: u32) -> Vec<u32> {
             rasterize_tile(&mut vis, &setups, &[s], x0, y0, tw, th);
             for y in 0..th {
                 for x in 0..tw {
-                    if vis.id[(y as usize) * TILE + x as usize] != EMPTY {
+                    if vis.id((y as usize) * TILE + x as usize) != EMPTY {
                         count[((y0 + y) as u32 * w + (x0 + x) as u32) as usize] += 1;
                     }
                 }
@@ -147,9 +151,9 @@ fn a_plane_through_the_near_plane_is_clipped_not_dropped_and_stays_watertight() 
 #[test]
 fn culling_keeps_exactly_one_side() {
     let (clip, tris) = jittered_grid(&mut Rng(3), 5, 32, 32);
-    let front = setup_triangles(&clip, &tris, 32, 32, Cull::Back).tris.len();
-    let back = setup_triangles(&clip, &tris, 32, 32, Cull::Front).tris.len();
-    let all = setup_triangles(&clip, &tris, 32, 32, Cull::None).tris.len();
+    let front = setup_triangles(&clip, &tris, target(32, 32, Cull::Back)).tris.len();
+    let back = setup_triangles(&clip, &tris, target(32, 32, Cull::Front)).tris.len();
+    let all = setup_triangles(&clip, &tris, target(32, 32, Cull::None)).tris.len();
     assert_eq!(front + back, all);
     // The grid is counter-clockwise in NDC, so every triangle is a front face.
     assert_eq!(back, 0);

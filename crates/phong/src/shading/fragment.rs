@@ -24,7 +24,8 @@ pub(crate) struct Shader<'a> {
     pub background: [u8; 3],
 }
 
-/// Per-thread buffers for one tile of Phong shading, structure of arrays.
+/// Per-thread buffers for one tile of Phong shading, structure of arrays, written by index
+/// (pushing onto eight vectors per pixel cost a third of the gather).
 pub(crate) struct Scratch {
     p: [Vec<f32>; 3],
     n: [Vec<f32>; 3],
@@ -34,8 +35,8 @@ pub(crate) struct Scratch {
 
 impl Scratch {
     pub(crate) fn new() -> Self {
-        let v = || Vec::with_capacity(TILE * TILE + 8);
-        Self { p: [v(), v(), v()], n: [v(), v(), v()], material: Vec::new(), pixel: Vec::new() }
+        let v = || vec![0.0; TILE * TILE];
+        Self { p: [v(), v(), v()], n: [v(), v(), v()], material: vec![0; TILE * TILE], pixel: vec![0; TILE * TILE] }
     }
 }
 
@@ -46,6 +47,7 @@ fn put(out: &mut [u8], pixel: usize, rgb: [u8; 3]) {
 
 impl Shader<'_> {
     /// Shades the `w x h` tile at `(x0, y0)` into `out` (`w * h` RGB pixels, row-major).
+    #[expect(clippy::too_many_arguments, reason = "a tile's position, size and buffers")]
     pub(crate) fn shade_tile(
         &self,
         vis: &Visibility,
@@ -58,25 +60,20 @@ impl Shader<'_> {
     ) {
         let t = self.transformed;
         let tris = &self.setups.tris;
-        if self.shading == ShadingModel::Phong {
-            for v in scratch.p.iter_mut().chain(scratch.n.iter_mut()) {
-                v.clear();
-            }
-            scratch.material.clear();
-            scratch.pixel.clear();
-        }
+        let mut gathered = 0;
         for y in 0..h {
-            for x in 0..w {
-                let (at, pixel) = (y * TILE + x, y * w + x);
-                let id = vis.id[at];
+            let texels = &vis.texel[y * TILE..y * TILE + w];
+            let row = &mut out[3 * y * w..3 * (y + 1) * w];
+            for (x, (&texel, rgb)) in texels.iter().zip(row.chunks_exact_mut(3)).enumerate() {
+                let id = texel as u32;
                 if id == EMPTY {
-                    put(out, pixel, self.background);
+                    rgb.copy_from_slice(&self.background);
                     continue;
                 }
                 let s = &tris[id as usize];
                 let prim = s.prim as usize;
                 if self.shading == ShadingModel::Flat {
-                    put(out, pixel, to_rgb8(t.face_color[prim]));
+                    rgb.copy_from_slice(&t.face_rgb8[prim]);
                     continue;
                 }
                 let (fx, fy) = ((x0 + x as i32 - s.bounds[0]) as f32, (y0 + y as i32 - s.bounds[1]) as f32);
@@ -84,29 +81,26 @@ impl Shader<'_> {
                 let [i, j, k] = t.triangles[prim].map(|v| v as usize);
                 if self.shading == ShadingModel::Gouraud {
                     let c = t.vertex_color[i] * b.x + t.vertex_color[j] * b.y + t.vertex_color[k] * b.z;
-                    put(out, pixel, to_rgb8(c));
+                    rgb.copy_from_slice(&to_rgb8(c));
                     continue;
                 }
                 let p = t.eye_pos[i] * b.x + t.eye_pos[j] * b.y + t.eye_pos[k] * b.z;
                 let n = t.eye_normal[i] * b.x + t.eye_normal[j] * b.y + t.eye_normal[k] * b.z;
-                for (lane, v) in scratch.p.iter_mut().zip(p.to_array()) {
-                    lane.push(v);
-                }
-                for (lane, v) in scratch.n.iter_mut().zip(n.to_array()) {
-                    lane.push(v);
-                }
-                scratch.material.push(t.material[prim]);
-                scratch.pixel.push(pixel as u32);
+                let g = gathered;
+                (scratch.p[0][g], scratch.p[1][g], scratch.p[2][g]) = (p.x, p.y, p.z);
+                (scratch.n[0][g], scratch.n[1][g], scratch.n[2][g]) = (n.x, n.y, n.z);
+                scratch.material[g] = t.material[prim];
+                scratch.pixel[g] = (y * w + x) as u32;
+                gathered += 1;
             }
         }
-        if self.shading == ShadingModel::Phong {
-            self.light_gathered(scratch, out);
+        if gathered > 0 {
+            self.light_gathered(scratch, gathered, out);
         }
     }
 
     /// Lights the gathered Phong pixels, eight at a time where the eight share a material.
-    fn light_gathered(&self, s: &mut Scratch, out: &mut [u8]) {
-        let count = s.pixel.len();
+    fn light_gathered(&self, s: &Scratch, count: usize, out: &mut [u8]) {
         let materials = &self.transformed.materials;
         let mut start = 0;
         while start < count {
@@ -117,8 +111,8 @@ impl Shader<'_> {
                 let p = [lane(&s.p[0]), lane(&s.p[1]), lane(&s.p[2])];
                 let n = [lane(&s.n[0]), lane(&s.n[1]), lane(&s.n[2])];
                 let c = illuminate_x8(p, n, self.light, &materials[m as usize], self.specular).map(|c| c.to_array());
-                for i in 0..8 {
-                    put(out, s.pixel[start + i] as usize, to_rgb8(Vec3::new(c[0][i], c[1][i], c[2][i])));
+                for (i, &pixel) in s.pixel[start..end].iter().enumerate() {
+                    put(out, pixel as usize, to_rgb8(Vec3::new(c[0][i], c[1][i], c[2][i])));
                 }
             } else {
                 for i in start..end {

@@ -92,6 +92,38 @@ pub(crate) fn illuminate_x8(p: Vec3x8, n: Vec3x8, light: &Light, m: &Material, s
     [channel(0), channel(1), channel(2)]
 }
 
+/// [`illuminate`] for many points with one material, eight at a time, in parallel: the
+/// vertex stage's lighting (Gouraud's vertices, flat shading's centroids).
+pub(crate) fn illuminate_many(
+    points: &[Vec3],
+    normals: &[Vec3],
+    light: &Light,
+    m: &Material,
+    specular: SpecularModel,
+) -> Vec<Rgb> {
+    use rayon::prelude::*;
+    let mut out = vec![Vec3::ZERO; points.len()];
+    out.par_chunks_mut(8 * 512).zip(points.par_chunks(8 * 512)).zip(normals.par_chunks(8 * 512)).for_each(
+        |((out, points), normals)| {
+            let mut i = 0;
+            while i + 8 <= points.len() {
+                let lane = |f: &dyn Fn(usize) -> f32| f32x8::from(std::array::from_fn::<f32, 8, _>(|k| f(i + k)));
+                let p = [lane(&|k| points[k].x), lane(&|k| points[k].y), lane(&|k| points[k].z)];
+                let n = [lane(&|k| normals[k].x), lane(&|k| normals[k].y), lane(&|k| normals[k].z)];
+                let c = illuminate_x8(p, n, light, m, specular).map(|c| c.to_array());
+                for k in 0..8 {
+                    out[i + k] = Vec3::new(c[0][k], c[1][k], c[2][k]);
+                }
+                i += 8;
+            }
+            for k in i..points.len() {
+                out[k] = illuminate(points[k], normals[k], light, m, specular);
+            }
+        },
+    );
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -3,7 +3,8 @@
 //! flat gets one colour per triangle (lit at its centroid), Gouraud one colour per vertex,
 //! Phong the eye-space position and normal per vertex, to be interpolated and lit per pixel.
 
-use super::{illuminate, ShadingModel, SpecularModel};
+use super::illumination::illuminate_many;
+use super::{ShadingModel, SpecularModel};
 use crate::color::Rgb;
 use crate::light::Light;
 use crate::material::Material;
@@ -31,8 +32,9 @@ pub(crate) struct Transformed {
     pub vertex_color: Vec<Rgb>,
     /// Triangles, indexing the per-vertex arrays.
     pub triangles: Vec<[u32; 3]>,
-    /// Lit colour per triangle (flat).
+    /// Lit colour per triangle (flat), and as written to the image.
     pub face_color: Vec<Rgb>,
+    pub face_rgb8: Vec<[u8; 3]>,
     /// Index into `materials` per triangle (Phong).
     pub material: Vec<u32>,
     /// The objects' materials.
@@ -70,41 +72,36 @@ pub(crate) fn transform(
                 out.eye_normal.par_extend(mesh.normals.par_iter().map(|n| nm * *n));
             }
             ShadingModel::Gouraud => {
-                out.vertex_color.par_extend(
-                    eye.par_iter()
-                        .zip(&mesh.normals)
-                        .map(|(e, n)| illuminate(e.truncate(), nm * *n, light, m, specular)),
-                );
+                let p: Vec<Vec3> = eye.par_iter().map(|e| e.truncate()).collect();
+                let n: Vec<Vec3> = mesh.normals.par_iter().map(|n| nm * *n).collect();
+                out.vertex_color.extend(illuminate_many(&p, &n, light, m, specular));
             }
             ShadingModel::Flat => {
-                out.face_color
-                    .par_extend(mesh.triangles.par_iter().map(|t| flat_color(mesh, t, &view, &nm, light, m, specular)));
+                let (p, n): (Vec<Vec3>, Vec<Vec3>) =
+                    mesh.triangles.par_iter().map(|t| flat_point(mesh, t, &view, &nm)).unzip();
+                out.face_color.extend(illuminate_many(&p, &n, light, m, specular));
             }
         }
         out.triangles.extend(mesh.triangles.iter().map(|t| t.map(|i| i + base)));
+        if shading == ShadingModel::Flat {
+            out.face_rgb8 = out.face_color.iter().map(|&c| crate::color::to_rgb8(c)).collect();
+        }
         out.material.extend(std::iter::repeat_n(index as u32, mesh.triangles.len()));
         out.materials.push(*m);
     }
     out
 }
 
-/// MODEL.md's flat shading: lit once, at the centroid, with the face normal
-/// `normalize(cross(b - a, c - a))` taken to eye space by the normal matrix. (For a transform
-/// that keeps orientation this is the eye-space cross product; under a mirror it still
-/// points out of the surface.) Centroid and normal in f64, as the references compute them.
-fn flat_color(
-    mesh: &Mesh,
-    t: &[u32; 3],
-    view: &Mat4,
-    nm: &Mat3,
-    light: &Light,
-    m: &Material,
-    specular: SpecularModel,
-) -> Rgb {
+/// Where MODEL.md's flat shading lights a triangle: once, at the centroid, with the face
+/// normal `normalize(cross(b - a, c - a))` taken to eye space by the normal matrix. (For a
+/// transform that keeps orientation this is the eye-space cross product; under a mirror it
+/// still points out of the surface.) Centroid and normal in f64, as the references compute
+/// them. Returns the eye-space point and normal.
+fn flat_point(mesh: &Mesh, t: &[u32; 3], view: &Mat4, nm: &Mat3) -> (Vec3, Vec3) {
     let [a, b, c] = t.map(|i| mesh.positions[i as usize].as_dvec3());
     let centroid = ((a + b + c) / 3.0).as_vec3();
     let face = (b - a).cross(c - a).normalize_or_zero().as_vec3();
-    illuminate(view.transform_point3(centroid), *nm * face, light, m, specular)
+    (view.transform_point3(centroid), *nm * face)
 }
 
 #[cfg(test)]

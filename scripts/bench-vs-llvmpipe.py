@@ -1,0 +1,70 @@
+#!/usr/bin/env python3
+"""phong against OpenGL on Mesa's llvmpipe (shared/peers/gl_ref.py), side by side.
+
+  python3 scripts/bench-vs-llvmpipe.py [--frames 30] [--reps 3] [--threads 2] [--quick]
+
+The issue's matrix: {sphere:128x80, torus:256x196} x {512x512, 1920x1080} x
+{flat, gouraud, phong} x {phong, blinn specular}, on the exact meshes gl_ref.py writes
+(--write-obj), both renderers with the same thread count. Each rep runs llvmpipe then phong
+back to back, case by case (alternating, so load on this shared machine hits both alike);
+the table keeps each side's lowest median ms/frame over the reps and prints the ratio
+phong / llvmpipe. Needs the peers installed (bash ../shared/peers/setup.sh) and a release
+build (cargo build --release). --quick: phong specular only, 1 rep.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PEERS = os.environ.get("PEERS", os.path.join(ROOT, "..", "shared", "peers"))
+PHONG = os.path.join(ROOT, "target", "release", "phong")
+
+
+def last_json(out):
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--frames", type=int, default=30)
+    ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--threads", default="2")
+    ap.add_argument("--quick", action="store_true")
+    a = ap.parse_args()
+    reps = 1 if a.quick else a.reps
+    speculars = ["phong"] if a.quick else ["phong", "blinn"]
+    tmp = tempfile.mkdtemp()
+    meshes = {}
+    for spec in ["sphere:128x80", "torus:256x196"]:
+        path = os.path.join(tmp, spec.replace(":", "") + ".obj")
+        subprocess.run([sys.executable, "gl_ref.py", "--mesh", spec, "--write-obj", path, "--no-gl"],
+                       cwd=PEERS, check=True, capture_output=True)
+        meshes[spec] = path
+    cases = [(m, s, sh, sp) for m in meshes for s in ["512x512", "1920x1080"]
+             for sh in ["flat", "gouraud", "phong"] for sp in speculars]
+    best = {}
+    env = dict(os.environ, LP_NUM_THREADS=a.threads)
+    for rep in range(reps):
+        for case in cases:
+            m, s, sh, sp = case
+            common = ["--size", s, "--shading", sh, "--specular", sp, "--frames", str(a.frames)]
+            gl = last_json(subprocess.run([sys.executable, "gl_ref.py", "--mesh", meshes[m], *common],
+                                          cwd=PEERS, env=env, check=True, capture_output=True, text=True).stdout)
+            ph = last_json(subprocess.run([PHONG, "bench", meshes[m], *common, "--threads", a.threads, "--json"],
+                                          check=True, capture_output=True, text=True).stdout)
+            g, p = best.get(case, (float("inf"), float("inf")))
+            best[case] = (min(g, gl["ms_median"]), min(p, ph["ms_median"]))
+            print(f"rep {rep + 1}: {m} {s} {sh}/{sp}: llvmpipe {gl['ms_median']:.2f}, phong {ph['ms_median']:.2f}",
+                  file=sys.stderr)
+    print(f"| mesh | size | shading | specular | llvmpipe ms | phong ms | phong / llvmpipe |")
+    print("|---|---|---|---|---:|---:|---:|")
+    for case in cases:
+        g, p = best[case]
+        print(f"| {case[0]} | {case[1]} | {case[2]} | {case[3]} | {g:.2f} | {p:.2f} | {p / g:.2f} |")
+
+
+if __name__ == "__main__":
+    main()
