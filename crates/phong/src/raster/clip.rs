@@ -34,7 +34,7 @@ fn distances(p: Vec4) -> [f32; 6] {
 
 /// Outcode: bit `i` set when outside plane `i`.
 #[inline]
-fn outcode(p: Vec4) -> u8 {
+pub(crate) fn outcode(p: Vec4) -> u8 {
     distances(p).iter().enumerate().fold(0, |code, (i, &d)| code | (u8::from(d < 0.0 || d.is_nan()) << i))
 }
 
@@ -48,9 +48,9 @@ pub(super) enum Clipped {
     Polygon(Vec<ClipVertex>),
 }
 
-/// Clips the triangle `p` against the near, far and guard-band planes.
-pub(super) fn clip_triangle(p: [Vec4; 3]) -> Clipped {
-    let codes = p.map(outcode);
+/// Clips the triangle `p`, whose vertices have outcodes `codes`, against the near, far and
+/// guard-band planes.
+pub(super) fn clip_triangle(p: [Vec4; 3], codes: [u8; 3]) -> Clipped {
     if codes[0] | codes[1] | codes[2] == 0 {
         return Clipped::Inside;
     }
@@ -96,16 +96,16 @@ mod tests {
     #[test]
     fn inside_and_outside_are_decided_without_clipping() {
         let tri = [Vec4::new(0.0, 0.0, 0.0, 1.0), Vec4::new(0.5, 0.0, 0.0, 1.0), Vec4::new(0.0, 0.5, 0.0, 1.0)];
-        assert!(matches!(clip_triangle(tri), Clipped::Inside));
+        assert!(matches!(clip_triangle(tri, tri.map(outcode)), Clipped::Inside));
         let behind = tri.map(|p| Vec4::new(p.x, p.y, -2.0, 1.0));
-        assert!(matches!(clip_triangle(behind), Clipped::Outside));
+        assert!(matches!(clip_triangle(behind, behind.map(outcode)), Clipped::Outside));
     }
 
     #[test]
     fn near_clipping_keeps_the_part_in_front_with_consistent_barycentrics() {
         // One vertex behind the near plane (z < -w): the result is a quad.
         let tri = [Vec4::new(0.0, 0.0, 0.0, 1.0), Vec4::new(0.5, 0.0, 0.0, 1.0), Vec4::new(0.0, 0.5, -3.0, 1.0)];
-        let Clipped::Polygon(poly) = clip_triangle(tri) else { panic!("not clipped") };
+        let Clipped::Polygon(poly) = clip_triangle(tri, tri.map(outcode)) else { panic!("not clipped") };
         assert_eq!(poly.len(), 4);
         for v in &poly {
             assert!(v.pos.z >= -v.pos.w - 1e-6);

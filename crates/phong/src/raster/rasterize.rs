@@ -99,6 +99,31 @@ impl EdgeWalk {
     }
 }
 
+/// Triangles covering at most this many pixel candidates in a tile are tested pixel by pixel:
+/// walking edges costs six divisions per triangle up front, which dominates for the one- to
+/// four-pixel triangles of a 100k-triangle mesh at 512x512 (torus: 186 -> 155 M instructions
+/// per frame, with outcodes per vertex).
+const SMALL: i32 = 12;
+
+/// Writes `s` over the pixel candidates `[x0, y0, x1, y1]` testing each centre directly.
+#[inline]
+fn small_triangle(vis: &mut Visibility, s: &Setup, index: u32, [bx0, by0, bx1, by1]: [i32; 4], x0: i32, y0: i32) {
+    for py in by0..=by1 {
+        let fy = i64::from(py) * ONE + ONE / 2;
+        let row = ((py - y0) as usize) * TILE;
+        for px in bx0..=bx1 {
+            let fx = i64::from(px) * ONE + ONE / 2;
+            let inside = (0..3).all(|k| i64::from(s.a[k]) * fx + i64::from(s.b[k]) * fy + s.c[k] >= 0);
+            if inside {
+                let z = s.z.eval((px - s.bounds[0]) as f32, (py - s.bounds[1]) as f32).max(0.0);
+                let candidate = (u64::from(z.to_bits()) << 32) | u64::from(index);
+                let texel = &mut vis.texel[row + (px - x0) as usize];
+                *texel = (*texel).min(candidate);
+            }
+        }
+    }
+}
+
 /// Rasterises the setups `list` (indices into `setups`, in draw order) over the tile whose
 /// top-left pixel is `(x0, y0)` and whose size is `w x h` (at most `TILE`).
 pub(crate) fn rasterize_tile(vis: &mut Visibility, setups: &Setups, list: &[u32], x0: i32, y0: i32, w: i32, h: i32) {
@@ -109,6 +134,10 @@ pub(crate) fn rasterize_tile(vis: &mut Visibility, setups: &Setups, list: &[u32]
         let by1 = s.bounds[3].min(y0 + h - 1);
         let (bx0, bx1) = (s.bounds[0].max(x0), s.bounds[2].min(x0 + w - 1));
         if by0 > by1 || bx0 > bx1 {
+            continue;
+        }
+        if (by1 - by0 + 1) * (bx1 - bx0 + 1) <= SMALL {
+            small_triangle(vis, s, index, [bx0, by0, bx1, by1], x0, y0);
             continue;
         }
         let mut edges = [EdgeWalk::new(s, 0, by0), EdgeWalk::new(s, 1, by0), EdgeWalk::new(s, 2, by0)];

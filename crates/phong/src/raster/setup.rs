@@ -10,7 +10,7 @@
 //! of the pixel position, so setup turns them into planes once per triangle; the rasteriser
 //! and the shader then evaluate a plane with two multiply-adds per pixel.
 
-use super::clip::{clip_triangle, Clipped};
+use super::clip::{clip_triangle, outcode, Clipped};
 use super::{Cull, ONE};
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
@@ -94,6 +94,9 @@ pub(crate) struct Target {
 pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Target) -> Setups {
     // Chunks keep the output order independent of the thread count.
     const CHUNK: usize = 8192;
+    // Outcodes once per vertex rather than once per corner (a third of the work on a mesh
+    // where each vertex has six triangles).
+    let codes: Vec<u8> = clip.par_iter().map(|&p| outcode(p)).collect();
     let parts: Vec<(Vec<Setup>, Vec<[Vec3; 3]>)> = triangles
         .par_chunks(CHUNK)
         .enumerate()
@@ -102,8 +105,12 @@ pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Tar
             let mut clipped = Vec::new();
             for (i, t) in tris.iter().enumerate() {
                 let prim = (chunk * CHUNK + i) as u32;
+                let c = t.map(|v| codes[v as usize]);
+                if c[0] & c[1] & c[2] != 0 {
+                    continue; // wholly outside one plane
+                }
                 let p = t.map(|v| clip[v as usize]);
-                match clip_triangle(p) {
+                match clip_triangle(p, c) {
                     Clipped::Inside => out.extend(setup_one(p, prim, u32::MAX, &target)),
                     Clipped::Outside => {}
                     Clipped::Polygon(poly) => {
