@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 use crate::output::Image;
 use crate::raster::{rasterize_tile, setup_triangles, Bins, Cull, Target, Visibility, TILE};
 use crate::scene::Scene;
-use crate::shading::fragment::{Scratch, Shader};
+use crate::shading::fragment::{Batch, Shader};
 use crate::shading::vertex::{transform, DrawObject};
 use crate::shading::{ShadingModel, SpecularModel};
 use rayon::prelude::*;
@@ -97,8 +97,8 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<Image> {
         let tiles: Vec<Vec<u8>> = (0..bins.tiles_x)
             .into_par_iter()
             .map_init(
-                || (Visibility::new(), Scratch::new()),
-                |(vis, scratch), tx| {
+                || (Visibility::new(), Batch::new()),
+                |(vis, batch), tx| {
                     let x0 = tx * TILE;
                     let tw = TILE.min(w - x0);
                     let list = &bins.lists[ty * bins.tiles_x + tx];
@@ -109,7 +109,7 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<Image> {
                     }
                     rasterize_tile(vis, &setups, list, x0 as i32, y0 as i32, tw as i32, th as i32);
                     let mut rgb = vec![0u8; tw * th * 3];
-                    shader.shade_tile(vis, scratch, x0 as i32, y0 as i32, tw, th, &mut rgb);
+                    shader.shade_tile(vis, batch, x0 as i32, y0 as i32, tw, th, &mut rgb);
                     rgb
                 },
             )

@@ -64,8 +64,25 @@ pub(crate) struct Setups {
 }
 
 impl Setups {
+    /// A vertex attribute of the piece `s` as `[v0, v1 - v0, v2 - v0]`, so that its value at
+    /// piece barycentrics `(b1, b2)` is `v0 + b1 (v1 - v0) + b2 (v2 - v0)`. `values` are the
+    /// source triangle's; a clipped piece's corners are their barycentric combinations.
+    #[inline]
+    pub fn corners<T>(&self, s: &Setup, values: [T; 3]) -> [T; 3]
+    where
+        T: Copy + std::ops::Mul<f32, Output = T> + std::ops::Add<Output = T> + std::ops::Sub<Output = T>,
+    {
+        let v = if s.clipped == u32::MAX {
+            values
+        } else {
+            self.clipped[s.clipped as usize].map(|b| values[0] * b.x + values[1] * b.y + values[2] * b.z)
+        };
+        [v[0], v[1] - v[0], v[2] - v[0]]
+    }
+
     /// The barycentrics in the source triangle of pixel `(x, y)` (relative to the bounds' corner).
     #[inline]
+    #[cfg(test)]
     pub fn source_barycentrics(&self, s: &Setup, x: f32, y: f32) -> Vec3 {
         let inv = 1.0 / s.den.eval(x, y);
         let (b1, b2) = (s.num[0].eval(x, y) * inv, s.num[1].eval(x, y) * inv);

@@ -5,13 +5,12 @@
 //! them eight at a time (`illuminate_x8`). Attributes are interpolated perspective-correct,
 //! from the source triangle's three vertices even when it was clipped.
 
-use super::illumination::{illuminate, illuminate_x8};
+use super::illumination::illuminate_x8;
 use super::{ShadingModel, SpecularModel};
-use crate::color::{to_rgb8, Rgb};
+use crate::color::to_rgb8;
 use crate::light::Light;
-use crate::raster::{Setups, Visibility, EMPTY, TILE};
+use crate::raster::{Plane, Setups, Visibility, EMPTY, TILE};
 use crate::shading::vertex::Transformed;
-use glam::Vec3;
 use wide::f32x8;
 
 /// What shading a tile needs, shared by every tile of a frame.
@@ -24,19 +23,28 @@ pub(crate) struct Shader<'a> {
     pub background: [u8; 3],
 }
 
-/// Per-thread buffers for one tile of Phong shading, structure of arrays, written by index
-/// (pushing onto eight vectors per pixel cost a third of the gather).
-pub(crate) struct Scratch {
-    p: [Vec<f32>; 3],
-    n: [Vec<f32>; 3],
-    material: Vec<u32>,
-    pixel: Vec<u32>,
+/// Up to eight Phong pixels waiting to be lit together: eye-space positions and normals in
+/// lanes, where they go in the tile, and their material. Fixed-size arrays, so gathering has
+/// no bounds checks and lighting starts as soon as eight are in (a tile-sized structure of
+/// arrays spent a fifth of the gather on index checks).
+pub(crate) struct Batch {
+    p: [[f32; 8]; 3],
+    n: [[f32; 8]; 3],
+    pixel: [u32; 8],
+    material: u32,
+    len: usize,
 }
 
-impl Scratch {
+impl Batch {
     pub(crate) fn new() -> Self {
-        let v = || vec![0.0; TILE * TILE];
-        Self { p: [v(), v(), v()], n: [v(), v(), v()], material: vec![0; TILE * TILE], pixel: vec![0; TILE * TILE] }
+        Self { p: [[0.0; 8]; 3], n: [[0.0; 8]; 3], pixel: [0; 8], material: 0, len: 0 }
+    }
+}
+
+#[inline]
+fn fill(run: &mut [u8], rgb: [u8; 3]) {
+    for px in run.chunks_exact_mut(3) {
+        px.copy_from_slice(&rgb);
     }
 }
 
@@ -51,7 +59,7 @@ impl Shader<'_> {
     pub(crate) fn shade_tile(
         &self,
         vis: &Visibility,
-        scratch: &mut Scratch,
+        batch: &mut Batch,
         x0: i32,
         y0: i32,
         w: usize,
@@ -60,69 +68,89 @@ impl Shader<'_> {
     ) {
         let t = self.transformed;
         let tris = &self.setups.tris;
-        let mut gathered = 0;
+        batch.len = 0;
         for y in 0..h {
             let texels = &vis.texel[y * TILE..y * TILE + w];
-            let row = &mut out[3 * y * w..3 * (y + 1) * w];
-            for (x, (&texel, rgb)) in texels.iter().zip(row.chunks_exact_mut(3)).enumerate() {
-                let id = texel as u32;
+            // Runs of pixels showing the same triangle: its data is fetched once per run, and
+            // along the run only the planes' x terms change. (Per pixel, fetching and mapping
+            // the triangle's vertices cost more than the interpolation itself.)
+            let mut x = 0;
+            while x < w {
+                let id = texels[x] as u32;
+                let mut end = x + 1;
+                while end < w && texels[end] as u32 == id {
+                    end += 1;
+                }
+                let run = 3 * (y * w + x)..3 * (y * w + end);
                 if id == EMPTY {
-                    rgb.copy_from_slice(&self.background);
+                    fill(&mut out[run], self.background);
+                    x = end;
                     continue;
                 }
                 let s = &tris[id as usize];
                 let prim = s.prim as usize;
                 if self.shading == ShadingModel::Flat {
-                    rgb.copy_from_slice(&t.face_rgb8[prim]);
+                    fill(&mut out[run], t.face_rgb8[prim]);
+                    x = end;
                     continue;
                 }
-                let (fx, fy) = ((x0 + x as i32 - s.bounds[0]) as f32, (y0 + y as i32 - s.bounds[1]) as f32);
-                let b = self.setups.source_barycentrics(s, fx, fy);
-                let [i, j, k] = t.triangles[prim].map(|v| v as usize);
+                let fy = (y0 + y as i32 - s.bounds[1]) as f32;
+                let row_of = |p: &Plane| p.at + p.dy * fy;
+                let (den, n1, n2) = (row_of(&s.den), row_of(&s.num[0]), row_of(&s.num[1]));
+                let fx0 = (x0 + x as i32 - s.bounds[0]) as f32;
+                let tri = t.triangles[prim].map(|v| v as usize);
+                // b1 and b2 of the run's pixels, in the (possibly clipped) piece.
+                let weights = (0..end - x).map(|i| {
+                    let fx = fx0 + i as f32;
+                    let inv = 1.0 / (den + s.den.dx * fx);
+                    ((n1 + s.num[0].dx * fx) * inv, (n2 + s.num[1].dx * fx) * inv)
+                });
                 if self.shading == ShadingModel::Gouraud {
-                    let c = t.vertex_color[i] * b.x + t.vertex_color[j] * b.y + t.vertex_color[k] * b.z;
-                    rgb.copy_from_slice(&to_rgb8(c));
-                    continue;
+                    let [c0, d1, d2] = self.setups.corners(s, tri.map(|v| t.vertex_color[v]));
+                    for ((b1, b2), rgb) in weights.zip(out[run].chunks_exact_mut(3)) {
+                        rgb.copy_from_slice(&to_rgb8(c0 + d1 * b1 + d2 * b2));
+                    }
+                } else {
+                    let [p0, p1, p2] = self.setups.corners(s, tri.map(|v| t.eye_pos[v]));
+                    let [q0, q1, q2] = self.setups.corners(s, tri.map(|v| t.eye_normal[v]));
+                    let material = t.material[prim];
+                    if material != batch.material {
+                        self.light_batch(batch, out);
+                        batch.material = material;
+                    }
+                    for (i, (b1, b2)) in weights.enumerate() {
+                        let (p, n) = (p0 + p1 * b1 + p2 * b2, q0 + q1 * b1 + q2 * b2);
+                        let g = batch.len & 7;
+                        (batch.p[0][g], batch.p[1][g], batch.p[2][g]) = (p.x, p.y, p.z);
+                        (batch.n[0][g], batch.n[1][g], batch.n[2][g]) = (n.x, n.y, n.z);
+                        batch.pixel[g] = (y * w + x + i) as u32;
+                        batch.len += 1;
+                        if batch.len == 8 {
+                            self.light_batch(batch, out);
+                        }
+                    }
                 }
-                let p = t.eye_pos[i] * b.x + t.eye_pos[j] * b.y + t.eye_pos[k] * b.z;
-                let n = t.eye_normal[i] * b.x + t.eye_normal[j] * b.y + t.eye_normal[k] * b.z;
-                let g = gathered;
-                (scratch.p[0][g], scratch.p[1][g], scratch.p[2][g]) = (p.x, p.y, p.z);
-                (scratch.n[0][g], scratch.n[1][g], scratch.n[2][g]) = (n.x, n.y, n.z);
-                scratch.material[g] = t.material[prim];
-                scratch.pixel[g] = (y * w + x) as u32;
-                gathered += 1;
+                x = end;
             }
         }
-        if gathered > 0 {
-            self.light_gathered(scratch, gathered, out);
-        }
+        self.light_batch(batch, out);
     }
 
-    /// Lights the gathered Phong pixels, eight at a time where the eight share a material.
-    fn light_gathered(&self, s: &Scratch, count: usize, out: &mut [u8]) {
-        let materials = &self.transformed.materials;
-        let mut start = 0;
-        while start < count {
-            let end = (start + 8).min(count);
-            let m = s.material[start];
-            if end - start == 8 && s.material[start..end].iter().all(|&x| x == m) {
-                let lane = |v: &[f32]| f32x8::from(<[f32; 8]>::try_from(&v[start..end]).unwrap());
-                let p = [lane(&s.p[0]), lane(&s.p[1]), lane(&s.p[2])];
-                let n = [lane(&s.n[0]), lane(&s.n[1]), lane(&s.n[2])];
-                let c = illuminate_x8(p, n, self.light, &materials[m as usize], self.specular).map(|c| c.to_array());
-                for (i, &pixel) in s.pixel[start..end].iter().enumerate() {
-                    put(out, pixel as usize, to_rgb8(Vec3::new(c[0][i], c[1][i], c[2][i])));
-                }
-            } else {
-                for i in start..end {
-                    let p = Vec3::new(s.p[0][i], s.p[1][i], s.p[2][i]);
-                    let n = Vec3::new(s.n[0][i], s.n[1][i], s.n[2][i]);
-                    let c: Rgb = illuminate(p, n, self.light, &materials[s.material[i] as usize], self.specular);
-                    put(out, s.pixel[i] as usize, to_rgb8(c));
-                }
-            }
-            start = end;
+    /// Lights the batch's pixels (all eight lanes; only `len` are written) and empties it.
+    fn light_batch(&self, b: &mut Batch, out: &mut [u8]) {
+        if b.len == 0 {
+            return;
         }
+        let lane = |v: &[f32; 8]| f32x8::from(*v);
+        let p = [lane(&b.p[0]), lane(&b.p[1]), lane(&b.p[2])];
+        let n = [lane(&b.n[0]), lane(&b.n[1]), lane(&b.n[2])];
+        let m = &self.transformed.materials[b.material as usize];
+        let c = illuminate_x8(p, n, self.light, m, self.specular);
+        // round(255 c), c already in [0, 1]: as color::to_rgb8, eight at a time.
+        let q = c.map(|c| (c * f32x8::splat(255.0) + f32x8::splat(0.5)).fast_trunc_int().to_array());
+        for (i, &pixel) in b.pixel[..b.len].iter().enumerate() {
+            put(out, pixel as usize, [q[0][i] as u8, q[1][i] as u8, q[2][i] as u8]);
+        }
+        b.len = 0;
     }
 }
