@@ -79,21 +79,6 @@ impl Setups {
         };
         [v[0], v[1] - v[0], v[2] - v[0]]
     }
-
-    /// The barycentrics in the source triangle of pixel `(x, y)` (relative to the bounds' corner).
-    #[inline]
-    #[cfg(test)]
-    pub fn source_barycentrics(&self, s: &Setup, x: f32, y: f32) -> Vec3 {
-        let inv = 1.0 / s.den.eval(x, y);
-        let (b1, b2) = (s.num[0].eval(x, y) * inv, s.num[1].eval(x, y) * inv);
-        let b = Vec3::new(1.0 - b1 - b2, b1, b2);
-        if s.clipped == u32::MAX {
-            b
-        } else {
-            let m = &self.clipped[s.clipped as usize];
-            m[0] * b.x + m[1] * b.y + m[2] * b.z
-        }
-    }
 }
 
 /// What setup is for: the image size, which faces to skip, whether the fragment stage will
