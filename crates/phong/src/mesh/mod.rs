@@ -1,11 +1,15 @@
 //! Triangle meshes: the one in-memory form every loader and generator produces, and the
 //! geometry helpers the default scene needs (vertex normals, the unit-sphere fit).
 
+mod normals;
 mod obj;
+mod ply;
 mod shapes;
+mod stl;
 mod teapot;
 mod teapot_data;
 
+pub use normals::{crease_normals, NormalWeighting};
 pub use obj::load_obj;
 pub use shapes::{builtin, BUILTIN_SHAPES};
 
@@ -24,6 +28,63 @@ pub struct Mesh {
     pub normals: Vec<Vec3>,
     /// Triangles as indices into `positions` and `normals`.
     pub triangles: Vec<[u32; 3]>,
+    /// What the loader fixed or ignored (degenerate triangles dropped, materials not read),
+    /// for the user to hear about.
+    pub warnings: Vec<String>,
+}
+
+/// The crease angle used for files without usable normals (STL, PLY without `nx ny nz`).
+pub const DEFAULT_CREASE_DEG: f32 = 30.0;
+
+/// How mesh files are read.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LoadOptions {
+    /// Crease angle in degrees for computed normals. `None`: 30 degrees for STL and PLY; for
+    /// OBJ, smooth everywhere (MODEL.md's area-weighted normals, which the references use).
+    pub crease_deg: Option<f32>,
+    /// How face normals are weighted at a vertex.
+    pub weighting: NormalWeighting,
+    /// Refuse files with more triangles than this.
+    pub max_triangles: Option<u64>,
+}
+
+impl LoadOptions {
+    pub(crate) fn check_triangles(&self, path: &Path, n: u64) -> Result<()> {
+        match self.max_triangles {
+            Some(max) if n > max => Err(Error::Mesh {
+                path: path.to_owned(),
+                line: None,
+                message: format!("{n} triangles, over the limit of {max} (--max-triangles)"),
+            }),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// The file formats phong reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// Wavefront OBJ.
+    Obj,
+    /// STL, ASCII or binary.
+    Stl,
+    /// PLY, ASCII or binary.
+    Ply,
+}
+
+impl Format {
+    /// The format of `bytes`, by their content (extensions lie, or are missing): PLY's
+    /// magic line, binary STL's size rule, ASCII STL's `solid ... facet`, else OBJ.
+    #[must_use]
+    pub fn sniff(bytes: &[u8]) -> Self {
+        if bytes.starts_with(b"ply\n") || bytes.starts_with(b"ply\r\n") {
+            Self::Ply
+        } else if stl::is_binary_stl(bytes) || stl::is_ascii_stl(bytes) {
+            Self::Stl
+        } else {
+            Self::Obj
+        }
+    }
 }
 
 impl Mesh {
@@ -34,14 +95,67 @@ impl Mesh {
     /// # Errors
     /// Unreadable or malformed files, unknown shapes, empty meshes.
     pub fn load(spec: &str) -> Result<Self> {
+        Self::load_with(spec, &LoadOptions::default())
+    }
+
+    /// [`Mesh::load`] with options for the files' normals and size.
+    ///
+    /// # Errors
+    /// As [`Mesh::load`].
+    pub fn load_with(spec: &str, options: &LoadOptions) -> Result<Self> {
         let path = Path::new(spec);
         let looks_like_file =
             spec.contains('/') || spec.contains('\\') || (path.extension().is_some() && !spec.contains(':'));
         if path.exists() || looks_like_file {
-            load_obj(path)
+            Self::load_file(path, options)
         } else {
             builtin(spec)
         }
+    }
+
+    /// Reads a mesh file of any format phong knows, chosen by its content.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when it cannot be read (missing, a directory), [`Error::Mesh`] when it
+    /// is malformed, [`Error::EmptyMesh`] when it has no triangles.
+    pub fn load_file(path: &Path, options: &LoadOptions) -> Result<Self> {
+        if path.is_dir() {
+            return Err(Error::io(path, std::io::Error::other("is a directory, not a mesh file")));
+        }
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        if bytes.is_empty() {
+            return Err(Error::EmptyMesh { what: format!("{} (an empty file)", path.display()) });
+        }
+        match Format::sniff(&bytes) {
+            Format::Stl => stl::parse_stl(&bytes, path, options),
+            Format::Ply => ply::parse_ply(&bytes, path, options),
+            Format::Obj => obj::parse_obj_with(&bytes, path, options),
+        }
+    }
+
+    /// A mesh from unconnected triangles (a "soup", as STL stores them): vertices welded by
+    /// position, degenerate triangles dropped (with a warning), crease-angle normals.
+    pub(crate) fn from_soup(
+        path: &Path,
+        positions: Vec<Vec3>,
+        triangles: Vec<[u32; 3]>,
+        options: &LoadOptions,
+        crease_deg: f32,
+    ) -> Result<Self> {
+        let (positions, mut triangles) = normals::weld(&positions, &triangles);
+        let dropped = normals::drop_degenerate(&positions, &mut triangles);
+        let (positions, normals, triangles) = crease_normals(&positions, &triangles, crease_deg, options.weighting);
+        let name = path.file_stem().map_or_else(|| "mesh".to_owned(), |s| s.to_string_lossy().into_owned());
+        let mut warnings = Vec::new();
+        if dropped > 0 {
+            warnings.push(format!("{}: dropped {dropped} degenerate triangles (no area)", path.display()));
+        }
+        if triangles.is_empty() {
+            return Err(Error::EmptyMesh { what: path.display().to_string() });
+        }
+        let mesh = Self { name, positions, normals, triangles, warnings };
+        mesh.validate()?;
+        Ok(mesh)
     }
 
     /// Checks that the mesh can be drawn: at least one triangle, indices in range, one normal

@@ -6,7 +6,7 @@
 //! but the renderer cannot draw, such as `nan`) this module scans the text itself to name
 //! the line and what it expected there.
 
-use super::{area_weighted_normals, Mesh};
+use super::{area_weighted_normals, LoadOptions, Mesh};
 use crate::error::{Error, Result};
 use glam::Vec3;
 use std::collections::HashMap;
@@ -20,6 +20,25 @@ use std::path::Path;
 pub fn load_obj(path: &Path) -> Result<Mesh> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     parse_obj(&bytes, path)
+}
+
+/// [`parse_obj`], then crease-angle normals where the file had none and a crease is asked for.
+pub(crate) fn parse_obj_with(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Mesh> {
+    let mut mesh = parse_obj(bytes, path)?;
+    let has_mtl = bytes.windows(7).any(|w| w == b"mtllib ");
+    if has_mtl {
+        mesh.warnings.push(format!("{}: materials (mtllib) are not read; phong uses its own", path.display()));
+    }
+    if let (Some(crease), false) = (options.crease_deg, mesh_had_normals(bytes)) {
+        let (p, n, t) = super::crease_normals(&mesh.positions, &mesh.triangles, crease, options.weighting);
+        (mesh.positions, mesh.normals, mesh.triangles) = (p, n, t);
+    }
+    options.check_triangles(path, mesh.triangles.len() as u64)?;
+    Ok(mesh)
+}
+
+fn mesh_had_normals(bytes: &[u8]) -> bool {
+    scan(bytes).unwrap_or(false)
 }
 
 fn mesh_error(path: &Path, line: Option<usize>, message: impl Into<String>) -> Error {
@@ -87,7 +106,7 @@ pub(crate) fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
     if triangles.is_empty() {
         return Err(Error::EmptyMesh { what: path.display().to_string() });
     }
-    let mesh = Mesh { name, positions, normals, triangles };
+    let mesh = Mesh { name, positions, normals, triangles, warnings: Vec::new() };
     mesh.validate().map_err(|e| mesh_error(path, None, e.to_string()))?;
     Ok(mesh)
 }

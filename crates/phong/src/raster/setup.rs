@@ -169,6 +169,19 @@ fn setup_one(v: [Vec4; 3], prim: u32, clipped: u32, target: &Target) -> Option<S
         (round_to_i64(xw * ONE as f32), round_to_i64(yw * ONE as f32))
     };
     let s = [snap(0), snap(1), snap(2)];
+    // Bounds first: most triangles of a dense mesh cover no pixel centre at all and stop here.
+    // Pixel x is a candidate when its centre x * ONE + ONE / 2 lies within the snapped bounds.
+    let half = ONE / 2;
+    let lo = |m: i64| (m - half + ONE - 1).div_euclid(ONE);
+    let hi = |m: i64| (m - half).div_euclid(ONE);
+    let (xs, ys) = (s.map(|p| p.0), s.map(|p| p.1));
+    let x0 = lo(*xs.iter().min().unwrap()).max(0);
+    let y0 = lo(*ys.iter().min().unwrap()).max(0);
+    let x1 = hi(*xs.iter().max().unwrap()).min(i64::from(width) - 1);
+    let y1 = hi(*ys.iter().max().unwrap()).min(i64::from(height) - 1);
+    if x0 > x1 || y0 > y1 {
+        return None;
+    }
     let mut a = [0i64; 3];
     let mut b = [0i64; 3];
     let mut c = [0i64; 3];
@@ -197,18 +210,6 @@ fn setup_one(v: [Vec4; 3], prim: u32, clipped: u32, target: &Target) -> Option<S
         a[k] *= sign;
         b[k] *= sign;
         c[k] *= sign;
-    }
-    // Pixel x is a candidate when its centre x * ONE + ONE / 2 lies within the snapped bounds.
-    let half = ONE / 2;
-    let lo = |m: i64| (m - half + ONE - 1).div_euclid(ONE);
-    let hi = |m: i64| (m - half).div_euclid(ONE);
-    let (xs, ys) = (s.map(|p| p.0), s.map(|p| p.1));
-    let x0 = lo(*xs.iter().min().unwrap()).max(0);
-    let y0 = lo(*ys.iter().min().unwrap()).max(0);
-    let x1 = hi(*xs.iter().max().unwrap()).min(i64::from(width) - 1);
-    let y1 = hi(*ys.iter().max().unwrap()).min(i64::from(height) - 1);
-    if x0 > x1 || y0 > y1 {
-        return None;
     }
     // Screen-space barycentric k at the centre of pixel (x0 + x, y0 + y) is
     // E_k / area2 = (a_k ONE x + b_k ONE y + E_k(corner)) / area2: an affine function, and so

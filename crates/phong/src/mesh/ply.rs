@@ -1,0 +1,192 @@
+//! PLY files, ASCII or binary of either endianness (read by `ply-rs-bw`): the `vertex`
+//! element's `x y z` (and `nx ny nz` when every vertex has them), the `face` element's
+//! `vertex_indices` (or `vertex_index`) lists, polygons fanned into triangles. Without normals
+//! the mesh gets crease-angle normals, as STL does.
+//!
+//! Before the payload is read, the header's element counts are checked against the file's
+//! size, so a header that lies is an error, not a huge allocation.
+
+use super::{LoadOptions, Mesh};
+use crate::error::{Error, Result};
+use glam::Vec3;
+use ply_rs_bw::parser::Parser;
+use ply_rs_bw::ply::{DefaultElement, Encoding, Property, PropertyType, ScalarType};
+use std::path::Path;
+
+fn scalar_bytes(t: &ScalarType) -> u64 {
+    match t {
+        ScalarType::Char | ScalarType::UChar => 1,
+        ScalarType::Short | ScalarType::UShort => 2,
+        ScalarType::Int | ScalarType::UInt | ScalarType::Float => 4,
+        ScalarType::Double => 8,
+    }
+}
+
+fn number(p: &Property) -> Option<f64> {
+    Some(match *p {
+        Property::Char(v) => f64::from(v),
+        Property::UChar(v) => f64::from(v),
+        Property::Short(v) => f64::from(v),
+        Property::UShort(v) => f64::from(v),
+        Property::Int(v) => f64::from(v),
+        Property::UInt(v) => f64::from(v),
+        Property::Float(v) => f64::from(v),
+        Property::Double(v) => v,
+        _ => return None,
+    })
+}
+
+fn indices(p: &Property) -> Option<Vec<i64>> {
+    Some(match p {
+        Property::ListChar(v) => v.iter().map(|&x| i64::from(x)).collect(),
+        Property::ListUChar(v) => v.iter().map(|&x| i64::from(x)).collect(),
+        Property::ListShort(v) => v.iter().map(|&x| i64::from(x)).collect(),
+        Property::ListUShort(v) => v.iter().map(|&x| i64::from(x)).collect(),
+        Property::ListInt(v) => v.iter().map(|&x| i64::from(x)).collect(),
+        Property::ListUInt(v) => v.iter().map(|&x| i64::from(x)).collect(),
+        _ => return None,
+    })
+}
+
+pub(crate) fn parse_ply(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Mesh> {
+    let bad = |message: String| Error::Mesh { path: path.to_owned(), line: None, message };
+    let parser = Parser::<DefaultElement>::new();
+    let mut reader = std::io::BufReader::new(bytes);
+    let header = parser.read_header(&mut reader).map_err(|e| bad(format!("not a readable PLY header: {e}")))?;
+    let (Some(vdef), fdef) = (header.elements.get("vertex"), header.elements.get("face")) else {
+        return Err(bad("no 'vertex' element in the header".into()));
+    };
+    let fdef = fdef.ok_or_else(|| bad("no 'face' element: a point cloud, nothing to shade".into()))?;
+    // Each element needs at least this many bytes: its scalars (binary) or a digit and a
+    // separator per property (ASCII).
+    let least = |def: &ply_rs_bw::ply::ElementDef| -> u64 {
+        def.properties
+            .values()
+            .map(|p| match (&header.encoding, &p.data_type) {
+                (Encoding::Ascii, _) => 2,
+                (_, PropertyType::Scalar(t)) => scalar_bytes(t),
+                (_, PropertyType::List(t, _)) => scalar_bytes(t),
+            })
+            .sum()
+    };
+    let need =
+        (vdef.count as u64).saturating_mul(least(vdef)).saturating_add((fdef.count as u64).saturating_mul(least(fdef)));
+    if need > bytes.len() as u64 {
+        return Err(bad(format!(
+            "the header promises {} vertices and {} faces, at least {need} bytes; the file has {}",
+            vdef.count,
+            fdef.count,
+            bytes.len()
+        )));
+    }
+    options.check_triangles(path, fdef.count as u64)?;
+    let ply = parser
+        .read_ply(&mut std::io::BufReader::new(bytes))
+        .map_err(|e| bad(format!("not a readable PLY file: {e}")))?;
+    let vertices = ply.payload.get("vertex").map_or(&[][..], |v| &v[..]);
+    let faces = ply.payload.get("face").map_or(&[][..], |v| &v[..]);
+    let coord = |v: &DefaultElement, k: &str, i: usize| -> Result<f32> {
+        let x = v.get(k).and_then(number).ok_or_else(|| bad(format!("vertex {}: no number '{k}'", i + 1)))?;
+        if x.is_finite() {
+            Ok(x as f32)
+        } else {
+            Err(bad(format!("vertex {}: {k} = {x}, not finite", i + 1)))
+        }
+    };
+    let mut positions = Vec::with_capacity(vertices.len());
+    for (i, v) in vertices.iter().enumerate() {
+        positions.push(Vec3::new(coord(v, "x", i)?, coord(v, "y", i)?, coord(v, "z", i)?));
+    }
+    let has_normals =
+        vertices.first().is_some_and(|v| v.contains_key("nx") && v.contains_key("ny") && v.contains_key("nz"));
+    let normals: Option<Vec<Vec3>> = if has_normals {
+        let mut n = Vec::with_capacity(vertices.len());
+        for (i, v) in vertices.iter().enumerate() {
+            n.push(Vec3::new(coord(v, "nx", i)?, coord(v, "ny", i)?, coord(v, "nz", i)?));
+        }
+        Some(n)
+    } else {
+        None
+    };
+    let mut triangles = Vec::with_capacity(faces.len());
+    for (f, face) in faces.iter().enumerate() {
+        let list = face
+            .get("vertex_indices")
+            .or_else(|| face.get("vertex_index"))
+            .and_then(indices)
+            .ok_or_else(|| bad(format!("face {}: no list 'vertex_indices'", f + 1)))?;
+        if list.len() < 3 {
+            return Err(bad(format!("face {}: {} corners; expected at least 3", f + 1, list.len())));
+        }
+        if let Some(&i) = list.iter().find(|&&i| i < 0 || i as usize >= positions.len()) {
+            return Err(bad(format!("face {}: vertex index {i} is not in 0..{}", f + 1, positions.len())));
+        }
+        for k in 1..list.len() - 1 {
+            triangles.push([list[0] as u32, list[k] as u32, list[k + 1] as u32]);
+        }
+    }
+    match normals {
+        Some(normals) => {
+            let name = path.file_stem().map_or_else(|| "mesh".to_owned(), |s| s.to_string_lossy().into_owned());
+            if triangles.is_empty() {
+                return Err(Error::EmptyMesh { what: path.display().to_string() });
+            }
+            let mesh = Mesh { name, positions, normals, triangles, warnings: Vec::new() };
+            mesh.validate()?;
+            Ok(mesh)
+        }
+        None => Mesh::from_soup(
+            path,
+            positions,
+            triangles,
+            options,
+            options.crease_deg.unwrap_or(super::DEFAULT_CREASE_DEG),
+        ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const ASCII: &str =
+        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n\
+element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n";
+
+    fn binary_le() -> Vec<u8> {
+        let mut b = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\nproperty float nz\nelement face 1\nproperty list uchar uint vertex_indices\nend_header\n".to_vec();
+        for v in [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
+            b.extend(v.iter().flat_map(|c| c.to_le_bytes()));
+            b.extend([0.0f32, 0.0, 1.0].iter().flat_map(|c| c.to_le_bytes()));
+        }
+        b.push(3);
+        b.extend([0u32, 1, 2].iter().flat_map(|c| c.to_le_bytes()));
+        b
+    }
+
+    #[test]
+    fn ascii_quads_are_fanned_and_get_normals() {
+        let m = parse_ply(ASCII.as_bytes(), Path::new("q.ply"), &LoadOptions::default()).unwrap();
+        assert_eq!(m.triangles.len(), 2);
+        assert!(m.normals.iter().all(|n| (*n - Vec3::Z).length() < 1e-6));
+    }
+
+    #[test]
+    fn binary_normals_are_used() {
+        let m = parse_ply(&binary_le(), Path::new("b.ply"), &LoadOptions::default()).unwrap();
+        assert_eq!((m.positions.len(), m.triangles.len()), (3, 1));
+        assert_eq!(m.normals, vec![Vec3::Z; 3]);
+    }
+
+    #[test]
+    fn headers_that_lie_and_bad_indices_are_errors() {
+        let lie = ASCII.replace("element vertex 4", "element vertex 400000000");
+        let e = parse_ply(lie.as_bytes(), Path::new("lie.ply"), &LoadOptions::default()).unwrap_err().to_string();
+        assert!(e.contains("promises 400000000 vertices"), "{e}");
+        let bad = ASCII.replace("4 0 1 2 3", "4 0 1 2 9");
+        let e = parse_ply(bad.as_bytes(), Path::new("i.ply"), &LoadOptions::default()).unwrap_err().to_string();
+        assert!(e.contains("vertex index 9"), "{e}");
+        let cut = &binary_le()[..binary_le().len() - 5];
+        assert!(parse_ply(cut, Path::new("cut.ply"), &LoadOptions::default()).is_err());
+    }
+}
