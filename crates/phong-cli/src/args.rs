@@ -24,8 +24,27 @@ pub enum Command {
     Materials(MaterialsArgs),
     /// Write a mesh (a built-in shape or a file) as OBJ with its normals, e.g. for another renderer.
     Export(ExportArgs),
+    /// A square preview of a mesh file for file managers (freedesktop thumbnailer: %i %o %s).
+    Thumbnail(ThumbnailArgs),
     /// Time the rendering of a scene: N frames after a warm-up, file loading and PNG excluded.
     Bench(Box<BenchArgs>),
+}
+
+#[derive(Args, Debug)]
+pub struct ThumbnailArgs {
+    /// The mesh file (OBJ, STL, PLY).
+    pub input: PathBuf,
+    /// The PNG to write.
+    pub output: PathBuf,
+    /// Width and height in pixels.
+    #[arg(long, short, default_value_t = 256, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub size: u32,
+    /// Material (a neutral silver by default).
+    #[arg(long, short, default_value = "silver")]
+    pub material: String,
+    /// Worker threads. [default: one per core]
+    #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
 }
 
 #[derive(Args, Debug)]
@@ -98,12 +117,25 @@ pub enum SpaceArg {
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// A mesh file (OBJ), a built-in shape (teapot, sphere:64x32, ...) or a scene file (.toml).
-    #[arg(default_value = "teapot")]
-    pub input: String,
-    /// Output PNG; `-` writes to standard output. [default: <mesh name>.png]
+    /// Mesh files (OBJ, STL, PLY; the format is read from the content), folders of them, a
+    /// built-in shape (teapot, sphere:64x32, ...) or a scene file (.toml). Several inputs or a
+    /// folder render each to OUT/<name>.png.
+    #[arg(default_value = "teapot", value_name = "MESH")]
+    pub input: Vec<String>,
+    /// Output PNG; `-` writes to standard output; a folder for several inputs.
+    /// [default: <mesh name>.png, or the current folder for several]
     #[arg(short, long, value_name = "OUT.png")]
     pub output: Option<PathBuf>,
+    /// Crease angle in degrees for files without normals: edges sharper than this stay sharp.
+    /// [default: 30 for STL and PLY; OBJ smooth everywhere, as MODEL.md]
+    #[arg(long, value_name = "DEG", value_parser = parse_f32)]
+    pub crease: Option<f32>,
+    /// Weight face normals by the corner's angle instead of the face's area.
+    #[arg(long)]
+    pub angle_weighted: bool,
+    /// Refuse mesh files with more triangles than this.
+    #[arg(long, value_name = "N")]
+    pub max_triangles: Option<u64>,
     /// Image size. [default: 512x512]
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
@@ -187,22 +219,120 @@ pub struct Job {
     pub options: RenderOptions,
     pub output: Output,
     pub quiet: bool,
+    /// What the loaders fixed or ignored.
+    pub warnings: Vec<String>,
+}
+
+/// What `phong render` was asked to do.
+pub enum Plan {
+    /// One image.
+    Single(Box<Job>),
+    /// Each mesh file to `out/<name>.png`.
+    Batch { files: Vec<PathBuf>, out: PathBuf },
+}
+
+/// The mesh files phong reads, by extension, when it walks a folder.
+const MESH_EXTENSIONS: &[&str] = &["obj", "stl", "ply"];
+
+/// The mesh files under `dir`, recursively, sorted.
+fn walk(dir: &std::path::Path, into: &mut Vec<PathBuf>) -> Result<()> {
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| dir.display().to_string())?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            walk(&p, into)?;
+        } else if p
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| MESH_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
+        {
+            into.push(p);
+        }
+    }
+    Ok(())
 }
 
 impl RenderArgs {
-    /// Loads the mesh or scene, applies the flags over its settings and checks the result.
-    pub fn into_job(self) -> Result<Job> {
-        let is_scene = self.input.to_ascii_lowercase().ends_with(".toml");
-        let (mut scene, mut options, name) = if is_scene {
-            let path = PathBuf::from(&self.input);
+    /// How mesh files are to be read.
+    pub fn load_options(&self) -> phong::mesh::LoadOptions {
+        phong::mesh::LoadOptions {
+            crease_deg: self.crease,
+            weighting: if self.angle_weighted {
+                phong::mesh::NormalWeighting::Angle
+            } else {
+                phong::mesh::NormalWeighting::Area
+            },
+            max_triangles: self.max_triangles,
+        }
+    }
+
+    /// One image, or a batch of files (several inputs, or a folder).
+    pub fn plan(&self) -> Result<Plan> {
+        let batch = self.input.len() > 1 || self.input.iter().any(|i| std::path::Path::new(i).is_dir());
+        if !batch {
+            return Ok(Plan::Single(Box::new(self.single_job()?)));
+        }
+        let mut files = Vec::new();
+        for input in &self.input {
+            let p = PathBuf::from(input);
+            if p.is_dir() {
+                walk(&p, &mut files)?;
+            } else {
+                files.push(p);
+            }
+        }
+        if files.is_empty() {
+            bail!("no mesh files ({}) in {}", MESH_EXTENSIONS.join(", "), self.input.join(", "));
+        }
+        let out = self.output.clone().unwrap_or_else(|| PathBuf::from("."));
+        if out.as_os_str() == "-" || out.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) && !out.is_dir() {
+            bail!("{}: several inputs need an output folder (-o DIR), not a file", out.display());
+        }
+        std::fs::create_dir_all(&out).with_context(|| format!("{}: cannot create the output folder", out.display()))?;
+        Ok(Plan::Batch { files, out })
+    }
+
+    /// The job for a single input (the first), written where `-o` says.
+    pub fn single_job(&self) -> Result<Job> {
+        let input = self.input.first().map_or("teapot", String::as_str);
+        self.job_for(input, self.output.clone())
+    }
+
+    /// Loads `input` (a mesh or a scene), applies the flags over its settings and checks the
+    /// result; the image goes to `output` (or `<name>.png`).
+    pub fn job_for(&self, input: &str, output: Option<PathBuf>) -> Result<Job> {
+        let is_scene = input.to_ascii_lowercase().ends_with(".toml");
+        let (scene, options, name) = if is_scene {
+            let path = PathBuf::from(input);
             let (scene, options) = Scene::load_toml(&path)?;
             let stem = path.file_stem().map_or("scene".into(), |s| s.to_string_lossy().into_owned());
             (scene, options, stem)
         } else {
-            let mesh = Mesh::load(&self.input)?;
+            let mesh = Mesh::load_with(input, &self.load_options())?;
             let name = mesh.name.clone();
             (Scene::single(mesh, Material::default()), RenderOptions::default(), name)
         };
+        self.finish(scene, options, name, output)
+    }
+
+    /// The job for the mesh file `path` (any name, UTF-8 or not), written to `output`.
+    pub fn job_for_file(&self, path: &std::path::Path, output: PathBuf) -> Result<Job> {
+        let mesh = Mesh::load_file(path, &self.load_options())?;
+        let name = mesh.name.clone();
+        self.finish(Scene::single(mesh, Material::default()), RenderOptions::default(), name, Some(output))
+    }
+
+    /// Applies the flags over a loaded scene's settings and checks the result.
+    fn finish(
+        &self,
+        mut scene: Scene,
+        mut options: RenderOptions,
+        name: String,
+        output: Option<PathBuf>,
+    ) -> Result<Job> {
         if let Some((w, h)) = self.size {
             (options.width, options.height) = (w, h);
         }
@@ -264,7 +394,7 @@ impl RenderArgs {
         }
         options.validate()?;
         scene.validate()?;
-        let output = match self.output {
+        let output = match output {
             Some(p) if p.as_os_str() == "-" => Output::Stdout,
             Some(p) => Output::File(p),
             None => Output::File(PathBuf::from(format!("{name}.png"))),
@@ -278,7 +408,8 @@ impl RenderArgs {
                 );
             }
         }
-        Ok(Job { scene, options, output, quiet: self.quiet })
+        let warnings = scene.objects.iter().flat_map(|o| o.mesh.warnings.iter().cloned()).collect();
+        Ok(Job { scene, options, output, quiet: self.quiet, warnings })
     }
 }
 

@@ -6,6 +6,7 @@ mod args;
 use anyhow::{Context, Result};
 use clap::Parser;
 use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -30,7 +31,7 @@ fn set_threads(threads: Option<u16>) -> Result<()> {
 /// `phong bench`: median, min and max ms per frame of `phong::render`.
 fn run_bench(b: args::BenchArgs) -> Result<()> {
     set_threads(b.render.threads)?;
-    let job = b.render.into_job()?;
+    let job = b.render.single_job()?;
     for _ in 0..b.warmup {
         phong::render(&job.scene, &job.options)?;
     }
@@ -63,39 +64,139 @@ fn run_bench(b: args::BenchArgs) -> Result<()> {
     Ok(())
 }
 
+/// Renders one job and says what it wrote.
+fn run_job(job: &args::Job) -> Result<()> {
+    let start = Instant::now();
+    let image = phong::render(&job.scene, &job.options)?;
+    let elapsed = start.elapsed();
+    match &job.output {
+        args::Output::Stdout => {
+            let mut out = std::io::stdout().lock();
+            image.write_png(&mut out)?;
+            out.flush().context("writing to standard output")?;
+        }
+        args::Output::File(path) => image.save_png(path)?,
+    }
+    if !job.quiet {
+        for w in &job.warnings {
+            eprintln!("phong: warning: {w}");
+        }
+        let triangles: usize = job.scene.objects.iter().map(|o| o.mesh.triangles.len()).sum();
+        let dest = match &job.output {
+            args::Output::Stdout => "standard output".to_owned(),
+            args::Output::File(p) => p.display().to_string(),
+        };
+        eprintln!(
+            "phong: wrote {dest} ({}x{}, {triangles} triangles, {:?} shading, {:.1} ms to render)",
+            image.width,
+            image.height,
+            job.options.shading,
+            elapsed.as_secs_f64() * 1e3
+        );
+    }
+    Ok(())
+}
+
+/// Output names for `files` in `out`: `<stem>.png`, or `<stem>.<ext>.png` where two files
+/// share a stem.
+fn output_names(files: &[PathBuf], out: &Path) -> Vec<PathBuf> {
+    let stem = |f: &PathBuf| f.file_stem().unwrap_or_default().to_os_string();
+    let mut count = std::collections::HashMap::new();
+    for f in files {
+        *count.entry(stem(f)).or_insert(0) += 1;
+    }
+    files
+        .iter()
+        .map(|f| {
+            let mut name = if count[&stem(f)] > 1 { f.file_name().unwrap_or_default().to_os_string() } else { stem(f) };
+            name.push(".png");
+            out.join(name)
+        })
+        .collect()
+}
+
+/// Renders every file to `out/<name>.png`, files in parallel; one bad file never stops the
+/// others. A progress line on a terminal; the failures, with why, at the end.
+fn run_batch(render: &args::RenderArgs, files: &[PathBuf], out: &Path) -> Result<()> {
+    use rayon::prelude::*;
+    use std::io::IsTerminal;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let names = output_names(files, out);
+    let progress = !render.quiet && std::io::stderr().is_terminal();
+    let done = AtomicUsize::new(0);
+    let start = Instant::now();
+    let results: Vec<Result<Vec<String>>> = files
+        .par_iter()
+        .zip(&names)
+        .map(|(file, name)| {
+            let result = render.job_for_file(file, name.clone()).and_then(|job| {
+                let image = phong::render(&job.scene, &job.options)?;
+                image.save_png(name)?;
+                Ok(job.warnings)
+            });
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+            if progress {
+                eprint!("\r\x1b[Kphong: [{n}/{}] {}", files.len(), file.display());
+            }
+            result
+        })
+        .collect();
+    if progress {
+        eprint!("\r\x1b[K");
+    }
+    let failed: Vec<(&PathBuf, &anyhow::Error)> =
+        files.iter().zip(&results).filter_map(|(f, r)| r.as_ref().err().map(|e| (f, e))).collect();
+    if !render.quiet {
+        for w in results.iter().flatten().flatten() {
+            eprintln!("phong: warning: {w}");
+        }
+        eprintln!(
+            "phong: rendered {} of {} files to {} in {:.1} s",
+            files.len() - failed.len(),
+            files.len(),
+            out.display(),
+            start.elapsed().as_secs_f64()
+        );
+    }
+    for (f, e) in &failed {
+        // Loader errors already name the file; others get it in front.
+        let message = format!("{e:#}");
+        if message.contains(&f.display().to_string()) {
+            eprintln!("phong: failed: {message}");
+        } else {
+            eprintln!("phong: failed: {}: {message}", f.display());
+        }
+    }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        anyhow::bail!("{} of {} files failed", failed.len(), files.len())
+    }
+}
+
 fn run(cli: args::Cli) -> Result<()> {
     match cli.command {
         args::Command::Render(render) => {
             set_threads(render.threads)?;
-            let job = render.into_job()?;
-            let start = Instant::now();
-            let image = phong::render(&job.scene, &job.options)?;
-            let elapsed = start.elapsed();
-            match &job.output {
-                args::Output::Stdout => {
-                    let mut out = std::io::stdout().lock();
-                    image.write_png(&mut out)?;
-                    out.flush().context("writing to standard output")?;
-                }
-                args::Output::File(path) => image.save_png(path)?,
+            match render.plan()? {
+                args::Plan::Single(job) => run_job(&job),
+                args::Plan::Batch { files, out } => run_batch(&render, &files, &out),
             }
-            if !job.quiet {
-                let triangles: usize = job.scene.objects.iter().map(|o| o.mesh.triangles.len()).sum();
-                let dest = match &job.output {
-                    args::Output::Stdout => "standard output".to_owned(),
-                    args::Output::File(p) => p.display().to_string(),
-                };
-                eprintln!(
-                    "phong: wrote {dest} ({}x{}, {triangles} triangles, {:?} shading, {:.1} ms to render)",
-                    image.width,
-                    image.height,
-                    job.options.shading,
-                    elapsed.as_secs_f64() * 1e3
-                );
-            }
-            Ok(())
         }
         args::Command::Bench(b) => run_bench(*b),
+        args::Command::Thumbnail(t) => {
+            set_threads(t.threads)?;
+            let mesh = phong::Mesh::load_file(&t.input, &phong::mesh::LoadOptions::default())?;
+            let mut scene = phong::Scene::single(mesh, phong::Material::named(&t.material)?);
+            // A preview, not the lecture's scene: a three-quarter view, lit from over the
+            // viewer's shoulder, on white (file managers show thumbnails on light backgrounds).
+            scene.background = glam::Vec3::ONE;
+            scene.camera.eye = glam::Vec3::new(1.5, 1.2, 2.3);
+            scene.light.position = glam::Vec3::new(4.0, 8.0, 10.0);
+            let options = phong::RenderOptions { width: t.size, height: t.size, ..phong::RenderOptions::default() };
+            phong::render(&scene, &options)?.save_png(&t.output)?;
+            Ok(())
+        }
         args::Command::Export(e) => {
             let mesh = phong::Mesh::load(&e.input)?;
             if e.output.as_os_str() == "-" {

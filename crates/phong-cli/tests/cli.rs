@@ -145,3 +145,107 @@ fn the_readme_scene_file_renders() {
     let (l, r) = (img.pixel(20, 30), img.pixel(60, 30));
     assert!(l[0] > l[2] && r[1] > r[0], "{l:?} {r:?}");
 }
+
+/// A binary STL file of `tris`.
+fn binary_stl(tris: &[[[f32; 3]; 3]]) -> Vec<u8> {
+    let mut out = vec![0u8; 80];
+    out.extend((tris.len() as u32).to_le_bytes());
+    for t in tris {
+        out.extend([0f32; 3].iter().flat_map(|v| v.to_le_bytes()));
+        out.extend(t.iter().flatten().flat_map(|c| c.to_le_bytes()));
+        out.extend([0u8; 2]);
+    }
+    out
+}
+
+const TETRA: [[[f32; 3]; 3]; 4] = [
+    [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]],
+    [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+    [[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]],
+    [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+];
+
+#[test]
+fn a_folder_renders_file_by_file_and_reports_the_bad_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let models = dir.path().join("models");
+    std::fs::create_dir_all(models.join("sub")).unwrap();
+    std::fs::write(models.join("tetra.stl"), binary_stl(&TETRA)).unwrap();
+    // The extension lies: this "stl" is an OBJ; the content decides.
+    std::fs::write(models.join("sub/tri.stl"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    std::fs::write(models.join("sub/quad.ply"), "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n").unwrap();
+    let mut lying = binary_stl(&TETRA);
+    lying[80..84].copy_from_slice(&4_000_000_000u32.to_le_bytes());
+    std::fs::write(models.join("huge.stl"), lying).unwrap();
+    std::fs::write(models.join("notes.txt"), "not a mesh").unwrap();
+    let o = phong(dir.path(), &["render", "models", "-o", "out", "--size", "32x32"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("rendered 3 of 4 files"), "{err}");
+    assert!(err.contains("huge.stl") && err.contains("4000000000 triangles"), "{err}");
+    let mut made: Vec<String> = std::fs::read_dir(dir.path().join("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    made.sort();
+    assert_eq!(made, ["quad.png", "tetra.png", "tri.png"]);
+    // All good files: exit 0.
+    let o = phong(
+        dir.path(),
+        &["render", "models/tetra.stl", "models/sub/quad.ply", "-o", "out2", "-q", "--size", "16x16"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn thumbnails_are_square_and_follow_the_freedesktop_arguments() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("t.stl"), binary_stl(&TETRA)).unwrap();
+    let o = phong(dir.path(), &["thumbnail", "t.stl", "t.png", "--size", "96"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = phong::Image::load_png(&dir.path().join("t.png")).unwrap();
+    assert_eq!((img.width, img.height), (96, 96));
+    assert_eq!(img.pixel(0, 0), [255, 255, 255], "white background");
+    assert!(img.data.chunks_exact(3).any(|p| p != [255, 255, 255]), "the mesh is drawn");
+    let thumbnailer =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../phong.thumbnailer")).unwrap();
+    assert!(thumbnailer.contains("Exec=phong thumbnail %i %o --size %s"));
+}
+
+#[test]
+fn a_cube_from_stl_keeps_sharp_edges_unless_the_crease_says_otherwise() {
+    let dir = tempfile::tempdir().unwrap();
+    assert!(phong(dir.path(), &["export", "cube", "-o", "c.obj"]).status.success());
+    // Its faces as a binary STL soup.
+    let text = std::fs::read_to_string(dir.path().join("c.obj")).unwrap();
+    let v: Vec<[f32; 3]> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| {
+            let c: Vec<f32> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            [c[0], c[1], c[2]]
+        })
+        .collect();
+    let tris: Vec<[[f32; 3]; 3]> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("f "))
+        .map(|l| {
+            let i: Vec<usize> =
+                l.split_whitespace().map(|c| c.split('/').next().unwrap().parse::<usize>().unwrap() - 1).collect();
+            [v[i[0]], v[i[1]], v[i[2]]]
+        })
+        .collect();
+    std::fs::write(dir.path().join("c.stl"), binary_stl(&tris)).unwrap();
+    let flat = ["--size", "48x48", "--shading", "phong", "--eye", "2,2,3", "-q"];
+    for (name, extra) in [("sharp.png", vec![]), ("smooth.png", vec!["--crease", "180"]), ("obj.png", vec![])] {
+        let input = if name == "obj.png" { "c.obj" } else { "c.stl" };
+        let mut args = vec!["render", input, "-o", name];
+        args.extend(&flat);
+        args.extend(extra);
+        assert!(phong(dir.path(), &args).status.success());
+    }
+    let img = |n: &str| phong::Image::load_png(&dir.path().join(n)).unwrap();
+    // The STL cube with the default crease is the cube with its own (sharp) normals.
+    assert_eq!(img("sharp.png"), img("obj.png"));
+    assert_ne!(img("smooth.png"), img("sharp.png"));
+}

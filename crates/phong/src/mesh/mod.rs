@@ -74,12 +74,14 @@ pub enum Format {
 
 impl Format {
     /// The format of `bytes`, by their content (extensions lie, or are missing): PLY's
-    /// magic line, binary STL's size rule, ASCII STL's `solid ... facet`, else OBJ.
+    /// magic line, binary STL's size rule, ASCII STL's `solid ... facet`; other binary data
+    /// (a NUL byte near the start) is taken for a binary STL, whose reader then says what is
+    /// wrong with its header; text is OBJ.
     #[must_use]
     pub fn sniff(bytes: &[u8]) -> Self {
         if bytes.starts_with(b"ply\n") || bytes.starts_with(b"ply\r\n") {
             Self::Ply
-        } else if stl::is_binary_stl(bytes) || stl::is_ascii_stl(bytes) {
+        } else if stl::is_binary_stl(bytes) || stl::is_ascii_stl(bytes) || bytes[..bytes.len().min(1024)].contains(&0) {
             Self::Stl
         } else {
             Self::Obj
