@@ -22,7 +22,7 @@ pub enum Command {
     Render(Box<RenderArgs>),
     /// List the material library: name, aliases, Ka, Kd, Ks, shininess.
     Materials(MaterialsArgs),
-    /// Write a mesh (a built-in shape or a file) as OBJ with its normals, e.g. for another renderer.
+    /// Write a mesh (a built-in shape or a file) as OBJ, STL, PLY or glTF (by the extension).
     Export(ExportArgs),
     /// A square preview of a mesh file for file managers (freedesktop thumbnailer: %i %o %s).
     Thumbnail(ThumbnailArgs),
@@ -32,7 +32,7 @@ pub enum Command {
 
 #[derive(Args, Debug)]
 pub struct ThumbnailArgs {
-    /// The mesh file (OBJ, STL, PLY).
+    /// The mesh file (OBJ, STL, PLY, glTF).
     pub input: PathBuf,
     /// The PNG to write.
     pub output: PathBuf,
@@ -66,7 +66,8 @@ pub struct BenchArgs {
 pub struct ExportArgs {
     /// A built-in shape (teapot, sphere:64x32, ...) or a mesh file.
     pub input: String,
-    /// The OBJ file to write; `-` for standard output.
+    /// The file to write: .obj, .stl (binary), .ply (binary) or .gltf; `-` for OBJ on
+    /// standard output.
     #[arg(short, long, value_name = "OUT.obj")]
     pub output: PathBuf,
 }
@@ -117,7 +118,7 @@ pub enum SpaceArg {
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// Mesh files (OBJ, STL, PLY; the format is read from the content), folders of them, a
+    /// Mesh files (OBJ, STL, PLY, glTF; the format is read from the content), folders of them, a
     /// built-in shape (teapot, sphere:64x32, ...) or a scene file (.toml). Several inputs or a
     /// folder render each to OUT/<name>.png.
     #[arg(default_value = "teapot", value_name = "MESH")]
@@ -232,7 +233,7 @@ pub enum Plan {
 }
 
 /// The mesh files phong reads, by extension, when it walks a folder.
-const MESH_EXTENSIONS: &[&str] = &["obj", "stl", "ply"];
+const MESH_EXTENSIONS: &[&str] = &["obj", "stl", "ply", "gltf", "glb"];
 
 /// The mesh files under `dir`, recursively, sorted.
 fn walk(dir: &std::path::Path, into: &mut Vec<PathBuf>) -> Result<()> {

@@ -199,13 +199,24 @@ fn run(cli: args::Cli) -> Result<()> {
         }
         args::Command::Export(e) => {
             let mesh = phong::Mesh::load(&e.input)?;
+            let ext = e.output.extension().and_then(|x| x.to_str()).unwrap_or("obj").to_ascii_lowercase();
+            let write = |out: &mut dyn std::io::Write| -> std::io::Result<()> {
+                match ext.as_str() {
+                    "stl" => mesh.write_stl(out),
+                    "ply" => mesh.write_ply(out),
+                    "gltf" => out.write_all(mesh.to_gltf().as_bytes()),
+                    _ => mesh.write_obj(out),
+                }
+            };
+            if !["obj", "stl", "ply", "gltf"].contains(&ext.as_str()) && e.output.as_os_str() != "-" {
+                anyhow::bail!("{}: cannot write .{ext}; use .obj, .stl, .ply or .gltf", e.output.display());
+            }
             if e.output.as_os_str() == "-" {
-                mesh.write_obj(std::io::BufWriter::new(std::io::stdout().lock()))
-                    .context("writing to standard output")?;
+                write(&mut std::io::BufWriter::new(std::io::stdout().lock())).context("writing to standard output")?;
             } else {
                 let dir = e.output.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
                 let mut tmp = tempfile::NamedTempFile::new_in(dir).with_context(|| dir.display().to_string())?;
-                mesh.write_obj(std::io::BufWriter::new(tmp.as_file_mut()))
+                write(&mut std::io::BufWriter::new(tmp.as_file_mut()))
                     .with_context(|| e.output.display().to_string())?;
                 tmp.persist(&e.output).with_context(|| e.output.display().to_string())?;
             }

@@ -249,3 +249,31 @@ fn a_cube_from_stl_keeps_sharp_edges_unless_the_crease_says_otherwise() {
     assert_eq!(img("sharp.png"), img("obj.png"));
     assert_ne!(img("smooth.png"), img("sharp.png"));
 }
+
+/// The same mesh as OBJ, STL, PLY and glTF renders identically under flat shading, and
+/// with smooth shading too where the format carries normals (all but STL).
+#[test]
+fn the_same_mesh_in_every_format_renders_the_same() {
+    let dir = tempfile::tempdir().unwrap();
+    for ext in ["obj", "stl", "ply", "gltf"] {
+        let o = phong(dir.path(), &["export", "teapot:5", "-o", &format!("t.{ext}")]);
+        assert!(o.status.success(), "{ext}: {}", stderr(&o));
+    }
+    let render = |input: &str, shading: &str| {
+        let out = format!("{input}.{shading}.png");
+        let o = phong(
+            dir.path(),
+            &["render", input, "--shading", shading, "--size", "96x72", "-q", "-o", &out, "--crease", "180"],
+        );
+        assert!(o.status.success(), "{input}: {}", stderr(&o));
+        std::fs::read(dir.path().join(out)).unwrap()
+    };
+    let flat = render("t.obj", "flat");
+    let smooth = render("t.obj", "phong");
+    for f in ["t.stl", "t.ply", "t.gltf"] {
+        assert!(render(f, "flat") == flat, "{f} flat differs from OBJ");
+    }
+    for f in ["t.ply", "t.gltf"] {
+        assert!(render(f, "phong") == smooth, "{f} smooth differs from OBJ");
+    }
+}

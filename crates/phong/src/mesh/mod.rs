@@ -1,6 +1,7 @@
 //! Triangle meshes: the one in-memory form every loader and generator produces, and the
 //! geometry helpers the default scene needs (vertex normals, the unit-sphere fit).
 
+mod gltf;
 mod normals;
 mod obj;
 mod ply;
@@ -70,6 +71,8 @@ pub enum Format {
     Stl,
     /// PLY, ASCII or binary.
     Ply,
+    /// glTF 2.0, `.gltf` or `.glb`.
+    Gltf,
 }
 
 impl Format {
@@ -81,6 +84,8 @@ impl Format {
     pub fn sniff(bytes: &[u8]) -> Self {
         if bytes.starts_with(b"ply\n") || bytes.starts_with(b"ply\r\n") {
             Self::Ply
+        } else if gltf::is_gltf(bytes) {
+            Self::Gltf
         } else if stl::is_binary_stl(bytes) || stl::is_ascii_stl(bytes) || bytes[..bytes.len().min(1024)].contains(&0) {
             Self::Stl
         } else {
@@ -131,6 +136,7 @@ impl Mesh {
         match Format::sniff(&bytes) {
             Format::Stl => stl::parse_stl(&bytes, path, options),
             Format::Ply => ply::parse_ply(&bytes, path, options),
+            Format::Gltf => gltf::parse_gltf(&bytes, path, options),
             Format::Obj => obj::parse_obj_with(&bytes, path, options),
         }
     }
@@ -212,6 +218,64 @@ impl Mesh {
             writeln!(out, "f {a}//{a} {b}//{b} {c}//{c}")?;
         }
         out.flush()
+    }
+
+    /// Writes the mesh as binary STL (positions only: STL has no vertex normals).
+    ///
+    /// # Errors
+    /// Whatever the writer returns.
+    pub fn write_stl<W: std::io::Write>(&self, mut out: W) -> std::io::Result<()> {
+        let mut header = [0u8; 80];
+        let note = format!("{}, written by phong", self.name);
+        let n = note.len().min(80);
+        header[..n].copy_from_slice(&note.as_bytes()[..n]);
+        out.write_all(&header)?;
+        out.write_all(&(self.triangles.len() as u32).to_le_bytes())?;
+        for t in &self.triangles {
+            let [a, b, c] = t.map(|i| self.positions[i as usize]);
+            let n = (b - a).cross(c - a).normalize_or_zero();
+            for v in [n, a, b, c] {
+                for x in v.to_array() {
+                    out.write_all(&x.to_le_bytes())?;
+                }
+            }
+            out.write_all(&[0, 0])?;
+        }
+        out.flush()
+    }
+
+    /// Writes the mesh as binary little-endian PLY with normals.
+    ///
+    /// # Errors
+    /// Whatever the writer returns.
+    pub fn write_ply<W: std::io::Write>(&self, mut out: W) -> std::io::Result<()> {
+        write!(
+            out,
+            "ply\nformat binary_little_endian 1.0\ncomment {}, written by phong\nelement vertex {}\n\
+             property float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\nproperty float nz\n\
+             element face {}\nproperty list uchar uint vertex_indices\nend_header\n",
+            self.name,
+            self.positions.len(),
+            self.triangles.len()
+        )?;
+        for (p, n) in self.positions.iter().zip(&self.normals) {
+            for x in p.to_array().into_iter().chain(n.to_array()) {
+                out.write_all(&x.to_le_bytes())?;
+            }
+        }
+        for t in &self.triangles {
+            out.write_all(&[3])?;
+            for i in t {
+                out.write_all(&i.to_le_bytes())?;
+            }
+        }
+        out.flush()
+    }
+
+    /// Writes the mesh as glTF 2.0 JSON with an embedded buffer (a `.gltf` file).
+    #[must_use]
+    pub fn to_gltf(&self) -> String {
+        gltf::write_gltf(self)
     }
 
     /// MODEL.md's fit: `scale(1/r) * translate(-c)`, `c` the centre of the bounding box and
