@@ -20,6 +20,18 @@ pub(crate) fn is_gltf(bytes: &[u8]) -> bool {
 
 pub(crate) fn parse_gltf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Mesh> {
     let bad = |message: String| Error::Mesh { path: path.to_owned(), line: None, message };
+    let unchecked =
+        gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| bad(format!("not a readable glTF file: {e}")))?;
+    // gltf-json 1.4's validation indexes the accessors with POSITION's index before checking
+    // it (a panic on a file whose POSITION names a missing accessor): check that first.
+    let root = unchecked.document.as_json();
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for prim in &mesh.primitives {
+            if let Some(i) = prim.attributes.iter().map(|(_, a)| a.value()).find(|&i| i >= root.accessors.len()) {
+                return Err(bad(format!("not a readable glTF file: mesh {m} uses accessor {i}, which does not exist")));
+            }
+        }
+    }
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| bad(format!("not a readable glTF file: {e}")))?;
     let dir = path.parent().unwrap_or(Path::new("."));
     // Every buffer's bytes, checked against its declared length.

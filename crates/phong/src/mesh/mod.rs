@@ -126,18 +126,41 @@ impl Mesh {
     /// [`Error::Io`] when it cannot be read (missing, a directory), [`Error::Mesh`] when it
     /// is malformed, [`Error::EmptyMesh`] when it has no triangles.
     pub fn load_file(path: &Path, options: &LoadOptions) -> Result<Self> {
-        if path.is_dir() {
+        let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+        if meta.is_dir() {
             return Err(Error::io(path, std::io::Error::other("is a directory, not a mesh file")));
         }
+        if !meta.is_file() {
+            // A device or a pipe: /dev/zero would be read forever.
+            return Err(Error::io(path, std::io::Error::other("is not a regular file")));
+        }
         let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        Self::from_bytes(&bytes, path, options)
+    }
+
+    /// Parses a mesh file's contents, the format chosen by [`Format::sniff`]; `path` names it
+    /// in messages (and locates a glTF file's external buffers).
+    ///
+    /// # Errors
+    /// As [`Mesh::load_file`].
+    pub fn from_bytes(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Self> {
+        Self::from_bytes_as(Format::sniff(bytes), bytes, path, options)
+    }
+
+    /// Parses `bytes` as `format`, whatever they look like (for the fuzz targets, one per
+    /// reader).
+    ///
+    /// # Errors
+    /// As [`Mesh::load_file`].
+    pub fn from_bytes_as(format: Format, bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Self> {
         if bytes.is_empty() {
             return Err(Error::EmptyMesh { what: format!("{} (an empty file)", path.display()) });
         }
-        match Format::sniff(&bytes) {
-            Format::Stl => stl::parse_stl(&bytes, path, options),
-            Format::Ply => ply::parse_ply(&bytes, path, options),
-            Format::Gltf => gltf::parse_gltf(&bytes, path, options),
-            Format::Obj => obj::parse_obj_with(&bytes, path, options),
+        match format {
+            Format::Stl => stl::parse_stl(bytes, path, options),
+            Format::Ply => ply::parse_ply(bytes, path, options),
+            Format::Gltf => gltf::parse_gltf(bytes, path, options),
+            Format::Obj => obj::parse_obj_with(bytes, path, options),
         }
     }
 

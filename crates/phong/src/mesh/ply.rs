@@ -48,6 +48,17 @@ fn indices(p: &Property) -> Option<Vec<i64>> {
     })
 }
 
+/// `ply-rs`'s multi-line message as one line, with its "Line N:" moved into the error's line.
+fn reader_error(path: &Path, message: &str) -> Error {
+    let flat: String = message.split_whitespace().collect::<Vec<_>>().join(" ");
+    let (line, rest) = match flat.strip_prefix("Line ").and_then(|r| r.split_once(':')) {
+        Some((n, rest)) if n.parse::<usize>().is_ok() => (n.parse().ok(), rest.trim().to_owned()),
+        _ => (None, flat.clone()),
+    };
+    let short: String = rest.chars().take(160).collect();
+    Error::Mesh { path: path.to_owned(), line, message: format!("not a readable PLY file: {short}") }
+}
+
 pub(crate) fn parse_ply(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Mesh> {
     let bad = |message: String| Error::Mesh { path: path.to_owned(), line: None, message };
     let parser = Parser::<DefaultElement>::new();
@@ -80,9 +91,7 @@ pub(crate) fn parse_ply(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
         )));
     }
     options.check_triangles(path, fdef.count as u64)?;
-    let ply = parser
-        .read_ply(&mut std::io::BufReader::new(bytes))
-        .map_err(|e| bad(format!("not a readable PLY file: {e}")))?;
+    let ply = parser.read_ply(&mut std::io::BufReader::new(bytes)).map_err(|e| reader_error(path, &e.to_string()))?;
     let vertices = ply.payload.get("vertex").map_or(&[][..], |v| &v[..]);
     let faces = ply.payload.get("face").map_or(&[][..], |v| &v[..]);
     let coord = |v: &DefaultElement, k: &str, i: usize| -> Result<f32> {

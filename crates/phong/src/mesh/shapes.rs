@@ -44,20 +44,34 @@ pub fn builtin(spec: &str) -> Result<Mesh> {
         })?;
         Ok((parse_count(spec, a, lo.0, hi)?, parse_count(spec, b, lo.1, hi)?))
     };
+    // Parameters are capped so a shape fits in memory: 64M triangles at most.
+    let too_many = |tris: u64| -> Result<()> {
+        if tris > 1 << 26 {
+            Err(Error::Shape(format!("{spec}: {tris} triangles, over the 67108864 a built-in shape may have")))
+        } else {
+            Ok(())
+        }
+    };
     let mut mesh = match name.as_str() {
         "plane" => plane(one(1, 1, 4096)?),
+        "teapot" => {
+            let n = one(10, 1, 1024)?;
+            too_many(64 * u64::from(n) * u64::from(n))?;
+            teapot::teapot(n)
+        }
         "cube" if params.is_none() => cube(),
         "cone" => cone(one(64, 3, 1 << 16)?),
         "cylinder" => cylinder(one(64, 3, 1 << 16)?),
         "sphere" => {
             let (s, t) = two((128, 80), (3, 2), 1 << 14)?;
+            too_many(2 * u64::from(s) * u64::from(t))?;
             uv_sphere(s, t)
         }
         "torus" => {
             let (m, n) = two((256, 196), (3, 3), 1 << 14)?;
+            too_many(2 * u64::from(m) * u64::from(n))?;
             torus(m, n)
         }
-        "teapot" => teapot::teapot(one(10, 1, 1024)?),
         _ => {
             let names: Vec<&str> = BUILTIN_SHAPES.iter().map(|(n, _)| *n).collect();
             return Err(Error::Shape(format!(
