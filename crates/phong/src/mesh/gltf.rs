@@ -27,7 +27,7 @@ pub(crate) fn parse_gltf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Re
     let root = unchecked.document.as_json();
     for (m, mesh) in root.meshes.iter().enumerate() {
         for prim in &mesh.primitives {
-            if let Some(i) = prim.attributes.iter().map(|(_, a)| a.value()).find(|&i| i >= root.accessors.len()) {
+            if let Some(i) = prim.attributes.values().map(|a| a.value()).find(|&i| i >= root.accessors.len()) {
                 return Err(bad(format!("not a readable glTF file: mesh {m} uses accessor {i}, which does not exist")));
             }
         }
