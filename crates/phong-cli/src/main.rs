@@ -214,11 +214,7 @@ fn run(cli: args::Cli) -> Result<()> {
             if e.output.as_os_str() == "-" {
                 write(&mut std::io::BufWriter::new(std::io::stdout().lock())).context("writing to standard output")?;
             } else {
-                let dir = e.output.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-                let mut tmp = tempfile::NamedTempFile::new_in(dir).with_context(|| dir.display().to_string())?;
-                write(&mut std::io::BufWriter::new(tmp.as_file_mut()))
-                    .with_context(|| e.output.display().to_string())?;
-                tmp.persist(&e.output).with_context(|| e.output.display().to_string())?;
+                phong::write_atomically(&e.output, write)?;
             }
             Ok(())
         }

@@ -277,3 +277,16 @@ fn the_same_mesh_in_every_format_renders_the_same() {
         assert!(render(f, "phong") == smooth, "{f} smooth differs from OBJ");
     }
 }
+
+#[cfg(unix)]
+#[test]
+fn written_files_are_readable_by_others() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    assert!(phong(dir.path(), &["render", "cube", "--size", "8x8", "-q", "-o", "c.png"]).status.success());
+    assert!(phong(dir.path(), &["export", "cube", "-o", "c.stl"]).status.success());
+    for f in ["c.png", "c.stl"] {
+        let mode = std::fs::metadata(dir.path().join(f)).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o644, "{f}");
+    }
+}

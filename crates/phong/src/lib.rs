@@ -25,7 +25,7 @@ pub use error::{Error, Result};
 pub use light::{Light, LightSpace};
 pub use material::Material;
 pub use mesh::Mesh;
-pub use output::Image;
+pub use output::{write_atomically, Image};
 pub use raster::Cull;
 pub use render::{render, RenderOptions, MAX_SIZE};
 pub use scene::{Object, Scene};

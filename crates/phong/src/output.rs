@@ -51,30 +51,18 @@ impl Image {
     /// # Errors
     /// [`Error::Io`] naming `path`, or [`Error::Png`].
     pub fn save_png(&self, path: &Path) -> Result<()> {
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d,
-            _ => Path::new("."),
-        };
-        if !dir.is_dir() {
-            return Err(Error::invalid(
-                path.display().to_string(),
-                format!("cannot write: there is no folder {}", dir.display()),
-            ));
+        let mut png_error = None;
+        let written = write_atomically(path, |out| {
+            self.write_png(out).map_err(|e| {
+                let io = std::io::Error::other(e.to_string());
+                png_error = Some(e);
+                io
+            })
+        });
+        match (written, png_error) {
+            (Err(_), Some(e)) => Err(e),
+            (result, _) => result,
         }
-        let mut tmp = tempfile::Builder::new().prefix(".phong-").suffix(".png.tmp").tempfile_in(dir).map_err(|e| {
-            Error::io(path, std::io::Error::new(e.kind(), format!("cannot write in {}: {}", dir.display(), e.kind())))
-        })?;
-        self.write_png(std::io::BufWriter::new(tmp.as_file_mut()))?;
-        tmp.as_file().sync_all().map_err(|e| Error::io(path, e))?;
-        // Temporary files are created private (0600); a picture is for others to see too.
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            let mode = std::fs::Permissions::from_mode(0o644);
-            tmp.as_file().set_permissions(mode).map_err(|e| Error::io(path, e))?;
-        }
-        tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
-        Ok(())
     }
 
     /// Decodes an 8-bit RGB or RGBA PNG (alpha dropped), e.g. a reference image.
@@ -96,4 +84,40 @@ impl Image {
         let data = buf[..info.buffer_size()].chunks_exact(channels).flat_map(|p| [p[0], p[1], p[2]]).collect();
         Ok(Self { width: info.width, height: info.height, data })
     }
+}
+
+/// Writes a file atomically: `write` fills a temporary file beside `path`, which is synced and
+/// renamed over `path` only if everything succeeded; on any error nothing is left behind and
+/// an existing file is untouched. The file is readable by others (0644), not private as
+/// temporary files are created.
+///
+/// # Errors
+/// [`Error::Io`] naming `path` (or [`Error::Invalid`] when its folder does not exist).
+pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(Error::invalid(
+            path.display().to_string(),
+            format!("cannot write: there is no folder {}", dir.display()),
+        ));
+    }
+    let mut tmp = tempfile::Builder::new().prefix(".phong-").suffix(".tmp").tempfile_in(dir).map_err(|e| {
+        Error::io(path, std::io::Error::new(e.kind(), format!("cannot write in {}: {}", dir.display(), e.kind())))
+    })?;
+    {
+        let mut out = std::io::BufWriter::new(tmp.as_file_mut());
+        write(&mut out).map_err(|e| Error::io(path, e))?;
+        out.flush().map_err(|e| Error::io(path, e))?;
+    }
+    tmp.as_file().sync_all().map_err(|e| Error::io(path, e))?;
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        tmp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644)).map_err(|e| Error::io(path, e))?;
+    }
+    tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
+    Ok(())
 }
