@@ -8,7 +8,7 @@
 //! the corner's angle (less sensitive to how a surface happens to be triangulated).
 
 use glam::{DVec3, Vec3};
-use std::collections::HashMap;
+use std::collections::HashMap; // for weld
 
 /// How face normals are weighted when summed at a vertex.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -46,39 +46,55 @@ pub fn crease_normals(
             (n.normalize_or_zero(), w)
         })
         .collect();
-    // The faces around each vertex.
-    let mut around: Vec<Vec<u32>> = vec![Vec::new(); positions.len()];
-    for (f, t) in triangles.iter().enumerate() {
+    // The corners around each vertex, as one flat array with offsets (a vector per vertex
+    // cost more memory than the mesh itself).
+    let mut offset = vec![0u32; positions.len() + 1];
+    for t in triangles {
         for &v in t {
-            around[v as usize].push(f as u32);
+            offset[v as usize + 1] += 1;
+        }
+    }
+    for i in 0..positions.len() {
+        offset[i + 1] += offset[i];
+    }
+    let mut fill = offset.clone();
+    let mut corners = vec![0u32; 3 * triangles.len()]; // face * 3 + k
+    for (f, t) in triangles.iter().enumerate() {
+        for (k, &v) in t.iter().enumerate() {
+            corners[fill[v as usize] as usize] = (3 * f + k) as u32;
+            fill[v as usize] += 1;
         }
     }
     let cos_crease = f64::from(crease_deg.clamp(0.0, 180.0)).to_radians().cos();
     let mut out_pos = Vec::with_capacity(positions.len());
-    let mut out_nrm = Vec::with_capacity(positions.len());
-    let mut out_tri = Vec::with_capacity(triangles.len());
-    let mut made: HashMap<(u32, [u32; 3]), u32> = HashMap::new();
-    for (f, t) in triangles.iter().enumerate() {
-        let nf = faces[f].0;
-        let mut corner = [0u32; 3];
-        for (k, &v) in t.iter().enumerate() {
+    let mut out_nrm: Vec<Vec3> = Vec::with_capacity(positions.len());
+    let mut out_tri = vec![[0u32; 3]; triangles.len()];
+    for v in 0..positions.len() {
+        let around = &corners[offset[v] as usize..offset[v + 1] as usize];
+        let first = out_nrm.len();
+        for &c in around {
+            let (f, k) = (c as usize / 3, c as usize % 3);
+            let nf = faces[f].0;
             let mut sum = DVec3::ZERO;
-            for &g in &around[v as usize] {
-                let (ng, wg) = faces[g as usize];
+            for &d in around {
+                let (g, kg) = (d as usize / 3, d as usize % 3);
+                let (ng, wg) = faces[g];
                 if crease_deg >= 180.0 || ng.dot(nf) >= cos_crease {
-                    let kg = triangles[g as usize].iter().position(|&x| x == v).unwrap_or(0);
                     sum += ng * wg[kg];
                 }
             }
             let n = sum.normalize_or_zero().as_vec3();
-            let key = (v, n.to_array().map(f32::to_bits));
-            corner[k] = *made.entry(key).or_insert_with(|| {
-                out_pos.push(positions[v as usize]);
-                out_nrm.push(n);
-                (out_pos.len() - 1) as u32
-            });
+            // Corners of this vertex with the same normal share one output vertex.
+            let index = match out_nrm[first..].iter().position(|&m| m == n) {
+                Some(i) => first + i,
+                None => {
+                    out_pos.push(positions[v]);
+                    out_nrm.push(n);
+                    out_nrm.len() - 1
+                }
+            };
+            out_tri[f][k] = index as u32;
         }
-        out_tri.push(corner);
     }
     (out_pos, out_nrm, out_tri)
 }

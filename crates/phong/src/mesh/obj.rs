@@ -38,7 +38,31 @@ pub(crate) fn parse_obj_with(bytes: &[u8], path: &Path, options: &LoadOptions) -
 }
 
 fn mesh_had_normals(bytes: &[u8]) -> bool {
-    scan(bytes).unwrap_or(false)
+    faces_at_a_glance(bytes).0
+}
+
+/// A byte-level look at the `f` lines: whether every corner names a normal (`v//vn` or
+/// `v/vt/vn`), and whether some face is odd in a way `tobj` lets through (fewer than three
+/// corners, an index 0), for the full scan to explain.
+fn faces_at_a_glance(bytes: &[u8]) -> (bool, bool) {
+    let (mut normals, mut odd) = (true, false);
+    for line in bytes.split(|&b| b == b'\n') {
+        let line = line.trim_ascii_start();
+        if !(line.starts_with(b"f ") || line.starts_with(b"f\t")) {
+            continue;
+        }
+        let body = line[2..].split(|&b| b == b'#').next().unwrap_or(&[]);
+        let mut corners = 0;
+        for corner in body.split(|b| b.is_ascii_whitespace()).filter(|c| !c.is_empty()) {
+            corners += 1;
+            let mut fields = corner.split(|&b| b == b'/');
+            let first = fields.next().unwrap_or(&[]);
+            odd |= first.is_empty() || first == b"0" || first == b"-0";
+            normals &= fields.nth(1).is_some_and(|n| !n.is_empty());
+        }
+        odd |= corners < 3;
+    }
+    (normals, odd)
 }
 
 fn mesh_error(path: &Path, line: Option<usize>, message: impl Into<String>) -> Error {
@@ -47,12 +71,25 @@ fn mesh_error(path: &Path, line: Option<usize>, message: impl Into<String>) -> E
 
 /// Parses OBJ text; `path` is only for messages.
 pub(crate) fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
-    let every_corner_has_a_normal = scan(bytes).map_err(|(line, message)| mesh_error(path, Some(line), message))?;
+    // tobj first; the line-by-line scan (as slow again as tobj: a 1M-triangle file took 3.5 s
+    // with both) runs only to say where a file tobj refuses, or whose numbers are not finite,
+    // is wrong. Whether every corner names a normal needs only a byte scan of the faces.
+    let diagnose = |fallback: String| match scan(bytes) {
+        Err((line, message)) => mesh_error(path, Some(line), message),
+        Ok(_) => mesh_error(path, None, fallback),
+    };
     let options = tobj::LoadOptions { triangulate: true, single_index: false, ..Default::default() };
     let (models, _materials) = tobj::load_obj_buf(&mut std::io::Cursor::new(bytes), &options, |_| {
         Err(tobj::LoadError::OpenFileFailed) // MTL files are not read: phong's materials are its own
     })
-    .map_err(|e| mesh_error(path, None, format!("not a readable OBJ file: {e}")))?;
+    .map_err(|e| diagnose(format!("not a readable OBJ file: {e}")))?;
+    let (every_corner_has_a_normal, odd_face) = faces_at_a_glance(bytes);
+    if odd_face {
+        return Err(diagnose("a face phong cannot draw".into()));
+    }
+    if models.iter().any(|m| m.mesh.positions.iter().chain(&m.mesh.normals).any(|v| !v.is_finite())) {
+        return Err(diagnose("a number that is not finite".into()));
+    }
 
     let mut positions: Vec<Vec3> = Vec::new();
     let mut normals: Vec<Vec3> = Vec::new();
@@ -103,6 +140,12 @@ pub(crate) fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
         normals = area_weighted_normals(&positions, &triangles);
     }
     let name = path.file_stem().map_or_else(|| "mesh".to_owned(), |s| s.to_string_lossy().into_owned());
+    // Nothing to draw, or a normal index tobj let through: the scan says where, if anywhere.
+    if triangles.is_empty() || normals.len() != positions.len() {
+        if let Err((line, message)) = scan(bytes) {
+            return Err(mesh_error(path, Some(line), message));
+        }
+    }
     if triangles.is_empty() {
         return Err(Error::EmptyMesh { what: path.display().to_string() });
     }

@@ -10,7 +10,7 @@ use super::{LoadOptions, Mesh};
 use crate::error::{Error, Result};
 use glam::Vec3;
 use ply_rs_bw::parser::Parser;
-use ply_rs_bw::ply::{DefaultElement, Encoding, Property, PropertyType, ScalarType};
+use ply_rs_bw::ply::{DefaultElement, Encoding, Property, PropertyAccess, PropertyType, ScalarType};
 use std::path::Path;
 
 fn scalar_bytes(t: &ScalarType) -> u64 {
@@ -48,11 +48,14 @@ fn indices(p: &Property) -> Option<Vec<i64>> {
     })
 }
 
-/// `ply-rs`'s multi-line message as one line, with its "Line N:" moved into the error's line.
-fn reader_error(path: &Path, message: &str) -> Error {
+/// `ply-rs`'s multi-line message as one line, with its "Line N:" (0-based within the element,
+/// whose payload starts on file line `first_line`) moved into the error's line.
+fn reader_error(path: &Path, message: &str, first_line: usize) -> Error {
     let flat: String = message.split_whitespace().collect::<Vec<_>>().join(" ");
     let (line, rest) = match flat.strip_prefix("Line ").and_then(|r| r.split_once(':')) {
-        Some((n, rest)) if n.parse::<usize>().is_ok() => (n.parse().ok(), rest.trim().to_owned()),
+        Some((n, rest)) if n.parse::<usize>().is_ok() => {
+            (n.parse::<usize>().ok().map(|n| n + first_line), rest.trim().to_owned())
+        }
         _ => (None, flat.clone()),
     };
     let short: String = rest.chars().take(160).collect();
@@ -91,39 +94,47 @@ pub(crate) fn parse_ply(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
         )));
     }
     options.check_triangles(path, fdef.count as u64)?;
-    let ply = parser.read_ply(&mut std::io::BufReader::new(bytes)).map_err(|e| reader_error(path, &e.to_string()))?;
-    let vertices = ply.payload.get("vertex").map_or(&[][..], |v| &v[..]);
-    let faces = ply.payload.get("face").map_or(&[][..], |v| &v[..]);
-    let coord = |v: &DefaultElement, k: &str, i: usize| -> Result<f32> {
-        let x = v.get(k).and_then(number).ok_or_else(|| bad(format!("vertex {}: no number '{k}'", i + 1)))?;
-        if x.is_finite() {
-            Ok(x as f32)
-        } else {
-            Err(bad(format!("vertex {}: {k} = {x}, not finite", i + 1)))
-        }
-    };
-    let mut positions = Vec::with_capacity(vertices.len());
-    for (i, v) in vertices.iter().enumerate() {
-        positions.push(Vec3::new(coord(v, "x", i)?, coord(v, "y", i)?, coord(v, "z", i)?));
+    // Elements are read into compact structs in the header's order (the crate's generic
+    // element, a map per vertex, took 35 times the mesh's size in memory).
+    let (vp, fp, sp) = (Parser::<Vertex>::new(), Parser::<Face>::new(), Parser::<Skip>::new());
+    let mut vertices: Vec<Vertex> = Vec::new();
+    let mut faces: Vec<Face> = Vec::new();
+    // For messages about ASCII files: `line` is the last line before each element's payload.
+    let header_end = bytes.windows(10).position(|w| w == b"end_header").unwrap_or(0);
+    let mut line = bytes[..header_end].iter().filter(|&&b| b == b'\n').count() + 1;
+    for def in header.elements.values() {
+        let read = match def.name.as_str() {
+            "vertex" => vp.read_payload_for_element(&mut reader, def, &header).map(|v| vertices = v),
+            "face" => fp.read_payload_for_element(&mut reader, def, &header).map(|f| faces = f),
+            _ => sp.read_payload_for_element(&mut reader, def, &header).map(drop),
+        };
+        let ascii = matches!(header.encoding, Encoding::Ascii);
+        read.map_err(|e| reader_error(path, &e.to_string(), if ascii { line + 1 } else { 0 }))?;
+        line += def.count;
     }
-    let has_normals =
-        vertices.first().is_some_and(|v| v.contains_key("nx") && v.contains_key("ny") && v.contains_key("nz"));
-    let normals: Option<Vec<Vec3>> = if has_normals {
-        let mut n = Vec::with_capacity(vertices.len());
-        for (i, v) in vertices.iter().enumerate() {
-            n.push(Vec3::new(coord(v, "nx", i)?, coord(v, "ny", i)?, coord(v, "nz", i)?));
+    let mut positions = Vec::with_capacity(vertices.len());
+    let mut normals = Vec::with_capacity(vertices.len());
+    let has_normals = vertices.first().is_some_and(|v| v.set & 0b111000 == 0b111000);
+    for (i, v) in vertices.iter().enumerate() {
+        if v.set & 0b111 != 0b111 {
+            return Err(bad(format!("vertex {}: x, y and z are not all numbers", i + 1)));
         }
-        Some(n)
-    } else {
-        None
-    };
+        if let Some(k) = v.value.iter().position(|x| !x.is_finite()) {
+            let name = ["x", "y", "z", "nx", "ny", "nz"][k];
+            return Err(bad(format!("vertex {}: {name} = {}, not finite", i + 1, v.value[k])));
+        }
+        positions.push(Vec3::new(v.value[0] as f32, v.value[1] as f32, v.value[2] as f32));
+        if has_normals {
+            normals.push(Vec3::new(v.value[3] as f32, v.value[4] as f32, v.value[5] as f32));
+        }
+    }
+    drop(vertices);
     let mut triangles = Vec::with_capacity(faces.len());
     for (f, face) in faces.iter().enumerate() {
-        let list = face
-            .get("vertex_indices")
-            .or_else(|| face.get("vertex_index"))
-            .and_then(indices)
-            .ok_or_else(|| bad(format!("face {}: no list 'vertex_indices'", f + 1)))?;
+        let list = face.corners();
+        if !face.found {
+            return Err(bad(format!("face {}: no list 'vertex_indices'", f + 1)));
+        }
         if list.len() < 3 {
             return Err(bad(format!("face {}: {} corners; expected at least 3", f + 1, list.len())));
         }
@@ -134,23 +145,92 @@ pub(crate) fn parse_ply(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
             triangles.push([list[0] as u32, list[k] as u32, list[k + 1] as u32]);
         }
     }
-    match normals {
-        Some(normals) => {
-            let name = path.file_stem().map_or_else(|| "mesh".to_owned(), |s| s.to_string_lossy().into_owned());
-            if triangles.is_empty() {
-                return Err(Error::EmptyMesh { what: path.display().to_string() });
-            }
-            let mesh = Mesh { name, positions, normals, triangles, warnings: Vec::new() };
-            mesh.validate()?;
-            Ok(mesh)
+    drop(faces);
+    if has_normals {
+        let name = path.file_stem().map_or_else(|| "mesh".to_owned(), |s| s.to_string_lossy().into_owned());
+        if triangles.is_empty() {
+            return Err(Error::EmptyMesh { what: path.display().to_string() });
         }
-        None => Mesh::from_soup(
-            path,
-            positions,
-            triangles,
-            options,
-            options.crease_deg.unwrap_or(super::DEFAULT_CREASE_DEG),
-        ),
+        let mesh = Mesh { name, positions, normals, triangles, warnings: Vec::new() };
+        mesh.validate()?;
+        Ok(mesh)
+    } else {
+        Mesh::from_soup(path, positions, triangles, options, options.crease_deg.unwrap_or(super::DEFAULT_CREASE_DEG))
+    }
+}
+
+/// A vertex: x y z nx ny nz, and which of them the file gave (bit k for value k).
+struct Vertex {
+    value: [f64; 6],
+    set: u8,
+}
+
+impl PropertyAccess for Vertex {
+    fn new() -> Self {
+        Self { value: [0.0; 6], set: 0 }
+    }
+
+    fn set_property(&mut self, key: &str, property: Property) {
+        let k = match key {
+            "x" => 0,
+            "y" => 1,
+            "z" => 2,
+            "nx" => 3,
+            "ny" => 4,
+            "nz" => 5,
+            _ => return,
+        };
+        if let Some(v) = number(&property) {
+            self.value[k] = v;
+            self.set |= 1 << k;
+        }
+    }
+}
+
+/// A face's corner indices: up to four inline (no allocation for triangles and quads).
+struct Face {
+    inline: [i64; 4],
+    len: usize,
+    spill: Vec<i64>,
+    found: bool,
+}
+
+impl Face {
+    fn corners(&self) -> &[i64] {
+        if self.len <= 4 {
+            &self.inline[..self.len]
+        } else {
+            &self.spill
+        }
+    }
+}
+
+impl PropertyAccess for Face {
+    fn new() -> Self {
+        Self { inline: [0; 4], len: 0, spill: Vec::new(), found: false }
+    }
+
+    fn set_property(&mut self, key: &str, property: Property) {
+        if key == "vertex_indices" || key == "vertex_index" {
+            if let Some(list) = indices(&property) {
+                self.len = list.len();
+                if list.len() <= 4 {
+                    self.inline[..list.len()].copy_from_slice(&list);
+                } else {
+                    self.spill = list;
+                }
+                self.found = true;
+            }
+        }
+    }
+}
+
+/// Any other element, read past.
+struct Skip;
+
+impl PropertyAccess for Skip {
+    fn new() -> Self {
+        Self
     }
 }
 
