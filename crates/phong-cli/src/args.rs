@@ -22,7 +22,7 @@ pub enum Command {
     Render(Box<RenderArgs>),
     /// List the material library: name, aliases, Ka, Kd, Ks, shininess.
     Materials(MaterialsArgs),
-    /// Write a mesh (a built-in shape or a file) as OBJ, STL, PLY or glTF (by the extension).
+    /// Write a mesh (a built-in shape or a file) as OBJ, STL, PLY, glTF or GLB (by the extension).
     Export(ExportArgs),
     /// A square preview of a mesh file for file managers (freedesktop thumbnailer: %i %o %s).
     Thumbnail(ThumbnailArgs),
@@ -66,7 +66,7 @@ pub struct BenchArgs {
 pub struct ExportArgs {
     /// A built-in shape (teapot, sphere:64x32, ...) or a mesh file.
     pub input: String,
-    /// The file to write: .obj, .stl (binary), .ply (binary) or .gltf; `-` for OBJ on
+    /// The file to write: .obj, .stl (binary), .ply (binary), .gltf or .glb; `-` for OBJ on
     /// standard output.
     #[arg(short, long, value_name = "OUT.obj")]
     pub output: PathBuf,

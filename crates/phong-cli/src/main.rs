@@ -205,11 +205,12 @@ fn run(cli: args::Cli) -> Result<()> {
                     "stl" => mesh.write_stl(out),
                     "ply" => mesh.write_ply(out),
                     "gltf" => out.write_all(mesh.to_gltf().as_bytes()),
+                    "glb" => out.write_all(&mesh.to_glb()),
                     _ => mesh.write_obj(out),
                 }
             };
-            if !["obj", "stl", "ply", "gltf"].contains(&ext.as_str()) && e.output.as_os_str() != "-" {
-                anyhow::bail!("{}: cannot write .{ext}; use .obj, .stl, .ply or .gltf", e.output.display());
+            if !["obj", "stl", "ply", "gltf", "glb"].contains(&ext.as_str()) && e.output.as_os_str() != "-" {
+                anyhow::bail!("{}: cannot write .{ext}; use .obj, .stl, .ply, .gltf or .glb", e.output.display());
             }
             if e.output.as_os_str() == "-" {
                 write(&mut std::io::BufWriter::new(std::io::stdout().lock())).context("writing to standard output")?;

@@ -255,7 +255,7 @@ fn a_cube_from_stl_keeps_sharp_edges_unless_the_crease_says_otherwise() {
 #[test]
 fn the_same_mesh_in_every_format_renders_the_same() {
     let dir = tempfile::tempdir().unwrap();
-    for ext in ["obj", "stl", "ply", "gltf"] {
+    for ext in ["obj", "stl", "ply", "gltf", "glb"] {
         let o = phong(dir.path(), &["export", "teapot:5", "-o", &format!("t.{ext}")]);
         assert!(o.status.success(), "{ext}: {}", stderr(&o));
     }
@@ -270,10 +270,10 @@ fn the_same_mesh_in_every_format_renders_the_same() {
     };
     let flat = render("t.obj", "flat");
     let smooth = render("t.obj", "phong");
-    for f in ["t.stl", "t.ply", "t.gltf"] {
+    for f in ["t.stl", "t.ply", "t.gltf", "t.glb"] {
         assert!(render(f, "flat") == flat, "{f} flat differs from OBJ");
     }
-    for f in ["t.ply", "t.gltf"] {
+    for f in ["t.ply", "t.gltf", "t.glb"] {
         assert!(render(f, "phong") == smooth, "{f} smooth differs from OBJ");
     }
 }

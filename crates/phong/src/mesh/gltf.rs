@@ -143,9 +143,9 @@ pub(crate) fn parse_gltf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Re
     Ok(out)
 }
 
-/// Writes `mesh` as a `.gltf` with its buffer in a data URI (positions, normals, u32
-/// indices): for round-trip tests and for handing meshes to other tools.
-pub(crate) fn write_gltf(mesh: &Mesh) -> String {
+/// The buffer of `mesh` (positions, normals, u32 indices, little endian) and the glTF JSON
+/// describing it, the buffer at `uri` (a `.glb`'s own chunk when `None`).
+fn gltf_parts(mesh: &Mesh, uri: Option<&str>) -> (Vec<u8>, String) {
     let mut bin = Vec::new();
     for p in &mesh.positions {
         bin.extend(p.to_array().iter().flat_map(|c| c.to_le_bytes()));
@@ -159,11 +159,11 @@ pub(crate) fn write_gltf(mesh: &Mesh) -> String {
     let (nv, nt) = (mesh.positions.len(), mesh.triangles.len());
     let (lo, hi) =
         mesh.positions.iter().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(l, h), p| (l.min(*p), h.max(*p)));
-    let data = base64::engine::general_purpose::STANDARD.encode(&bin);
-    format!(
+    let uri = uri.map(|u| format!(",\"uri\":\"{u}\"")).unwrap_or_default();
+    let json = format!(
         r#"{{"asset":{{"version":"2.0","generator":"phong"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
 "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0,"NORMAL":1}},"indices":2}}]}}],
-"buffers":[{{"byteLength":{len},"uri":"data:application/octet-stream;base64,{data}"}}],
+"buffers":[{{"byteLength":{len}{uri}}}],
 "bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":{pv}}},{{"buffer":0,"byteOffset":{pv},"byteLength":{pv}}},{{"buffer":0,"byteOffset":{iv0},"byteLength":{iv}}}],
 "accessors":[{{"bufferView":0,"componentType":5126,"count":{nv},"type":"VEC3","min":[{},{},{}],"max":[{},{},{}]}},
 {{"bufferView":1,"componentType":5126,"count":{nv},"type":"VEC3"}},{{"bufferView":2,"componentType":5125,"count":{ni},"type":"SCALAR"}}]}}"#,
@@ -178,7 +178,42 @@ pub(crate) fn write_gltf(mesh: &Mesh) -> String {
         iv0 = 24 * nv,
         iv = 12 * nt,
         ni = 3 * nt,
-    )
+    );
+    (bin, json)
+}
+
+/// Writes `mesh` as a `.gltf` with its buffer in a data URI: for round-trip tests and for
+/// handing meshes to other tools.
+pub(crate) fn write_gltf(mesh: &Mesh) -> String {
+    let (bin, _) = gltf_parts(mesh, None);
+    let data =
+        format!("data:application/octet-stream;base64,{}", base64::engine::general_purpose::STANDARD.encode(&bin));
+    gltf_parts(mesh, Some(&data)).1
+}
+
+/// Writes `mesh` as a `.glb`: the header, the JSON chunk (padded with spaces) and the binary
+/// chunk (padded with zeros), each 4-byte aligned as the specification wants.
+pub(crate) fn write_glb(mesh: &Mesh) -> Vec<u8> {
+    let (mut bin, json) = gltf_parts(mesh, None);
+    let mut json = json.into_bytes();
+    while json.len() % 4 != 0 {
+        json.push(b' ');
+    }
+    while bin.len() % 4 != 0 {
+        bin.push(0);
+    }
+    let total = 12 + 8 + json.len() + 8 + bin.len();
+    let mut out = Vec::with_capacity(total);
+    out.extend(b"glTF");
+    out.extend(2u32.to_le_bytes());
+    out.extend((total as u32).to_le_bytes());
+    out.extend((json.len() as u32).to_le_bytes());
+    out.extend(b"JSON");
+    out.extend(json);
+    out.extend((bin.len() as u32).to_le_bytes());
+    out.extend(b"BIN\0");
+    out.extend(bin);
+    out
 }
 
 #[cfg(test)]
@@ -193,6 +228,34 @@ mod tests {
         assert!(is_gltf(text.as_bytes()));
         let back = parse_gltf(text.as_bytes(), Path::new("t.gltf"), &LoadOptions::default()).unwrap();
         assert_eq!((back.positions, back.normals, back.triangles), (m.positions, m.normals, m.triangles));
+    }
+
+    #[test]
+    fn a_written_glb_reads_back_bit_exact() {
+        let m = builtin("cube").unwrap();
+        let glb = write_glb(&m);
+        assert!(glb.starts_with(b"glTF") && glb.len() % 4 == 0);
+        let back = parse_gltf(&glb, Path::new("c.glb"), &LoadOptions::default()).unwrap();
+        assert_eq!((back.positions, back.normals, back.triangles), (m.positions, m.normals, m.triangles));
+    }
+
+    #[test]
+    fn node_transforms_place_the_meshes() {
+        // The same triangle under two nodes: one as is, one moved 5 along X and scaled by 2.
+        let m = Mesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            normals: vec![Vec3::Z; 3],
+            triangles: vec![[0, 1, 2]],
+            ..Mesh::default()
+        };
+        let text = write_gltf(&m).replace(
+            r#""scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}]"#,
+            r#""scenes":[{"nodes":[0, 1]}],"nodes":[{"mesh":0},{"mesh":0,"translation":[5,0,0],"scale":[2,2,2]}]"#,
+        );
+        let back = parse_gltf(text.as_bytes(), Path::new("n.gltf"), &LoadOptions::default()).unwrap();
+        assert_eq!(back.triangles.len(), 2);
+        assert!(back.positions.contains(&Vec3::new(7.0, 0.0, 0.0)), "{:?}", back.positions);
+        assert!(back.positions.contains(&Vec3::new(5.0, 2.0, 0.0)));
     }
 
     #[test]

@@ -301,6 +301,12 @@ impl Mesh {
         gltf::write_gltf(self)
     }
 
+    /// Writes the mesh as binary glTF 2.0 (a `.glb` file).
+    #[must_use]
+    pub fn to_glb(&self) -> Vec<u8> {
+        gltf::write_glb(self)
+    }
+
     /// MODEL.md's fit: `scale(1/r) * translate(-c)`, `c` the centre of the bounding box and
     /// `r` the largest distance of a vertex from `c` (so the mesh fits in the unit sphere).
     #[must_use]

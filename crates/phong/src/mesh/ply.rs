@@ -268,6 +268,19 @@ element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0
     }
 
     #[test]
+    fn big_endian_reads_the_same() {
+        let mut b = b"ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n".to_vec();
+        for v in [[0.0f64, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
+            b.extend(v.iter().flat_map(|c| c.to_be_bytes()));
+        }
+        b.push(3);
+        b.extend([0i32, 1, 2].iter().flat_map(|c| c.to_be_bytes()));
+        let m = parse_ply(&b, Path::new("be.ply"), &LoadOptions::default()).unwrap();
+        assert_eq!(m.triangles.len(), 1);
+        assert!(m.positions.contains(&Vec3::X) && m.positions.contains(&Vec3::Y));
+    }
+
+    #[test]
     fn headers_that_lie_and_bad_indices_are_errors() {
         let lie = ASCII.replace("element vertex 4", "element vertex 400000000");
         let e = parse_ply(lie.as_bytes(), Path::new("lie.ply"), &LoadOptions::default()).unwrap_err().to_string();
