@@ -32,13 +32,15 @@ fn set_threads(threads: Option<u16>) -> Result<()> {
 fn run_bench(b: args::BenchArgs) -> Result<()> {
     set_threads(b.render.threads)?;
     let job = b.render.single_job()?;
+    // One renderer for every frame, as a viewer or a turntable would keep one.
+    let mut renderer = phong::Renderer::new();
     for _ in 0..b.warmup {
-        phong::render(&job.scene, &job.options)?;
+        renderer.render(&job.scene, &job.options)?;
     }
     let mut ms = Vec::with_capacity(b.frames as usize);
     for _ in 0..b.frames {
         let start = Instant::now();
-        let image = phong::render(&job.scene, &job.options)?;
+        let image = renderer.render(&job.scene, &job.options)?;
         ms.push(start.elapsed().as_secs_f64() * 1e3);
         std::hint::black_box(image);
     }

@@ -4,10 +4,11 @@
 use crate::color::to_rgb8;
 use crate::error::{Error, Result};
 use crate::output::Image;
+use crate::raster::Setups;
 use crate::raster::{rasterize_tile, setup_triangles, Bins, Cull, Target, Visibility, TILE};
 use crate::scene::Scene;
 use crate::shading::fragment::{Batch, Shader};
-use crate::shading::vertex::{transform, DrawObject};
+use crate::shading::vertex::{DrawObject, Transformed};
 use crate::shading::{ShadingModel, SpecularModel};
 use rayon::prelude::*;
 
@@ -52,11 +53,40 @@ impl RenderOptions {
 }
 
 /// Renders `scene` on the current rayon thread pool. The image is the same whatever the
-/// number of threads.
+/// number of threads. (To render many frames, a [`Renderer`] keeps its memory between them.)
 ///
 /// # Errors
 /// An invalid size, camera, light, material or mesh ([`Error::Invalid`], [`Error::EmptyMesh`]).
 pub fn render(scene: &Scene, options: &RenderOptions) -> Result<Image> {
+    Renderer::new().render(scene, options)
+}
+
+/// A renderer that keeps its per-frame buffers (transformed vertices, set-up triangles, tile
+/// bins) from one frame to the next: for viewers, turntables and benchmarks.
+#[derive(Default)]
+pub struct Renderer {
+    transformed: Transformed,
+    setups: Setups,
+    bins: Bins,
+}
+
+impl Renderer {
+    /// A renderer with empty buffers.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// As [`render`], reusing this renderer's memory.
+    ///
+    /// # Errors
+    /// As [`render`].
+    pub fn render(&mut self, scene: &Scene, options: &RenderOptions) -> Result<Image> {
+        render_with(self, scene, options)
+    }
+}
+
+fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions) -> Result<Image> {
     options.validate()?;
     scene.validate()?;
     let (width, height) = (options.width, options.height);
@@ -73,15 +103,18 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<Image> {
         })
         .collect();
 
-    let transformed = transform(&objects, &clip_from_view, &light, options.shading, options.specular);
+    let Renderer { transformed, setups, bins } = renderer;
+    transformed.fill(&objects, &clip_from_view, &light, options.shading, options.specular);
+    let (transformed, setups_out, bins_out) = (&*transformed, setups, bins);
     let barycentrics = options.shading != ShadingModel::Flat;
     let target = Target { width, height, cull: options.cull, barycentrics };
-    let setups = setup_triangles(&transformed.clip, &transformed.triangles, target);
-    let bins = Bins::new(&setups, width, height);
+    setup_triangles(&transformed.clip, &transformed.triangles, target, setups_out);
+    bins_out.fill(setups_out, width, height);
+    let (setups, bins) = (&*setups_out, &*bins_out);
 
     let shader = Shader {
-        transformed: &transformed,
-        setups: &setups,
+        transformed,
+        setups,
         shading: options.shading,
         specular: options.specular,
         light: &light,
@@ -107,7 +140,7 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<Image> {
                         // tiles of a centred mesh are empty).
                         return shader.background.repeat(tw * th);
                     }
-                    rasterize_tile(vis, &setups, list, x0 as i32, y0 as i32, tw as i32, th as i32);
+                    rasterize_tile(vis, setups, list, x0 as i32, y0 as i32, tw as i32, th as i32);
                     let mut rgb = vec![0u8; tw * th * 3];
                     shader.shade_tile(vis, batch, x0 as i32, y0 as i32, tw, th, &mut rgb);
                     rgb

@@ -152,3 +152,18 @@ fn a_camera_inside_the_mesh_sees_its_inside() {
     let img = render(&scene, &options(32, 32, ShadingModel::Phong)).unwrap();
     assert!(img.data.chunks_exact(3).all(|p| p != [0, 0, 0]), "a hole in the inside view");
 }
+
+#[test]
+fn a_renderer_reused_across_scenes_gives_the_same_images_as_fresh_ones() {
+    let mut renderer = phong::Renderer::new();
+    let big = Scene::single(Mesh::load("torus:64x48").unwrap(), Material::named("ruby").unwrap());
+    let small = Scene::single(Mesh::load("cube").unwrap(), Material::named("jade").unwrap());
+    for (scene, shading, w, h) in [
+        (&big, ShadingModel::Phong, 200, 120),
+        (&small, ShadingModel::Flat, 64, 64),
+        (&big, ShadingModel::Gouraud, 90, 300),
+    ] {
+        let opts = options(w, h, shading);
+        assert!(renderer.render(scene, &opts).unwrap() == render(scene, &opts).unwrap());
+    }
+}

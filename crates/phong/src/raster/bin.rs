@@ -5,6 +5,7 @@
 use super::{Setups, TILE};
 
 /// Per-tile lists of indices into the setup array.
+#[derive(Default)]
 pub(crate) struct Bins {
     /// Tiles across.
     pub tiles_x: usize,
@@ -13,19 +14,23 @@ pub(crate) struct Bins {
 }
 
 impl Bins {
-    /// Bins every setup by its pixel bounds.
-    pub(crate) fn new(setups: &Setups, width: u32, height: u32) -> Self {
+    /// Bins every setup by its pixel bounds, reusing the lists' memory.
+    pub(crate) fn fill(&mut self, setups: &Setups, width: u32, height: u32) {
         let tiles_x = (width as usize).div_ceil(TILE);
         let tiles_y = (height as usize).div_ceil(TILE);
-        let mut lists = vec![Vec::new(); tiles_x * tiles_y];
+        self.tiles_x = tiles_x;
+        self.lists.resize_with(tiles_x * tiles_y, Vec::new);
+        self.lists.truncate(tiles_x * tiles_y);
+        for list in &mut self.lists {
+            list.clear();
+        }
         for (i, s) in setups.tris.iter().enumerate() {
             let [x0, y0, x1, y1] = s.bounds.map(|v| v as usize / TILE);
             for ty in y0..=y1 {
                 for tx in x0..=x1 {
-                    lists[ty * tiles_x + tx].push(i as u32);
+                    self.lists[ty * tiles_x + tx].push(i as u32);
                 }
             }
         }
-        Self { tiles_x, lists }
     }
 }

@@ -57,10 +57,14 @@ pub(crate) struct Setup {
 }
 
 /// The set-up triangles of a frame, in draw order.
+#[derive(Default)]
 pub(crate) struct Setups {
     pub tris: Vec<Setup>,
     /// Barycentrics of the vertices of clipped pieces, in their source triangle.
     pub clipped: Vec<[Vec3; 3]>,
+    /// Per-frame scratch kept for the next frame: outcodes per vertex, and each chunk's output.
+    codes: Vec<u8>,
+    parts: Vec<(Vec<Setup>, Vec<[Vec3; 3]>)>,
 }
 
 impl Setups {
@@ -93,18 +97,20 @@ pub(crate) struct Target {
 
 /// Sets up every triangle of `clip` (clip-space positions) indexed by `triangles`, in order
 /// (a clipped triangle gives its fan in order), dropping culled, empty and off-screen ones.
-pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Target) -> Setups {
+pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Target, setups: &mut Setups) {
     // Chunks keep the output order independent of the thread count.
     const CHUNK: usize = 8192;
     // Outcodes once per vertex rather than once per corner (a third of the work on a mesh
     // where each vertex has six triangles).
-    let codes: Vec<u8> = clip.par_iter().map(|&p| outcode(p)).collect();
-    let parts: Vec<(Vec<Setup>, Vec<[Vec3; 3]>)> = triangles
-        .par_chunks(CHUNK)
-        .enumerate()
-        .map(|(chunk, tris)| {
-            let mut out = Vec::with_capacity(tris.len());
-            let mut clipped = Vec::new();
+    setups.codes.clear();
+    setups.codes.par_extend(clip.par_iter().map(|&p| outcode(p)));
+    let codes = &setups.codes;
+    let chunks = triangles.len().div_ceil(CHUNK);
+    setups.parts.resize_with(chunks, Default::default);
+    setups.parts[..chunks].par_iter_mut().zip(triangles.par_chunks(CHUNK)).enumerate().for_each(
+        |(chunk, ((out, clipped), tris))| {
+            out.clear();
+            clipped.clear();
             for (i, t) in tris.iter().enumerate() {
                 let prim = (chunk * CHUNK + i) as u32;
                 let c = t.map(|v| codes[v as usize]);
@@ -127,20 +133,21 @@ pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Tar
                     }
                 }
             }
-            (out, clipped)
-        })
-        .collect();
-    let total = parts.iter().map(|p| p.0.len()).sum();
-    let mut setups = Setups { tris: Vec::with_capacity(total), clipped: Vec::new() };
-    for (mut tris, clipped) in parts {
+        },
+    );
+    setups.tris.clear();
+    setups.clipped.clear();
+    for (tris, clipped) in &setups.parts[..chunks] {
         let base = setups.clipped.len() as u32;
-        for t in tris.iter_mut().filter(|t| t.clipped != u32::MAX) {
-            t.clipped += base;
-        }
-        setups.tris.append(&mut tris);
-        setups.clipped.extend(clipped);
+        setups.tris.extend(tris.iter().map(|t| {
+            let mut t = t.clone();
+            if t.clipped != u32::MAX {
+                t.clipped += base;
+            }
+            t
+        }));
+        setups.clipped.extend_from_slice(clipped);
     }
-    setups
 }
 
 /// Whether an edge with inward normal `(a, b)` is a top or a left edge (y grows downwards):

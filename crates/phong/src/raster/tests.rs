@@ -1,7 +1,13 @@
 //! Properties of the rasteriser, checked on the real stages (clip, setup, bin, rasterise):
 //! triangles that share edges cover every pixel exactly once, with or without clipping.
 
-use super::{rasterize_tile, setup_triangles, Bins, Cull, Target, Visibility, EMPTY, TILE};
+use super::{rasterize_tile, setup_triangles, Bins, Cull, Setups, Target, Visibility, EMPTY, TILE};
+
+fn setups_of(clip: &[Vec4], triangles: &[[u32; 3]], t: Target) -> Setups {
+    let mut s = Setups::default();
+    setup_triangles(clip, triangles, t, &mut s);
+    s
+}
 
 fn target(width: u32, height: u32, cull: Cull) -> Target {
     Target { width, height, cull, barycentrics: true }
@@ -22,8 +28,9 @@ impl Rng {
 
 /// How many triangles cover each pixel, each triangle rasterised alone through the real path.
 fn coverage(clip: &[Vec4], triangles: &[[u32; 3]], w: u32, h: u32) -> Vec<u32> {
-    let setups = setup_triangles(clip, triangles, target(w, h, Cull::None));
-    let bins = Bins::new(&setups, w, h);
+    let setups = setups_of(clip, triangles, target(w, h, Cull::None));
+    let mut bins = Bins::default();
+    bins.fill(&setups, w, h);
     let mut count = vec![0u32; (w * h) as usize];
     let mut vis = Visibility::new();
     for (ti, list) in bins.lists.iter().enumerate() {
@@ -154,9 +161,9 @@ fn a_plane_through_the_near_plane_is_clipped_not_dropped_and_stays_watertight() 
 #[test]
 fn culling_keeps_exactly_one_side() {
     let (clip, tris) = jittered_grid(&mut Rng(3), 5, 32, 32);
-    let front = setup_triangles(&clip, &tris, target(32, 32, Cull::Back)).tris.len();
-    let back = setup_triangles(&clip, &tris, target(32, 32, Cull::Front)).tris.len();
-    let all = setup_triangles(&clip, &tris, target(32, 32, Cull::None)).tris.len();
+    let front = setups_of(&clip, &tris, target(32, 32, Cull::Back)).tris.len();
+    let back = setups_of(&clip, &tris, target(32, 32, Cull::Front)).tris.len();
+    let all = setups_of(&clip, &tris, target(32, 32, Cull::None)).tris.len();
     assert_eq!(front + back, all);
     // The grid is counter-clockwise in NDC, so every triangle is a front face.
     assert_eq!(back, 0);

@@ -92,18 +92,20 @@ pub(crate) fn illuminate_x8(p: Vec3x8, n: Vec3x8, light: &Light, m: &Material, s
     [channel(0), channel(1), channel(2)]
 }
 
-/// [`illuminate`] for many points with one material, eight at a time, in parallel: the
-/// vertex stage's lighting (Gouraud's vertices, flat shading's centroids).
+/// [`illuminate`] for many points with one material, eight at a time, in parallel, appended
+/// to `into`: the vertex stage's lighting (Gouraud's vertices, flat shading's centroids).
 pub(crate) fn illuminate_many(
     points: &[Vec3],
     normals: &[Vec3],
     light: &Light,
     m: &Material,
     specular: SpecularModel,
-) -> Vec<Rgb> {
+    into: &mut Vec<Rgb>,
+) {
     use rayon::prelude::*;
-    let mut out = vec![Vec3::ZERO; points.len()];
-    out.par_chunks_mut(8 * 512).zip(points.par_chunks(8 * 512)).zip(normals.par_chunks(8 * 512)).for_each(
+    let start = into.len();
+    into.resize(start + points.len(), Vec3::ZERO);
+    into[start..].par_chunks_mut(8 * 512).zip(points.par_chunks(8 * 512)).zip(normals.par_chunks(8 * 512)).for_each(
         |((out, points), normals)| {
             let mut i = 0;
             while i + 8 <= points.len() {
@@ -121,7 +123,6 @@ pub(crate) fn illuminate_many(
             }
         },
     );
-    out
 }
 
 #[cfg(test)]

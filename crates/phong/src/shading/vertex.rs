@@ -39,6 +39,10 @@ pub(crate) struct Transformed {
     pub material: Vec<u32>,
     /// The objects' materials.
     pub materials: Vec<Material>,
+    /// Per-object scratch: eye-space positions, points and normals to light.
+    eye: Vec<Vec4>,
+    scratch_p: Vec<Vec3>,
+    scratch_n: Vec<Vec3>,
 }
 
 /// The normal matrix: the inverse transpose of the upper 3x3 of `view_from_object`, in f64
@@ -48,48 +52,73 @@ pub fn normal_matrix(view_from_object: &DMat4) -> Mat3 {
     DMat3::from_mat4(*view_from_object).inverse().transpose().as_mat3()
 }
 
-pub(crate) fn transform(
-    objects: &[DrawObject<'_>],
-    clip_from_view: &DMat4,
-    light: &Light,
-    shading: ShadingModel,
-    specular: SpecularModel,
-) -> Transformed {
-    let mut out = Transformed::default();
-    for (index, object) in objects.iter().enumerate() {
-        let mesh = object.mesh;
-        let view = object.view_from_object.as_mat4(); // the references' MV uniform
-        let proj = clip_from_view.as_mat4(); // and P
-        let nm = normal_matrix(&object.view_from_object);
-        let m = &object.material;
-        let base = out.clip.len() as u32;
+impl Transformed {
+    /// Fills these buffers with the scene's vertices and triangles (keeping their memory
+    /// from frame to frame: fresh pages cost a fifth of a 1M-triangle frame in page faults).
+    pub(crate) fn fill(
+        &mut self,
+        objects: &[DrawObject<'_>],
+        clip_from_view: &DMat4,
+        light: &Light,
+        shading: ShadingModel,
+        specular: SpecularModel,
+    ) {
+        let out = self;
+        for v in [
+            &mut out.eye_pos,
+            &mut out.eye_normal,
+            &mut out.vertex_color,
+            &mut out.face_color,
+            &mut out.scratch_p,
+            &mut out.scratch_n,
+        ] {
+            v.clear();
+        }
+        out.clip.clear();
+        out.eye.clear();
+        out.triangles.clear();
+        out.face_rgb8.clear();
+        out.material.clear();
+        out.materials.clear();
+        for (index, object) in objects.iter().enumerate() {
+            let mesh = object.mesh;
+            let view = object.view_from_object.as_mat4(); // the references' MV uniform
+            let proj = clip_from_view.as_mat4(); // and P
+            let nm = normal_matrix(&object.view_from_object);
+            let m = &object.material;
+            let base = out.clip.len() as u32;
 
-        let eye: Vec<Vec4> = mesh.positions.par_iter().map(|p| view * p.extend(1.0)).collect();
-        out.clip.par_extend(eye.par_iter().map(|e| proj * *e));
-        match shading {
-            ShadingModel::Phong => {
-                out.eye_pos.par_extend(eye.par_iter().map(|e| e.truncate()));
-                out.eye_normal.par_extend(mesh.normals.par_iter().map(|n| nm * *n));
+            out.eye.clear();
+            out.eye.par_extend(mesh.positions.par_iter().map(|p| view * p.extend(1.0)));
+            out.clip.par_extend(out.eye.par_iter().map(|e| proj * *e));
+            match shading {
+                ShadingModel::Phong => {
+                    out.eye_pos.par_extend(out.eye.par_iter().map(|e| e.truncate()));
+                    out.eye_normal.par_extend(mesh.normals.par_iter().map(|n| nm * *n));
+                }
+                ShadingModel::Gouraud => {
+                    out.scratch_p.clear();
+                    out.scratch_n.clear();
+                    out.scratch_p.par_extend(out.eye.par_iter().map(|e| e.truncate()));
+                    out.scratch_n.par_extend(mesh.normals.par_iter().map(|n| nm * *n));
+                    illuminate_many(&out.scratch_p, &out.scratch_n, light, m, specular, &mut out.vertex_color);
+                }
+                ShadingModel::Flat => {
+                    out.scratch_p.clear();
+                    out.scratch_n.clear();
+                    let points = mesh.triangles.par_iter().map(|t| flat_point(mesh, t, &view, &nm));
+                    points.unzip_into_vecs(&mut out.scratch_p, &mut out.scratch_n);
+                    illuminate_many(&out.scratch_p, &out.scratch_n, light, m, specular, &mut out.face_color);
+                }
             }
-            ShadingModel::Gouraud => {
-                let p: Vec<Vec3> = eye.par_iter().map(|e| e.truncate()).collect();
-                let n: Vec<Vec3> = mesh.normals.par_iter().map(|n| nm * *n).collect();
-                out.vertex_color.extend(illuminate_many(&p, &n, light, m, specular));
-            }
-            ShadingModel::Flat => {
-                let (p, n): (Vec<Vec3>, Vec<Vec3>) =
-                    mesh.triangles.par_iter().map(|t| flat_point(mesh, t, &view, &nm)).unzip();
-                out.face_color.extend(illuminate_many(&p, &n, light, m, specular));
-            }
+            out.triangles.extend(mesh.triangles.iter().map(|t| t.map(|i| i + base)));
+            out.material.extend(std::iter::repeat_n(index as u32, mesh.triangles.len()));
+            out.materials.push(*m);
         }
-        out.triangles.extend(mesh.triangles.iter().map(|t| t.map(|i| i + base)));
         if shading == ShadingModel::Flat {
-            out.face_rgb8 = out.face_color.iter().map(|&c| crate::color::to_rgb8(c)).collect();
+            out.face_rgb8.extend(out.face_color.iter().map(|&c| crate::color::to_rgb8(c)));
         }
-        out.material.extend(std::iter::repeat_n(index as u32, mesh.triangles.len()));
-        out.materials.push(*m);
     }
-    out
 }
 
 /// Where MODEL.md's flat shading lights a triangle: once, at the centroid, with the face
