@@ -11,7 +11,6 @@ mod teapot;
 mod teapot_data;
 
 pub use normals::{crease_normals, NormalWeighting};
-pub use obj::load_obj;
 pub use shapes::{builtin, BUILTIN_SHAPES};
 
 use crate::error::{Error, Result};

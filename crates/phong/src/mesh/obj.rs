@@ -12,16 +12,6 @@ use glam::Vec3;
 use std::collections::HashMap;
 use std::path::Path;
 
-/// Loads an OBJ file.
-///
-/// # Errors
-/// [`Error::Io`] when it cannot be read, [`Error::Mesh`] (with the line) when it is
-/// malformed, [`Error::EmptyMesh`] when it has no faces.
-pub fn load_obj(path: &Path) -> Result<Mesh> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    parse_obj(&bytes, path)
-}
-
 /// [`parse_obj`], then crease-angle normals where the file had none and a crease is asked for.
 pub(crate) fn parse_obj_with(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Mesh> {
     let mut mesh = parse_obj(bytes, path)?;
