@@ -105,21 +105,32 @@ impl EdgeWalk {
 /// per frame, with outcodes per vertex).
 const SMALL: i32 = 12;
 
-/// Writes `s` over the pixel candidates `[x0, y0, x1, y1]` testing each centre directly.
+/// Writes `s` over the pixel candidates `[x0, y0, x1, y1]` testing each centre directly:
+/// edge values at the first centre, then one addition per edge per step.
 #[inline]
 fn small_triangle(vis: &mut Visibility, s: &Setup, index: u32, [bx0, by0, bx1, by1]: [i32; 4], x0: i32, y0: i32) {
+    let (fx, fy) = (i64::from(bx0) * ONE + ONE / 2, i64::from(by0) * ONE + ONE / 2);
+    let a = s.a.map(|a| i64::from(a) * ONE);
+    let b = s.b.map(|b| i64::from(b) * ONE);
+    let mut row_e = [0, 1, 2].map(|k| i64::from(s.a[k]) * fx + i64::from(s.b[k]) * fy + s.c[k]);
+    let z_x0 = (bx0 - s.bounds[0]) as f32;
     for py in by0..=by1 {
-        let fy = i64::from(py) * ONE + ONE / 2;
-        let row = ((py - y0) as usize) * TILE;
-        for px in bx0..=bx1 {
-            let fx = i64::from(px) * ONE + ONE / 2;
-            let inside = (0..3).all(|k| i64::from(s.a[k]) * fx + i64::from(s.b[k]) * fy + s.c[k] >= 0);
-            if inside {
-                let z = s.z.eval((px - s.bounds[0]) as f32, (py - s.bounds[1]) as f32).max(0.0);
+        let row = ((py - y0) as usize) * TILE + (bx0 - x0) as usize;
+        let z_row = s.z.at + s.z.dy * (py - s.bounds[1]) as f32;
+        let mut e = row_e;
+        for (i, texel) in vis.texel[row..=row + (bx1 - bx0) as usize].iter_mut().enumerate() {
+            if (e[0] | e[1] | e[2]) >= 0 {
+                // All three non-negative: the sign bit of their OR is clear.
+                let z = (z_row + s.z.dx * (z_x0 + i as f32)).max(0.0);
                 let candidate = (u64::from(z.to_bits()) << 32) | u64::from(index);
-                let texel = &mut vis.texel[row + (px - x0) as usize];
                 *texel = (*texel).min(candidate);
             }
+            for k in 0..3 {
+                e[k] += a[k];
+            }
+        }
+        for k in 0..3 {
+            row_e[k] += b[k];
         }
     }
 }

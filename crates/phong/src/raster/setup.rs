@@ -25,14 +25,6 @@ pub(crate) struct Plane {
     pub dy: f32,
 }
 
-impl Plane {
-    /// The value at pixel `(x, y)`, given relative to the bounds' corner.
-    #[inline]
-    pub fn eval(&self, x: f32, y: f32) -> f32 {
-        self.at + self.dx * x + self.dy * y
-    }
-}
-
 /// A triangle ready to rasterise.
 #[derive(Clone, Debug)]
 pub(crate) struct Setup {
