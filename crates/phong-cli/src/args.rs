@@ -45,6 +45,18 @@ pub struct ThumbnailArgs {
     /// Worker threads. [default: one per core]
     #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
     pub threads: Option<u16>,
+    /// The mesh is Z-up (as most 3D-printing and CAD files are): turn it to phong's Y-up.
+    #[arg(long)]
+    pub z_up: bool,
+}
+
+/// Turns every object of `scene` from Z-up to Y-up: a quarter turn about X, after the fit
+/// (which only centres and scales, so it does not care which way is up).
+pub fn z_up_to_y_up(scene: &mut Scene) {
+    let turn = glam::DMat4::from_rotation_x(-std::f64::consts::FRAC_PI_2);
+    for o in &mut scene.objects {
+        o.world_from_object = turn * o.world_from_object;
+    }
 }
 
 #[derive(Args, Debug)]
@@ -137,6 +149,9 @@ pub struct RenderArgs {
     /// Refuse mesh files with more triangles than this.
     #[arg(long, value_name = "N")]
     pub max_triangles: Option<u64>,
+    /// The mesh is Z-up (as most 3D-printing and CAD files are): turn it to phong's Y-up.
+    #[arg(long)]
+    pub z_up: bool,
     /// Image size. [default: 512x512]
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
@@ -356,6 +371,9 @@ impl RenderArgs {
                 CullArg::Back => Cull::Back,
                 CullArg::Front => Cull::Front,
             };
+        }
+        if self.z_up {
+            z_up_to_y_up(&mut scene);
         }
         let named = self.material.as_deref().map(Material::named).transpose()?;
         for object in &mut scene.objects {

@@ -190,6 +190,9 @@ fn run(cli: args::Cli) -> Result<()> {
             set_threads(t.threads)?;
             let mesh = phong::Mesh::load_file(&t.input, &phong::mesh::LoadOptions::default())?;
             let mut scene = phong::Scene::single(mesh, phong::Material::named(&t.material)?);
+            if t.z_up {
+                args::z_up_to_y_up(&mut scene);
+            }
             // A preview, not the lecture's scene: a three-quarter view, lit from over the
             // viewer's shoulder, on white (file managers show thumbnails on light backgrounds).
             scene.background = glam::Vec3::ONE;

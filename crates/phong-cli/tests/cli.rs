@@ -290,3 +290,19 @@ fn written_files_are_readable_by_others() {
         assert_eq!(mode, 0o644, "{f}");
     }
 }
+
+#[test]
+fn z_up_turns_a_mesh_to_y_up() {
+    // The plane faces +Z: head-on from the default camera, edge-on once turned to Y-up.
+    let dir = tempfile::tempdir().unwrap();
+    for (name, extra) in [("y.png", None), ("z.png", Some("--z-up"))] {
+        let mut args = vec!["render", "plane", "--size", "32x32", "-q", "-o", name, "--shading", "flat"];
+        args.extend(extra);
+        assert!(phong(dir.path(), &args).status.success());
+    }
+    let lit = |n: &str| {
+        phong::Image::load_png(&dir.path().join(n)).unwrap().data.chunks_exact(3).filter(|p| p != &[0, 0, 0]).count()
+    };
+    assert!(lit("y.png") > 200, "{}", lit("y.png"));
+    assert!(lit("z.png") < 40, "{}", lit("z.png"));
+}
