@@ -38,28 +38,41 @@ fn run_bench(b: args::BenchArgs) -> Result<()> {
         renderer.render(&job.scene, &job.options)?;
     }
     let mut ms = Vec::with_capacity(b.frames as usize);
+    let mut stages: [Vec<f64>; 4] = Default::default();
     for _ in 0..b.frames {
         let start = Instant::now();
         let image = renderer.render(&job.scene, &job.options)?;
         ms.push(start.elapsed().as_secs_f64() * 1e3);
         std::hint::black_box(image);
+        let f = renderer.last_frame();
+        for (v, d) in stages.iter_mut().zip([f.vertex, f.setup, f.bin, f.tiles]) {
+            v.push(d.as_secs_f64() * 1e3);
+        }
     }
-    ms.sort_by(f64::total_cmp);
-    let mid = ms.len() / 2;
-    let median = if ms.len() % 2 == 1 { ms[mid] } else { (ms[mid - 1] + ms[mid]) / 2.0 };
+    let median_of = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        let mid = v.len() / 2;
+        if v.len() % 2 == 1 {
+            v[mid]
+        } else {
+            (v[mid - 1] + v[mid]) / 2.0
+        }
+    };
+    let median = median_of(&mut ms);
     let (min, max) = (ms[0], ms[ms.len() - 1]);
+    let [vertex, setup, bin, tiles] = stages.map(|mut v| median_of(&mut v));
     let triangles: usize = job.scene.objects.iter().map(|o| o.mesh.triangles.len()).sum();
     let name = job.scene.objects.iter().map(|o| o.mesh.name.as_str()).collect::<Vec<_>>().join("+");
     let (o, threads) = (&job.options, rayon::current_num_threads());
     let size = format!("{}x{}", o.width, o.height);
     if b.json {
         println!(
-            "{{\"mesh\": \"{name}\", \"triangles\": {triangles}, \"size\": \"{size}\", \"shading\": \"{:?}\", \"specular\": \"{:?}\", \"threads\": {threads}, \"frames\": {}, \"ms_median\": {median:.3}, \"ms_min\": {min:.3}, \"ms_max\": {max:.3}}}",
+            "{{\"mesh\": \"{name}\", \"triangles\": {triangles}, \"size\": \"{size}\", \"shading\": \"{:?}\", \"specular\": \"{:?}\", \"threads\": {threads}, \"frames\": {}, \"ms_median\": {median:.3}, \"ms_min\": {min:.3}, \"ms_max\": {max:.3}, \"ms_vertex\": {vertex:.3}, \"ms_setup\": {setup:.3}, \"ms_bin\": {bin:.3}, \"ms_tiles\": {tiles:.3}}}",
             o.shading, o.specular, b.frames
         );
     } else {
         println!(
-            "{name} ({triangles} tris) {size} {:?}/{:?}, {threads} threads: {median:.2} ms/frame median over {} (min {min:.2}, max {max:.2})",
+            "{name} ({triangles} tris) {size} {:?}/{:?}, {threads} threads: {median:.2} ms/frame median over {} (min {min:.2}, max {max:.2})\n  stages (medians): vertex {vertex:.2} ms, setup {setup:.2} ms, bin {bin:.2} ms, raster+shade {tiles:.2} ms",
             o.shading, o.specular, b.frames
         );
     }

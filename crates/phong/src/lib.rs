@@ -27,6 +27,6 @@ pub use material::Material;
 pub use mesh::Mesh;
 pub use output::{write_atomically, Image};
 pub use raster::Cull;
-pub use render::{render, RenderOptions, Renderer, MAX_SIZE};
+pub use render::{render, FrameStats, RenderOptions, Renderer, MAX_SIZE};
 pub use scene::{Object, Scene};
 pub use shading::{ShadingModel, SpecularModel};

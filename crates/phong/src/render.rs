@@ -68,6 +68,22 @@ pub struct Renderer {
     transformed: Transformed,
     setups: Setups,
     bins: Bins,
+    stats: FrameStats,
+}
+
+/// Where the last frame's time went, stage by stage (wall time).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameStats {
+    /// Checking the scene and the vertex stage (transforms, per-vertex or per-face lighting).
+    pub vertex: std::time::Duration,
+    /// Clipping and triangle setup.
+    pub setup: std::time::Duration,
+    /// Binning triangles into tiles.
+    pub bin: std::time::Duration,
+    /// Rasterising and shading the tiles (they are interleaved, tile by tile).
+    pub tiles: std::time::Duration,
+    /// Triangles that reached the rasteriser (after clipping, culling and empty ones).
+    pub triangles_set_up: usize,
 }
 
 impl Renderer {
@@ -84,9 +100,16 @@ impl Renderer {
     pub fn render(&mut self, scene: &Scene, options: &RenderOptions) -> Result<Image> {
         render_with(self, scene, options)
     }
+
+    /// The stage times of the last frame this renderer drew.
+    #[must_use]
+    pub fn last_frame(&self) -> FrameStats {
+        self.stats
+    }
 }
 
 fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions) -> Result<Image> {
+    let start = std::time::Instant::now();
     options.validate()?;
     scene.validate()?;
     let (width, height) = (options.width, options.height);
@@ -103,13 +126,16 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions) 
         })
         .collect();
 
-    let Renderer { transformed, setups, bins } = renderer;
+    let Renderer { transformed, setups, bins, stats } = renderer;
     transformed.fill(&objects, &clip_from_view, &light, options.shading, options.specular);
+    let vertex_done = std::time::Instant::now();
     let (transformed, setups_out, bins_out) = (&*transformed, setups, bins);
     let barycentrics = options.shading != ShadingModel::Flat;
     let target = Target { width, height, cull: options.cull, barycentrics };
     setup_triangles(&transformed.clip, &transformed.triangles, target, setups_out);
+    let setup_done = std::time::Instant::now();
     bins_out.fill(setups_out, width, height);
+    let bin_done = std::time::Instant::now();
     let (setups, bins) = (&*setups_out, &*bins_out);
 
     let shader = Shader {
@@ -154,5 +180,12 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions) 
             }
         }
     });
+    *stats = FrameStats {
+        vertex: vertex_done - start,
+        setup: setup_done - vertex_done,
+        bin: bin_done - setup_done,
+        tiles: bin_done.elapsed(),
+        triangles_set_up: setups.tris.len(),
+    };
     Ok(Image { width, height, data })
 }
