@@ -4,7 +4,7 @@
 //! crease-angle normals; lines and points are skipped with a warning; materials and textures
 //! are not read (phong's materials are the lecture's).
 
-use super::{crease_normals, LoadOptions, Mesh, DEFAULT_CREASE_DEG};
+use super::{crease_normals, LoadOptions, Mesh};
 use crate::error::{Error, Result};
 use base64::Engine;
 use glam::{Mat3, Mat4, Vec3};
@@ -71,10 +71,7 @@ pub(crate) fn parse_gltf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Re
         Some(s) => s.nodes().collect(),
         None => gltf.document.nodes().collect(),
     };
-    let mut out = Mesh {
-        name: path.file_stem().map_or_else(|| "mesh".to_owned(), |s| s.to_string_lossy().into_owned()),
-        ..Mesh::default()
-    };
+    let mut out = Mesh { name: super::name_from_path(path), ..Mesh::default() };
     let mut skipped = 0usize;
     let mut stack: Vec<(gltf::Node<'_>, Mat4, usize)> = roots.into_iter().map(|n| (n, Mat4::IDENTITY, 0)).collect();
     while let Some((node, parent, depth)) = stack.pop() {
@@ -118,12 +115,7 @@ pub(crate) fn parse_gltf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Re
                         }
                         (positions, n, tris)
                     }
-                    None => crease_normals(
-                        &positions,
-                        &tris,
-                        options.crease_deg.unwrap_or(DEFAULT_CREASE_DEG),
-                        options.weighting,
-                    ),
+                    None => crease_normals(&positions, &tris, options.soup_crease_deg(), options.weighting),
                 };
                 let base = out.positions.len() as u32;
                 out.positions.extend(positions);

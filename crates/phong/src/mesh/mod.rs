@@ -48,7 +48,17 @@ pub struct LoadOptions {
     pub max_triangles: Option<u64>,
 }
 
+/// A mesh's name from its file: the file's stem.
+pub(crate) fn name_from_path(path: &Path) -> String {
+    path.file_stem().map_or_else(|| "mesh".to_owned(), |s| s.to_string_lossy().into_owned())
+}
+
 impl LoadOptions {
+    /// The crease angle for formats without normals (STL, PLY and glTF without them).
+    pub(crate) fn soup_crease_deg(&self) -> f32 {
+        self.crease_deg.unwrap_or(DEFAULT_CREASE_DEG)
+    }
+
     pub(crate) fn check_triangles(&self, path: &Path, n: u64) -> Result<()> {
         match self.max_triangles {
             Some(max) if n > max => Err(Error::Mesh {
@@ -170,12 +180,12 @@ impl Mesh {
         positions: Vec<Vec3>,
         triangles: Vec<[u32; 3]>,
         options: &LoadOptions,
-        crease_deg: f32,
     ) -> Result<Self> {
+        let crease_deg = options.soup_crease_deg();
         let (positions, mut triangles) = normals::weld(&positions, &triangles);
         let dropped = normals::drop_degenerate(&positions, &mut triangles);
         let (positions, normals, triangles) = crease_normals(&positions, &triangles, crease_deg, options.weighting);
-        let name = path.file_stem().map_or_else(|| "mesh".to_owned(), |s| s.to_string_lossy().into_owned());
+        let name = name_from_path(path);
         let mut warnings = Vec::new();
         if dropped > 0 {
             warnings.push(format!("{}: dropped {dropped} degenerate triangles (no area)", path.display()));

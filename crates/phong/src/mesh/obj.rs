@@ -12,23 +12,19 @@ use glam::Vec3;
 use std::collections::HashMap;
 use std::path::Path;
 
-/// [`parse_obj`], then crease-angle normals where the file had none and a crease is asked for.
+/// [`parse_obj_flagged`], then crease-angle normals where the file had none and a crease is asked for.
 pub(crate) fn parse_obj_with(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Mesh> {
-    let mut mesh = parse_obj(bytes, path)?;
+    let (mut mesh, had_normals) = parse_obj_flagged(bytes, path)?;
     let has_mtl = bytes.windows(7).any(|w| w == b"mtllib ");
     if has_mtl {
         mesh.warnings.push(format!("{}: materials (mtllib) are not read; phong uses its own", path.display()));
     }
-    if let (Some(crease), false) = (options.crease_deg, mesh_had_normals(bytes)) {
+    if let (Some(crease), false) = (options.crease_deg, had_normals) {
         let (p, n, t) = super::crease_normals(&mesh.positions, &mesh.triangles, crease, options.weighting);
         (mesh.positions, mesh.normals, mesh.triangles) = (p, n, t);
     }
     options.check_triangles(path, mesh.triangles.len() as u64)?;
     Ok(mesh)
-}
-
-fn mesh_had_normals(bytes: &[u8]) -> bool {
-    faces_at_a_glance(bytes).0
 }
 
 /// A byte-level look at the `f` lines: whether every corner names a normal (`v//vn` or
@@ -60,7 +56,13 @@ fn mesh_error(path: &Path, line: Option<usize>, message: impl Into<String>) -> E
 }
 
 /// Parses OBJ text; `path` is only for messages.
+#[cfg(test)]
 pub(crate) fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
+    parse_obj_flagged(bytes, path).map(|(mesh, _)| mesh)
+}
+
+/// Parses OBJ text (`path` is only for messages), and tells whether every face corner named a normal.
+fn parse_obj_flagged(bytes: &[u8], path: &Path) -> Result<(Mesh, bool)> {
     // tobj first; the line-by-line scan (as slow again as tobj: a 1M-triangle file took 3.5 s
     // with both) runs only to say where a file tobj refuses, or whose numbers are not finite,
     // is wrong. Whether every corner names a normal needs only a byte scan of the faces.
@@ -129,7 +131,7 @@ pub(crate) fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
     if !every_corner_has_a_normal {
         normals = area_weighted_normals(&positions, &triangles);
     }
-    let name = path.file_stem().map_or_else(|| "mesh".to_owned(), |s| s.to_string_lossy().into_owned());
+    let name = super::name_from_path(path);
     // Nothing to draw, or a normal index tobj let through: the scan says where, if anywhere.
     if triangles.is_empty() || normals.len() != positions.len() {
         if let Err((line, message)) = scan(bytes) {
@@ -141,7 +143,7 @@ pub(crate) fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
     }
     let mesh = Mesh { name, positions, normals, triangles, warnings: Vec::new() };
     mesh.validate().map_err(|e| mesh_error(path, None, e.to_string()))?;
-    Ok(mesh)
+    Ok((mesh, every_corner_has_a_normal))
 }
 
 /// Checks every line the renderer reads, and tells whether every face corner names a normal

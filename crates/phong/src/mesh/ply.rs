@@ -147,7 +147,7 @@ pub(crate) fn parse_ply(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
     }
     drop(faces);
     if has_normals {
-        let name = path.file_stem().map_or_else(|| "mesh".to_owned(), |s| s.to_string_lossy().into_owned());
+        let name = super::name_from_path(path);
         if triangles.is_empty() {
             return Err(Error::EmptyMesh { what: path.display().to_string() });
         }
@@ -155,7 +155,7 @@ pub(crate) fn parse_ply(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
         mesh.validate()?;
         Ok(mesh)
     } else {
-        Mesh::from_soup(path, positions, triangles, options, options.crease_deg.unwrap_or(super::DEFAULT_CREASE_DEG))
+        Mesh::from_soup(path, positions, triangles, options)
     }
 }
 

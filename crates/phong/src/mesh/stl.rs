@@ -60,7 +60,7 @@ pub(crate) fn parse_stl(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
         return Err(bad(format!("vertex {} is {}, not finite", i + 1, positions[i])));
     }
     let tris: Vec<[u32; 3]> = mesh.faces.iter().map(|f| f.vertices.map(|i| i as u32)).collect();
-    Mesh::from_soup(path, positions, tris, options, options.crease_deg.unwrap_or(super::DEFAULT_CREASE_DEG))
+    Mesh::from_soup(path, positions, tris, options)
 }
 
 #[cfg(test)]
