@@ -61,6 +61,9 @@ pub enum Error {
     /// PNG encoding failed.
     #[error("encoding PNG: {0}")]
     Png(#[from] png::EncodingError),
+    /// GIF encoding failed.
+    #[error("encoding GIF: {0}")]
+    Gif(#[from] gif::EncodingError),
 }
 
 fn suggest(names: &[String]) -> String {

@@ -11,6 +11,7 @@
 pub mod camera;
 pub mod color;
 pub mod error;
+pub mod figure;
 pub mod light;
 pub mod material;
 pub mod mesh;
@@ -21,12 +22,13 @@ pub mod scene;
 pub mod shading;
 
 pub use camera::Camera;
+pub use color::Encoding;
 pub use error::{Error, Result};
-pub use light::{Light, LightSpace};
+pub use light::{Light, LightSpace, Terms};
 pub use material::Material;
 pub use mesh::Mesh;
 pub use output::{write_atomically, Image};
 pub use raster::Cull;
-pub use render::{render, FrameStats, RenderOptions, Renderer, MAX_SIZE};
+pub use render::{render, FrameStats, RenderOptions, Renderer, MAX_AA, MAX_SIZE};
 pub use scene::{Object, Scene};
 pub use shading::{ShadingModel, SpecularModel};

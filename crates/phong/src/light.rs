@@ -52,9 +52,65 @@ impl Light {
         }
     }
 
+    /// The same light showing only some of the lecture's three terms: the intensity of each
+    /// term left out is zero (`La = 0` removes `La Ka`, and so on), which is exactly the sum
+    /// with that term dropped.
+    #[must_use]
+    pub fn with_terms(&self, terms: Terms) -> Self {
+        let keep = |on: bool, v: Rgb| if on { v } else { Vec3::ZERO };
+        Self {
+            la: keep(terms.ambient, self.la),
+            ld: keep(terms.diffuse, self.ld),
+            ls: keep(terms.specular, self.ls),
+            ..*self
+        }
+    }
+
     /// The same light with its position moved to eye space, as [`crate::shading::illuminate`] wants it.
     #[must_use]
     pub fn in_view(&self, view_from_world: &DMat4) -> Self {
         Self { position: self.position_in_view(view_from_world), space: LightSpace::Eye, ..*self }
+    }
+}
+
+/// Which of the three terms of the Phong model to show (the lecture's slides show each alone).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Terms {
+    /// `La Ka`.
+    pub ambient: bool,
+    /// `Kd Ld (L.N)`.
+    pub diffuse: bool,
+    /// `Ks Ls (R.V)^s` or `(N.H)^s`.
+    pub specular: bool,
+}
+
+impl Default for Terms {
+    /// All three.
+    fn default() -> Self {
+        Self::ALL
+    }
+}
+
+impl Terms {
+    /// All three terms: the full model.
+    pub const ALL: Self = Self { ambient: true, diffuse: true, specular: true };
+
+    /// Parses a comma-separated list of `ambient`, `diffuse`, `specular` (or `all`), in English
+    /// or Spanish (`ambiente`, `difusa`, `especular`, `todos`), any case.
+    ///
+    /// # Errors
+    /// A message naming the word that is none of these.
+    pub fn parse(list: &str) -> Result<Self, String> {
+        let mut t = Self { ambient: false, diffuse: false, specular: false };
+        for word in list.split(',').map(|w| w.trim().to_lowercase()) {
+            match word.as_str() {
+                "ambient" | "ambiente" | "a" => t.ambient = true,
+                "diffuse" | "difusa" | "difuso" | "d" => t.diffuse = true,
+                "specular" | "especular" | "s" => t.specular = true,
+                "all" | "todos" | "todas" => t = Self::ALL,
+                _ => return Err(format!("'{word}' is not a term: use ambient, diffuse, specular or all")),
+            }
+        }
+        Ok(t)
     }
 }

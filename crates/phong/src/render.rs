@@ -1,7 +1,7 @@
 //! The one place that strings the stages together:
 //! vertex stage -> clip and setup -> bin -> per tile (rasterise, then shade) -> image.
 
-use crate::color::to_rgb8;
+use crate::color::Encoding;
 use crate::error::{Error, Result};
 use crate::output::Image;
 use crate::raster::Setups;
@@ -28,27 +28,72 @@ pub struct RenderOptions {
     pub specular: SpecularModel,
     /// Which faces to skip.
     pub cull: Cull,
+    /// Anti-aliasing: samples per pixel, on a square grid (1, 4, 9, ... 64; 1 is off, as
+    /// MODEL.md). Supersampling: the scene is rendered `sqrt(aa)` times wider and higher, and
+    /// each pixel is the mean of its block of samples, so edges, highlights and small
+    /// triangles are all smoothed, at `aa` times the cost.
+    pub aa: u32,
+    /// How colours become 8 bits: linear as MODEL.md says, or sRGB for display.
+    pub encoding: Encoding,
 }
 
 impl Default for RenderOptions {
-    /// 512 x 512, Phong shading, Phong specular, no culling.
+    /// 512 x 512, Phong shading, Phong specular, no culling, no anti-aliasing, linear output.
     fn default() -> Self {
-        Self { width: 512, height: 512, shading: ShadingModel::Phong, specular: SpecularModel::Phong, cull: Cull::None }
+        Self {
+            width: 512,
+            height: 512,
+            shading: ShadingModel::Phong,
+            specular: SpecularModel::Phong,
+            cull: Cull::None,
+            aa: 1,
+            encoding: Encoding::Linear,
+        }
     }
 }
 
+/// The most samples per pixel [`RenderOptions::aa`] takes (an 8 x 8 grid).
+pub const MAX_AA: u32 = 64;
+
 impl RenderOptions {
-    /// Checks the size.
+    /// Checks the size and the anti-aliasing.
     ///
     /// # Errors
-    /// [`Error::Invalid`] when a side is 0 or over [`MAX_SIZE`].
+    /// [`Error::Invalid`] when a side is 0 or over [`MAX_SIZE`], when `aa` is not a square
+    /// from 1 to [`MAX_AA`], or when the supersampled image would be over [`MAX_SIZE`].
     pub fn validate(&self) -> Result<()> {
         for (what, v) in [("width", self.width), ("height", self.height)] {
             if v == 0 || v > MAX_SIZE {
                 return Err(Error::invalid("size", format!("{what} {v} is not from 1 to {MAX_SIZE}")));
             }
         }
+        let k = self.aa_grid();
+        if self.aa == 0 || self.aa > MAX_AA || k * k != self.aa {
+            return Err(Error::invalid(
+                "aa",
+                format!("{} samples per pixel: use a square grid, 1 (off), 4, 9, 16, 25, 36, 49 or 64", self.aa),
+            ));
+        }
+        if self.width.max(self.height) * k > MAX_SIZE {
+            return Err(Error::invalid(
+                "aa",
+                format!(
+                    "{}x{} with {} samples per pixel renders {}x{}, over {MAX_SIZE}; use fewer samples or a smaller size",
+                    self.width,
+                    self.height,
+                    self.aa,
+                    self.width * k,
+                    self.height * k
+                ),
+            ));
+        }
         Ok(())
+    }
+
+    /// Samples per side of a pixel: `sqrt(aa)`, rounded down.
+    #[must_use]
+    pub fn aa_grid(&self) -> u32 {
+        self.aa.isqrt()
     }
 }
 
@@ -98,7 +143,22 @@ impl Renderer {
     /// # Errors
     /// As [`render`].
     pub fn render(&mut self, scene: &Scene, options: &RenderOptions) -> Result<Image> {
-        render_with(self, scene, options)
+        options.validate()?;
+        let k = options.aa_grid();
+        if k == 1 {
+            return render_with(self, scene, options);
+        }
+        // Supersampling: the samples are kept linear, averaged, and only then encoded, so
+        // sRGB output averages light, not encoded values.
+        let big = RenderOptions {
+            width: options.width * k,
+            height: options.height * k,
+            aa: 1,
+            encoding: Encoding::Linear,
+            ..*options
+        };
+        let samples = render_with(self, scene, &big)?;
+        Ok(downsample(&samples, k, options.encoding))
     }
 
     /// The stage times of the last frame this renderer drew.
@@ -127,7 +187,7 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions) 
         .collect();
 
     let Renderer { transformed, setups, bins, stats } = renderer;
-    transformed.fill(&objects, &clip_from_view, &light, options.shading, options.specular);
+    transformed.fill(&objects, &clip_from_view, &light, options.shading, options.specular, options.encoding);
     let vertex_done = std::time::Instant::now();
     let (transformed, setups_out, bins_out) = (&*transformed, setups, bins);
     let barycentrics = options.shading != ShadingModel::Flat;
@@ -144,7 +204,8 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions) 
         shading: options.shading,
         specular: options.specular,
         light: &light,
-        background: to_rgb8(scene.background),
+        background: options.encoding.encode(scene.background),
+        encoding: options.encoding,
     };
     let (w, h) = (width as usize, height as usize);
     let mut data = vec![0u8; w * h * 3];
@@ -188,4 +249,38 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions) 
         triangles_set_up: setups.tris.len(),
     };
     Ok(Image { width, height, data })
+}
+
+/// Each `k x k` block of `samples` to one pixel: the mean of its linear 8-bit values, rounded
+/// (or, for sRGB, the mean encoded), rows in parallel.
+fn downsample(samples: &Image, k: u32, encoding: Encoding) -> Image {
+    let (k, sw) = (k as usize, samples.width as usize);
+    let (width, height) = (samples.width / k as u32, samples.height / k as u32);
+    let w = width as usize;
+    let n = (k * k) as u32;
+    let mut data = vec![0u8; w * height as usize * 3];
+    data.par_chunks_mut(w * 3).enumerate().for_each(|(y, row)| {
+        let mut sums = vec![0u32; w * 3];
+        for sy in y * k..(y + 1) * k {
+            let src = &samples.data[sy * sw * 3..(sy + 1) * sw * 3];
+            for (x, sum) in sums.chunks_exact_mut(3).enumerate() {
+                for px in src[x * k * 3..(x + 1) * k * 3].chunks_exact(3) {
+                    sum[0] += u32::from(px[0]);
+                    sum[1] += u32::from(px[1]);
+                    sum[2] += u32::from(px[2]);
+                }
+            }
+        }
+        for (out, sum) in row.chunks_exact_mut(3).zip(sums.chunks_exact(3)) {
+            let rgb = match encoding {
+                Encoding::Linear => [0, 1, 2].map(|i| ((sum[i] + n / 2) / n) as u8),
+                Encoding::Srgb => {
+                    let mean = |i: usize| sum[i] as f32 / (255 * n) as f32;
+                    encoding.encode(glam::Vec3::new(mean(0), mean(1), mean(2)))
+                }
+            };
+            out.copy_from_slice(&rgb);
+        }
+    });
+    Image { width, height, data }
 }

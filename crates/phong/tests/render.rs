@@ -167,3 +167,94 @@ fn a_renderer_reused_across_scenes_gives_the_same_images_as_fresh_ones() {
         assert!(renderer.render(scene, &opts).unwrap() == render(scene, &opts).unwrap());
     }
 }
+
+/// Each term alone, by hand: with only the ambient term every covered pixel is
+/// round(255 La Ka); and where nothing clamps, the three single-term images add up to the
+/// full one (within the three roundings).
+#[test]
+fn terms_alone_and_their_sum() {
+    use phong::Terms;
+    let gold = Material::named("gold").unwrap();
+    let scene = Scene::single(Mesh::load("sphere:32x16").unwrap(), gold);
+    let opts = options(96, 96, ShadingModel::Phong);
+    let only = |ambient, diffuse, specular| {
+        let mut s = scene.clone();
+        s.light = s.light.with_terms(Terms { ambient, diffuse, specular });
+        render(&s, &opts).unwrap()
+    };
+    let ambient = only(true, false, false);
+    let expect = [gold.ka.x, gold.ka.y, gold.ka.z].map(|k| (k * 255.0).round() as u8);
+    assert_eq!(expect, [64, 51, 18]); // the lecture's gold: Ka = (0.25, 0.20, 0.07), La = 1
+
+    assert_eq!(ambient.pixel(48, 48), expect);
+    assert!(ambient.data.chunks_exact(3).all(|p| p == [0, 0, 0] || p == expect));
+    let (diffuse, specular, full) =
+        (only(false, true, false), only(false, false, true), render(&scene, &opts).unwrap());
+    let mut compared = 0;
+    for i in 0..full.data.len() {
+        let sum = u32::from(ambient.data[i]) + u32::from(diffuse.data[i]) + u32::from(specular.data[i]);
+        if sum < 250 {
+            assert!(sum.abs_diff(u32::from(full.data[i])) <= 2, "byte {i}: {sum} vs {}", full.data[i]);
+            compared += 1;
+        }
+    }
+    assert!(compared > 10_000, "{compared}");
+    assert!(Terms::parse("ambient,especular").unwrap() == Terms { ambient: true, diffuse: false, specular: true });
+    assert!(Terms::parse("ambient,glow").unwrap_err().contains("glow"));
+}
+
+/// Supersampling moves edge pixels towards the true coverage: against a 16-sample render of
+/// the same scene, 4 samples have less than half the error of 1, and 1 sample is the plain
+/// render. Interior pixels of a flat face do not change.
+#[test]
+fn anti_aliasing_reduces_edge_error() {
+    let mut scene = Scene::single(Mesh::load("cube").unwrap(), Material::named("ruby").unwrap());
+    scene.camera.eye = Vec3::new(1.7, 1.3, 2.2);
+    let at = |aa| render(&scene, &RenderOptions { aa, ..options(80, 64, ShadingModel::Flat) }).unwrap();
+    let (one, four, sixteen) = (at(1), at(4), at(16));
+    assert_eq!(one, render(&scene, &options(80, 64, ShadingModel::Flat)).unwrap());
+    let error =
+        |img: &Image| -> u64 { img.data.iter().zip(&sixteen.data).map(|(&a, &b)| u64::from(a.abs_diff(b))).sum() };
+    let (e1, e4) = (error(&one), error(&four));
+    assert!(e1 > 1000, "the edges should differ without AA: {e1}");
+    assert!(e4 * 2 < e1, "4 samples: {e4}, 1 sample: {e1}");
+    // Edge pixels take in-between values that the 1-sample image never has.
+    let colours =
+        |img: &Image| img.data.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect::<std::collections::HashSet<_>>();
+    assert!(colours(&four).len() > colours(&one).len() * 3);
+    assert_eq!(four.pixel(40, 32), one.pixel(40, 32));
+    for bad in [0, 2, 5, 65, 100] {
+        let err = render(&scene, &RenderOptions { aa: bad, ..options(8, 8, ShadingModel::Flat) }).unwrap_err();
+        assert!(err.to_string().contains("square grid"), "{err}");
+    }
+    let err = render(&scene, &RenderOptions { aa: 16, ..options(8192, 8, ShadingModel::Flat) }).unwrap_err();
+    assert!(err.to_string().contains("over 16384"), "{err}");
+}
+
+/// sRGB output is the linear render passed through the sRGB curve: the background and flat
+/// faces by the formula exactly, per-pixel shading brighter everywhere it is not 0 or 255.
+#[test]
+fn srgb_output_encodes_the_linear_colours() {
+    use phong::Encoding;
+    let mut scene = Scene::single(Mesh::load("cube").unwrap(), Material::named("jade").unwrap());
+    scene.background = Vec3::splat(0.5);
+    for shading in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
+        let linear = render(&scene, &options(48, 48, shading)).unwrap();
+        let srgb = render(&scene, &RenderOptions { encoding: Encoding::Srgb, ..options(48, 48, shading) }).unwrap();
+        assert_eq!(linear.pixel(0, 0), [128; 3]);
+        assert_eq!(srgb.pixel(0, 0), [188; 3]);
+        for (&l, &s) in linear.data.iter().zip(&srgb.data) {
+            assert!(s >= l, "{shading:?}: sRGB {s} below linear {l}");
+            // Decoding the sRGB byte gives the linear byte back, within the rounding.
+            let back = {
+                let v = f32::from(s) / 255.0;
+                if v <= 0.04045 {
+                    v / 12.92
+                } else {
+                    ((v + 0.055) / 1.055).powf(2.4)
+                }
+            };
+            assert!((back * 255.0 - f32::from(l)).abs() <= 0.5 + 255.0 * 0.003, "{shading:?}: {s} vs {l}");
+        }
+    }
+}

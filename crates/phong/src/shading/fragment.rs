@@ -7,7 +7,7 @@
 
 use super::illumination::illuminate_x8;
 use super::{ShadingModel, SpecularModel};
-use crate::color::to_rgb8;
+use crate::color::{srgb_from_linear, Encoding};
 use crate::light::Light;
 use crate::raster::{Plane, Setups, Visibility, EMPTY, TILE};
 use crate::shading::vertex::Transformed;
@@ -21,6 +21,7 @@ pub(crate) struct Shader<'a> {
     pub specular: SpecularModel,
     pub light: &'a Light,
     pub background: [u8; 3],
+    pub encoding: Encoding,
 }
 
 /// Up to eight Phong pixels waiting to be lit together: eye-space positions and normals in
@@ -108,7 +109,7 @@ impl Shader<'_> {
                 if self.shading == ShadingModel::Gouraud {
                     let [c0, d1, d2] = self.setups.corners(s, tri.map(|v| t.vertex_color[v]));
                     for ((b1, b2), rgb) in weights.zip(out[run].chunks_exact_mut(3)) {
-                        rgb.copy_from_slice(&to_rgb8(c0 + d1 * b1 + d2 * b2));
+                        rgb.copy_from_slice(&self.encoding.encode(c0 + d1 * b1 + d2 * b2));
                     }
                 } else {
                     let [p0, p1, p2] = self.setups.corners(s, tri.map(|v| t.eye_pos[v]));
@@ -145,7 +146,10 @@ impl Shader<'_> {
         let p = [lane(&b.p[0]), lane(&b.p[1]), lane(&b.p[2])];
         let n = [lane(&b.n[0]), lane(&b.n[1]), lane(&b.n[2])];
         let m = &self.transformed.materials[b.material as usize];
-        let c = illuminate_x8(p, n, self.light, m, self.specular);
+        let mut c = illuminate_x8(p, n, self.light, m, self.specular);
+        if self.encoding == Encoding::Srgb {
+            c = c.map(|c| f32x8::from(c.to_array().map(srgb_from_linear)));
+        }
         // round(255 c), c already in [0, 1]: as color::to_rgb8, eight at a time.
         let q = c.map(|c| (c * f32x8::splat(255.0) + f32x8::splat(0.5)).fast_trunc_int().to_array());
         for (i, &pixel) in b.pixel[..b.len].iter().enumerate() {

@@ -5,7 +5,7 @@
 
 use super::illumination::illuminate_many;
 use super::{ShadingModel, SpecularModel};
-use crate::color::Rgb;
+use crate::color::{Encoding, Rgb};
 use crate::light::Light;
 use crate::material::Material;
 use crate::mesh::Mesh;
@@ -62,6 +62,7 @@ impl Transformed {
         light: &Light,
         shading: ShadingModel,
         specular: SpecularModel,
+        encoding: Encoding,
     ) {
         let out = self;
         for v in [
@@ -116,7 +117,7 @@ impl Transformed {
             out.materials.push(*m);
         }
         if shading == ShadingModel::Flat {
-            out.face_rgb8.extend(out.face_color.iter().map(|&c| crate::color::to_rgb8(c)));
+            out.face_rgb8.extend(out.face_color.iter().map(|&c| encoding.encode(c)));
         }
     }
 }
