@@ -28,6 +28,97 @@ pub enum Command {
     Thumbnail(ThumbnailArgs),
     /// Time the rendering of a scene: N frames after a warm-up, file loading and PNG excluded.
     Bench(Box<BenchArgs>),
+    /// A labelled grid comparing two things: materials, shading, specular, terms, shininess,
+    /// light positions or meshes (default: the lecture's 12 materials x flat/Gouraud/Phong).
+    #[command(
+        after_help = AFTER_SHEET,
+        mut_arg("size", |a| a.help("Size of each cell. [default: 256x256]")),
+        mut_arg("output", |a| a.help("The PNG to write; `-` for standard output. [default: sheet.png]")),
+        mut_arg("input", |a| a.help("The mesh (or scene file) of every cell; with --rows/--cols mesh, several."))
+    )]
+    Sheet(Box<SheetArgs>),
+    /// An orbit of the camera (or the light) around a mesh: animated PNG, GIF or PNG sequence.
+    #[command(
+        after_help = AFTER_TURNTABLE,
+        mut_arg("output", |a| a.help(
+            "spin.png (animated PNG), spin.gif, a sequence pattern like frames/%04d.png, or a folder. \
+             [default: <mesh>-turntable.png]"
+        )),
+        mut_arg("input", |a| a.help("The mesh or scene file to turn. [default: teapot]"))
+    )]
+    Turntable(Box<TurntableArgs>),
+}
+
+const AFTER_SHEET: &str = "Axes for --rows and --cols, each optionally with its values:
+  material[=gold,silver,...]      [default: the lecture's 12]
+  shading[=flat,gouraud,phong]
+  specular[=phong,blinn]
+  term[=ambient,diffuse,specular,all]    (combine with +: ambient+diffuse)
+  shininess[=2,8,32,128]
+  light[=10:10:0,-10:10:0,...]    (positions as X:Y:Z)
+  mesh[=teapot,sphere,...]        [default: the inputs, when several]
+
+Examples:
+  phong sheet                                       12 materials x flat/Gouraud/Phong, teapot
+  phong sheet --rows term --cols specular --lang es -o terminos.png
+  phong sheet sphere --rows shininess=1,10,50,200 --cols material=gold,plastic --aa 4
+  phong sheet bunny.obj teapot --rows mesh --cols shading";
+
+const AFTER_TURNTABLE: &str = "Examples:
+  phong turntable                                   the teapot, 36 frames -> teapot-turntable.png
+  phong turntable bunny.obj -o bunny.gif --frames 48 --fps 24 --size 320x320 --aa 4
+  phong turntable sphere --orbit light -o highlight.png       the camera stays, the light circles
+  phong turntable torus -o frames/%04d.png                    numbered PNGs for ffmpeg";
+
+#[derive(Args, Debug)]
+pub struct SheetArgs {
+    #[command(flatten)]
+    pub render: RenderArgs,
+    /// What varies down the rows: AXIS or AXIS=V1,V2,... (see below).
+    #[arg(long, default_value = "material", value_name = "AXIS[=VALUES]")]
+    pub rows: String,
+    /// What varies across the columns.
+    #[arg(long, default_value = "shading", value_name = "AXIS[=VALUES]")]
+    pub cols: String,
+    /// Language of the labels and the title: English, or Spanish as the lecture.
+    #[arg(long, value_enum, default_value = "en")]
+    pub lang: crate::sheet::Lang,
+    /// The title line; "" for none. [default: the two axes, and the mesh]
+    #[arg(long)]
+    pub title: Option<String>,
+    /// Pixels between cells.
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(0..=512))]
+    pub gap: u32,
+    /// Light text on dark paper instead of black on white.
+    #[arg(long)]
+    pub dark: bool,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum OrbitArg {
+    /// The camera circles the mesh.
+    Camera,
+    /// The light circles the mesh; the camera stays.
+    Light,
+}
+
+#[derive(Args, Debug)]
+pub struct TurntableArgs {
+    #[command(flatten)]
+    pub render: RenderArgs,
+    /// Number of frames in one turn.
+    #[arg(long, default_value_t = 36, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    pub frames: u32,
+    /// Frames per second (GIF keeps hundredths of a second: 24 plays as 25).
+    #[arg(long, default_value_t = 24, value_parser = clap::value_parser!(u32).range(1..=50))]
+    pub fps: u32,
+    /// What circles: the camera, or the light.
+    #[arg(long, value_enum, default_value = "camera")]
+    pub orbit: OrbitArg,
+    /// How far the orbit turns over all the frames, in degrees (360: a loop that repeats
+    /// seamlessly, the last frame one step before the first).
+    #[arg(long, default_value_t = 360.0, value_parser = parse_f32)]
+    pub degrees: f32,
 }
 
 #[derive(Args, Debug)]
@@ -48,6 +139,9 @@ pub struct ThumbnailArgs {
     /// The mesh is Z-up (as most 3D-printing and CAD files are): turn it to phong's Y-up.
     #[arg(long)]
     pub z_up: bool,
+    /// Anti-aliasing samples per pixel: 1 (off), 4, 9, ... 64.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub aa: u32,
 }
 
 /// Turns every object of `scene` from Z-up to Y-up: a quarter turn about X, after the fit
@@ -98,6 +192,25 @@ pub struct MaterialsArgs {
     /// Only the lecture's 12.
     #[arg(long)]
     pub lecture: bool,
+    /// Instead of the table, render the library as a swatch sheet (a sphere per material,
+    /// named) to this PNG.
+    #[arg(long, value_name = "OUT.png")]
+    pub sheet: Option<PathBuf>,
+    /// Language of the swatch names (--sheet).
+    #[arg(long, value_enum, default_value = "en")]
+    pub lang: crate::sheet::Lang,
+    /// Size of each swatch in pixels (--sheet).
+    #[arg(long, default_value_t = 160, value_parser = clap::value_parser!(u32).range(16..=2048))]
+    pub cell: u32,
+    /// Anti-aliasing samples per pixel (--sheet): 1, 4, 9, ... 64.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub aa: u32,
+    /// Light text on dark paper (--sheet).
+    #[arg(long)]
+    pub dark: bool,
+    /// Worker threads. [default: one per core]
+    #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -215,6 +328,18 @@ pub struct RenderArgs {
     /// Skip back faces (or front faces). [default: none]
     #[arg(long)]
     pub cull: Option<CullArg>,
+    /// Show only these terms of the model: ambient, diffuse, specular, comma-separated (or
+    /// all), as the lecture's slides show each alone. [default: all]
+    #[arg(long, value_name = "LIST", value_parser = parse_terms)]
+    pub terms: Option<phong::Terms>,
+    /// Anti-aliasing: N samples per pixel on a square grid (4, 9, 16, ... 64), supersampled
+    /// and averaged in linear light. [default: 1, off, as MODEL.md]
+    #[arg(long, value_name = "N")]
+    pub aa: Option<u32>,
+    /// Encode the output with the sRGB curve for display (beyond the lecture, whose WebGL page
+    /// and MODEL.md write linear values). Mid-tones come out brighter, as a monitor expects.
+    #[arg(long)]
+    pub srgb: bool,
     /// Worker threads. [default: one per core]
     #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
     pub threads: Option<u16>,
@@ -372,6 +497,12 @@ impl RenderArgs {
                 CullArg::Front => Cull::Front,
             };
         }
+        if let Some(aa) = self.aa {
+            options.aa = aa;
+        }
+        if self.srgb {
+            options.encoding = phong::Encoding::Srgb;
+        }
         if self.z_up {
             z_up_to_y_up(&mut scene);
         }
@@ -398,6 +529,9 @@ impl RenderArgs {
         light.la = self.la.unwrap_or(light.la);
         light.ld = self.ld.unwrap_or(light.ld);
         light.ls = self.ls.unwrap_or(light.ls);
+        if let Some(terms) = self.terms {
+            *light = light.with_terms(terms);
+        }
         let cam = &mut scene.camera;
         cam.eye = self.eye.unwrap_or(cam.eye);
         cam.target = self.target.unwrap_or(cam.target);
@@ -432,7 +566,7 @@ impl RenderArgs {
     }
 }
 
-fn parse_f32(s: &str) -> Result<f32, String> {
+pub fn parse_f32(s: &str) -> Result<f32, String> {
     match s.trim().parse::<f32>() {
         Ok(v) if v.is_finite() => Ok(v),
         Ok(v) => Err(format!("{v} is not a finite number")),
@@ -440,7 +574,11 @@ fn parse_f32(s: &str) -> Result<f32, String> {
     }
 }
 
-fn parse_vec3(s: &str) -> Result<Vec3, String> {
+fn parse_terms(s: &str) -> Result<phong::Terms, String> {
+    phong::Terms::parse(s)
+}
+
+pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
     let parts: Vec<&str> = s.split(',').collect();
     if parts.len() != 3 {
         return Err(format!("'{s}' is not three comma-separated numbers like 1,0.5,0"));

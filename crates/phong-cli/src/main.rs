@@ -2,6 +2,8 @@
 //! library and reports the outcome. All rendering lives in the `phong` library crate.
 
 mod args;
+mod sheet;
+mod turntable;
 
 use anyhow::{Context, Result};
 use clap::Parser;
@@ -74,6 +76,111 @@ fn run_bench(b: args::BenchArgs) -> Result<()> {
         println!(
             "{name} ({triangles} tris) {size} {:?}/{:?}, {threads} threads: {median:.2} ms/frame median over {} (min {min:.2}, max {max:.2})\n  stages (medians): vertex {vertex:.2} ms, setup {setup:.2} ms, bin {bin:.2} ms, raster+shade {tiles:.2} ms",
             o.shading, o.specular, b.frames
+        );
+    }
+    Ok(())
+}
+
+fn secs(since: Instant) -> f64 {
+    since.elapsed().as_secs_f64()
+}
+
+/// Writes a PNG to a file, atomically, or to standard output for `-`.
+fn write_image(image: &phong::Image, path: &Path) -> Result<()> {
+    if path.as_os_str() == "-" {
+        let mut out = std::io::stdout().lock();
+        image.write_png(&mut out)?;
+        out.flush().context("writing to standard output")?;
+    } else {
+        image.save_png(path)?;
+    }
+    Ok(())
+}
+
+/// Whether to draw progress: on a terminal, unless --quiet.
+fn show_progress(quiet: bool) -> bool {
+    use std::io::IsTerminal;
+    !quiet && std::io::stderr().is_terminal()
+}
+
+/// `phong sheet`.
+fn run_sheet(s: &args::SheetArgs) -> Result<()> {
+    set_threads(s.render.threads)?;
+    let start = Instant::now();
+    let plan = sheet::SheetPlan {
+        rows: sheet::Axis::parse(&s.rows, &s.render.input).context("--rows")?,
+        cols: sheet::Axis::parse(&s.cols, &s.render.input).context("--cols")?,
+        lang: s.lang,
+        title: s.title.clone(),
+        cell: s.render.size.unwrap_or((256, 256)),
+        gap: s.gap,
+        dark: s.dark,
+    };
+    let total = plan.rows.values.len() * plan.cols.values.len();
+    let progress = show_progress(s.render.quiet);
+    let report = |done: usize| {
+        if progress {
+            eprint!("\r\x1b[Kphong: [{done}/{total}] cells");
+        }
+    };
+    let image = sheet::render_sheet(&s.render, &plan, &report)?;
+    if progress {
+        eprint!("\r\x1b[K");
+    }
+    let out = s.render.output.clone().unwrap_or_else(|| PathBuf::from("sheet.png"));
+    write_image(&image, &out)?;
+    if !s.render.quiet {
+        eprintln!(
+            "phong: wrote {} ({}x{}, {} x {} cells) in {:.2} s",
+            if out.as_os_str() == "-" { "standard output".into() } else { out.display().to_string() },
+            image.width,
+            image.height,
+            plan.rows.values.len(),
+            plan.cols.values.len(),
+            secs(start)
+        );
+    }
+    Ok(())
+}
+
+/// `phong turntable`.
+fn run_turntable(t: &args::TurntableArgs) -> Result<()> {
+    set_threads(t.render.threads)?;
+    let start = Instant::now();
+    let input = t.render.input.first().map_or("teapot", String::as_str);
+    if t.render.input.len() > 1 {
+        anyhow::bail!("a turntable turns one mesh or scene; got {}", t.render.input.len());
+    }
+    let mut job = t.render.job_for(input, Some("-".into()))?;
+    let name = job.scene.objects.iter().map(|o| o.mesh.name.as_str()).next().unwrap_or("scene").to_owned();
+    let out = t.render.output.clone().unwrap_or_else(|| PathBuf::from(format!("{name}-turntable.png")));
+    if out.as_os_str() == "-" {
+        anyhow::bail!("a turntable cannot go to standard output; name a file");
+    }
+    let target = turntable::Target::parse(&out)?;
+    job.output = args::Output::File(out);
+    let spin = turntable::Spin {
+        frames: t.frames,
+        fps: t.fps,
+        orbit: match t.orbit {
+            args::OrbitArg::Camera => phong::figure::Orbit::Camera,
+            args::OrbitArg::Light => phong::figure::Orbit::Light,
+        },
+        degrees: f64::from(t.degrees),
+        progress: show_progress(t.render.quiet),
+    };
+    let wrote = turntable::run(&job, &target, &spin)?;
+    if !t.render.quiet {
+        for w in &job.warnings {
+            eprintln!("phong: warning: {w}");
+        }
+        eprintln!(
+            "phong: wrote {wrote} ({} frames of {}x{} at {} fps) in {:.2} s",
+            t.frames,
+            job.options.width,
+            job.options.height,
+            t.fps,
+            secs(start)
         );
     }
     Ok(())
@@ -211,7 +318,8 @@ fn run(cli: args::Cli) -> Result<()> {
             scene.background = glam::Vec3::ONE;
             scene.camera.eye = glam::Vec3::new(1.5, 1.2, 2.3);
             scene.light.position = glam::Vec3::new(4.0, 8.0, 10.0);
-            let options = phong::RenderOptions { width: t.size, height: t.size, ..phong::RenderOptions::default() };
+            let options =
+                phong::RenderOptions { width: t.size, height: t.size, aa: t.aa, ..phong::RenderOptions::default() };
             phong::render(&scene, &options)?.save_png(&t.output)?;
             Ok(())
         }
@@ -237,9 +345,21 @@ fn run(cli: args::Cli) -> Result<()> {
             }
             Ok(())
         }
-        args::Command::Materials(m) => {
-            print!("{}", args::materials_table(m.lecture));
-            Ok(())
-        }
+        args::Command::Materials(m) => match &m.sheet {
+            None => {
+                print!("{}", args::materials_table(m.lecture));
+                Ok(())
+            }
+            Some(path) => {
+                set_threads(m.threads)?;
+                let start = Instant::now();
+                let image = sheet::materials_sheet(m.lecture, m.lang, m.cell, m.aa, m.dark)?;
+                write_image(&image, path)?;
+                eprintln!("phong: wrote {} ({}x{}) in {:.2} s", path.display(), image.width, image.height, secs(start));
+                Ok(())
+            }
+        },
+        args::Command::Sheet(s) => run_sheet(&s),
+        args::Command::Turntable(t) => run_turntable(&t),
     }
 }

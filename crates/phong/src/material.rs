@@ -30,7 +30,7 @@ impl Default for Material {
 }
 
 /// One row of the material library.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NamedMaterial {
     /// The canonical (English, snake_case) name.
     pub name: &'static str,

@@ -1,10 +1,10 @@
-//! Labels in a real font: DejaVu Sans, cut to Latin-1 (51 KB, embedded), laid out and
+//! Labels in a real font: DejaVu Sans, cut to Latin-1 and Greek (embedded), laid out and
 //! anti-aliased with `ab_glyph`, and blended onto an [`Image`].
 
 use crate::output::Image;
 use ab_glyph::{point, Font, FontRef, PxScale, ScaleFont};
 
-/// DejaVu Sans, ASCII and Latin-1 (so Spanish labels get their accents) and a few symbols;
+/// DejaVu Sans: ASCII, Latin-1 (so Spanish labels get their accents), Greek and a few symbols;
 /// licence in `assets/DejaVuSans-LICENSE.txt`, made by `scripts/subset-font.sh`.
 const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans-Latin1.ttf");
 
@@ -139,7 +139,7 @@ mod tests {
     #[test]
     fn the_embedded_font_parses_and_has_spanish_letters() {
         let f = font();
-        for c in "AZaz09áéíóúñÑ¿¡ü×·–".chars() {
+        for c in "AZaz09áéíóúñÑ¿¡ü×·–α".chars() {
             assert_ne!(f.glyph_id(c).0, 0, "{c} missing from the embedded font");
         }
     }
