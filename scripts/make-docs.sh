@@ -4,3 +4,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo run --release --quiet -- render -o docs/teapot.png --size 640x400 --quiet
 cargo run --release --quiet --example lecture_figures -- docs
+cargo run --release --quiet -- sheet --rows term --cols specular --size 200x150 --aa 4 -o docs/sheet-terms.png --quiet
+cargo run --release --quiet -- sheet --rows material=esmeralda,jade,rubí,oro --cols shading --size 200x150 --aa 4 \
+  --lang es -o docs/sheet.png --quiet
+cargo run --release --quiet -- turntable --size 240x180 --frames 36 --fps 18 --aa 4 -o docs/turntable.gif --quiet
