@@ -47,6 +47,34 @@ pub enum Command {
         mut_arg("input", |a| a.help("The mesh or scene file to turn. [default: teapot]"))
     )]
     Turntable(Box<TurntableArgs>),
+    /// Open a window and look around: drag to orbit, wheel to zoom, keys for the lecture's
+    /// choices (H lists them). Rendered by phong on the CPU: no GPU or OpenGL needed.
+    #[command(
+        after_help = AFTER_VIEW,
+        mut_arg("size", |a| a.help("The window's size, in logical pixels. [default: 1280x720]")),
+        mut_arg("output", |a| a.help("Where Ctrl+S saves. [default: phong-view-001.png, -002, ...]")),
+        mut_arg("input", |a| a.help("Meshes or a scene file to view (M cycles through them and the built-in shapes)."))
+    )]
+    View(Box<ViewArgs>),
+}
+
+const AFTER_VIEW: &str = "Mouse: drag to orbit, wheel to zoom, shift+wheel for the field of view, right-drag to move
+the light. Keys: F/G/P flat/Gouraud/Phong, B Phong/Blinn specular, [ ] or 1-9 materials,
+A/D/S ambient/diffuse/specular terms, M next mesh, R reset, Ctrl+S save a PNG (and print the
+`phong render` command that makes the same image), Tab status line, H or ? help, Esc/Q quit.
+
+Examples:
+  phong view
+  phong view bunny.obj --material jade --shading gouraud
+  phong view examples/two-teapots.toml";
+
+#[derive(Args, Debug)]
+pub struct ViewArgs {
+    #[command(flatten)]
+    pub render: RenderArgs,
+    /// Print each frame's size and time on stderr.
+    #[arg(long)]
+    pub stats: bool,
 }
 
 const AFTER_SHEET: &str = "Axes for --rows and --cols, each optionally with its values:
@@ -397,6 +425,46 @@ fn walk(dir: &std::path::Path, into: &mut Vec<PathBuf>) -> Result<()> {
 }
 
 impl RenderArgs {
+    /// The flags given that the viewer does not control, as `phong render` takes them: with
+    /// the viewer's camera, light, material and shading they make the same image.
+    #[cfg_attr(not(feature = "viewer"), expect(dead_code, reason = "only the viewer prints commands"))]
+    pub fn passthrough_flags(&self) -> Vec<String> {
+        let v = |v: Vec3| format!("{},{},{}", v.x, v.y, v.z);
+        let mut out = Vec::new();
+        let mut flag = |name: &str, value: Option<String>| {
+            if let Some(value) = value {
+                out.push(format!("--{name}={value}"));
+            }
+        };
+        flag("crease", self.crease.map(|c| c.to_string()));
+        flag("max-triangles", self.max_triangles.map(|c| c.to_string()));
+        for (name, value) in [
+            ("ka", self.ka),
+            ("kd", self.kd),
+            ("ks", self.ks),
+            ("la", self.la),
+            ("ld", self.ld),
+            ("ls", self.ls),
+            ("target", self.target),
+            ("up", self.up),
+            ("bg", self.bg),
+        ] {
+            flag(name, value.map(v));
+        }
+        flag("shininess", self.shininess.map(|c| c.to_string()));
+        flag("near", self.near.map(|c| c.to_string()));
+        flag("far", self.far.map(|c| c.to_string()));
+        flag("light-space", self.light_space.map(|s| format!("{s:?}").to_lowercase()));
+        flag("cull", self.cull.map(|s| format!("{s:?}").to_lowercase()));
+        flag("aa", self.aa.map(|c| c.to_string()));
+        for (name, on) in [("angle-weighted", self.angle_weighted), ("z-up", self.z_up), ("srgb", self.srgb)] {
+            if on {
+                out.push(format!("--{name}"));
+            }
+        }
+        out
+    }
+
     /// How mesh files are to be read.
     pub fn load_options(&self) -> phong::mesh::LoadOptions {
         phong::mesh::LoadOptions {

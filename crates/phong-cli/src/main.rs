@@ -4,6 +4,8 @@
 mod args;
 mod sheet;
 mod turntable;
+#[cfg(feature = "viewer")]
+mod view;
 
 use anyhow::{Context, Result};
 use clap::Parser;
@@ -361,5 +363,14 @@ fn run(cli: args::Cli) -> Result<()> {
         },
         args::Command::Sheet(s) => run_sheet(&s),
         args::Command::Turntable(t) => run_turntable(&t),
+        args::Command::View(v) => {
+            set_threads(v.render.threads)?;
+            #[cfg(feature = "viewer")]
+            return view::run(&v);
+            #[cfg(not(feature = "viewer"))]
+            anyhow::bail!(
+                "this phong was built without its viewer (cargo feature `viewer`); `phong render` draws to a file"
+            )
+        }
     }
 }

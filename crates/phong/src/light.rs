@@ -95,8 +95,8 @@ impl Terms {
     /// All three terms: the full model.
     pub const ALL: Self = Self { ambient: true, diffuse: true, specular: true };
 
-    /// Parses a comma-separated list of `ambient`, `diffuse`, `specular` (or `all`), in English
-    /// or Spanish (`ambiente`, `difusa`, `especular`, `todos`), any case.
+    /// Parses a comma-separated list of `ambient`, `diffuse`, `specular` (or `all`, or `none`),
+    /// in English or Spanish (`ambiente`, `difusa`, `especular`, `todos`, `ninguno`), any case.
     ///
     /// # Errors
     /// A message naming the word that is none of these.
@@ -108,7 +108,8 @@ impl Terms {
                 "diffuse" | "difusa" | "difuso" | "d" => t.diffuse = true,
                 "specular" | "especular" | "s" => t.specular = true,
                 "all" | "todos" | "todas" => t = Self::ALL,
-                _ => return Err(format!("'{word}' is not a term: use ambient, diffuse, specular or all")),
+                "none" | "ninguno" => {}
+                _ => return Err(format!("'{word}' is not a term: use ambient, diffuse, specular, all or none")),
             }
         }
         Ok(t)
