@@ -42,8 +42,8 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     for spec in specs {
         let job = render.job_for(&spec, Some("-".into()))?;
         let name = match job.scene.objects.as_slice() {
-            [one] => one.mesh.name.clone(),
-            _ => spec.clone(),
+            [one] if !spec.to_ascii_lowercase().ends_with(".toml") => one.mesh.name.clone(),
+            _ => std::path::Path::new(&spec).file_name().map_or(spec.clone(), |n| n.to_string_lossy().into_owned()),
         };
         entries.push(Entry { name, spec, job });
     }
@@ -272,6 +272,9 @@ impl App<'_> {
             _ => return,
         };
         if self.state.key(key) {
+            if let (Key::NextMesh, Some(w)) = (key, &self.window) {
+                w.set_title(&format!("phong — {}", self.state.entry().name));
+            }
             self.redraw();
         }
     }
