@@ -7,7 +7,7 @@
 
 use super::illumination::illuminate_x8;
 use super::{ShadingModel, SpecularModel};
-use crate::color::{srgb_from_linear, Encoding};
+use crate::color::{srgb_from_linear, to_rgb8, Encoding};
 use crate::light::Light;
 use crate::raster::{Plane, Setups, Visibility, EMPTY, TILE};
 use crate::shading::vertex::Transformed;
@@ -108,8 +108,15 @@ impl Shader<'_> {
                 });
                 if self.shading == ShadingModel::Gouraud {
                     let [c0, d1, d2] = self.setups.corners(s, tri.map(|v| t.vertex_color[v]));
-                    for ((b1, b2), rgb) in weights.zip(out[run].chunks_exact_mut(3)) {
-                        rgb.copy_from_slice(&self.encoding.encode(c0 + d1 * b1 + d2 * b2));
+                    // Two loops, not a match per pixel: LLVM would evaluate the sRGB branch's
+                    // powf for every pixel and select (1080p Gouraud: 17 -> 26 ms).
+                    let pixels = weights.zip(out[run].chunks_exact_mut(3));
+                    if self.encoding == Encoding::Linear {
+                        pixels.for_each(|((b1, b2), rgb)| rgb.copy_from_slice(&to_rgb8(c0 + d1 * b1 + d2 * b2)));
+                    } else {
+                        pixels.for_each(|((b1, b2), rgb)| {
+                            rgb.copy_from_slice(&self.encoding.encode(c0 + d1 * b1 + d2 * b2));
+                        });
                     }
                 } else {
                     let [p0, p1, p2] = self.setups.corners(s, tri.map(|v| t.eye_pos[v]));

@@ -117,7 +117,12 @@ impl Transformed {
             out.materials.push(*m);
         }
         if shading == ShadingModel::Flat {
-            out.face_rgb8.extend(out.face_color.iter().map(|&c| encoding.encode(c)));
+            // Branching once, outside the loop (see `Shader::shade_tile` on speculated powf).
+            if encoding == Encoding::Linear {
+                out.face_rgb8.extend(out.face_color.iter().map(|&c| crate::color::to_rgb8(c)));
+            } else {
+                out.face_rgb8.extend(out.face_color.iter().map(|&c| encoding.encode(c)));
+            }
         }
     }
 }
