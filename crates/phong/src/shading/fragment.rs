@@ -7,7 +7,7 @@
 
 use super::illumination::illuminate_x8;
 use super::{ShadingModel, SpecularModel};
-use crate::color::{srgb_from_linear, to_rgb8, Encoding};
+use crate::color::{srgb_from_linear, Encoding};
 use crate::light::Light;
 use crate::raster::{Plane, Setups, Visibility, EMPTY, TILE};
 use crate::shading::vertex::Transformed;
@@ -39,6 +39,40 @@ pub(crate) struct Batch {
 impl Batch {
     pub(crate) fn new() -> Self {
         Self { p: [[0.0; 8]; 3], n: [[0.0; 8]; 3], pixel: [0; 8], material: 0, len: 0 }
+    }
+}
+
+/// A run's perspective-correct barycentric planes along x: `b_k = (n_k + dx_k fx) / (den +
+/// dx_0 fx)` at `fx = fx0 + i` for the run's pixel `i`.
+struct RunPlanes {
+    fx0: f32,
+    den: f32,
+    n1: f32,
+    n2: f32,
+    dx: [f32; 3],
+}
+
+/// Gouraud's colours along a run, eight pixels at a time: the same operations in the same
+/// order as `to_rgb8(c0 + d1 b1 + d2 b2)` per pixel, so the same bytes. (1080p sphere, one
+/// thread: the scalar loop was a third of the frame.)
+fn gouraud_run(out: &mut [u8], p: &RunPlanes, [c0, d1, d2]: [crate::color::Rgb; 3]) {
+    let n = out.len() / 3;
+    let splat = f32x8::splat;
+    let mut i = 0;
+    while i < n {
+        let fx = splat(p.fx0) + f32x8::from(std::array::from_fn::<f32, 8, _>(|k| (i + k) as f32));
+        let inv = f32x8::ONE / (splat(p.den) + splat(p.dx[0]) * fx);
+        let b1 = (splat(p.n1) + splat(p.dx[1]) * fx) * inv;
+        let b2 = (splat(p.n2) + splat(p.dx[2]) * fx) * inv;
+        let channel = |k: usize| {
+            let c = splat(c0[k]) + splat(d1[k]) * b1 + splat(d2[k]) * b2;
+            (c.max(f32x8::ZERO).min(f32x8::ONE) * splat(255.0) + splat(0.5)).fast_trunc_int().to_array()
+        };
+        let (r, g, b) = (channel(0), channel(1), channel(2));
+        for k in 0..(n - i).min(8) {
+            out[3 * (i + k)..3 * (i + k) + 3].copy_from_slice(&[r[k] as u8, g[k] as u8, b[k] as u8]);
+        }
+        i += 8;
     }
 }
 
@@ -108,15 +142,15 @@ impl Shader<'_> {
                 });
                 if self.shading == ShadingModel::Gouraud {
                     let [c0, d1, d2] = self.setups.corners(s, tri.map(|v| t.vertex_color[v]));
-                    // Two loops, not a match per pixel: LLVM would evaluate the sRGB branch's
+                    let planes = RunPlanes { fx0, den, n1, n2, dx: [s.den.dx, s.num[0].dx, s.num[1].dx] };
+                    // Two paths, not a match per pixel: LLVM would evaluate the sRGB branch's
                     // powf for every pixel and select (1080p Gouraud: 17 -> 26 ms).
-                    let pixels = weights.zip(out[run].chunks_exact_mut(3));
                     if self.encoding == Encoding::Linear {
-                        pixels.for_each(|((b1, b2), rgb)| rgb.copy_from_slice(&to_rgb8(c0 + d1 * b1 + d2 * b2)));
+                        gouraud_run(&mut out[run], &planes, [c0, d1, d2]);
                     } else {
-                        pixels.for_each(|((b1, b2), rgb)| {
+                        for ((b1, b2), rgb) in weights.zip(out[run].chunks_exact_mut(3)) {
                             rgb.copy_from_slice(&self.encoding.encode(c0 + d1 * b1 + d2 * b2));
-                        });
+                        }
                     }
                 } else {
                     let [p0, p1, p2] = self.setups.corners(s, tri.map(|v| t.eye_pos[v]));
