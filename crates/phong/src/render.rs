@@ -5,7 +5,7 @@ use crate::color::Encoding;
 use crate::error::{Error, Result};
 use crate::output::Image;
 use crate::raster::Setups;
-use crate::raster::{rasterize_tile, setup_triangles, Bins, Cull, Target, Visibility, TILE};
+use crate::raster::{rasterize_tile, setup_triangles, Bins, Cull, Target, Visibility, MAX_TRIANGLES, TILE};
 use crate::scene::Scene;
 use crate::shading::fragment::{Batch, Shader};
 use crate::shading::vertex::{DrawObject, Transformed};
@@ -172,6 +172,10 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions) 
     let start = std::time::Instant::now();
     options.validate()?;
     scene.validate()?;
+    let triangles: usize = scene.objects.iter().map(|o| o.mesh.triangles.len()).sum();
+    if triangles > MAX_TRIANGLES {
+        return Err(Error::invalid("scene", format!("{triangles} triangles; one frame takes at most {MAX_TRIANGLES}")));
+    }
     let (width, height) = (options.width, options.height);
     let view_from_world = scene.camera.view_from_world();
     let clip_from_view = scene.camera.clip_from_view(f64::from(width) / f64::from(height));
@@ -246,7 +250,7 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions) 
         setup: setup_done - vertex_done,
         bin: bin_done - setup_done,
         tiles: bin_done.elapsed(),
-        triangles_set_up: setups.tris.len(),
+        triangles_set_up: setups.len(),
     };
     Ok(Image { width, height, data })
 }

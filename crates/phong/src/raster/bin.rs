@@ -4,7 +4,7 @@
 
 use super::{Setups, TILE};
 
-/// Per-tile lists of indices into the setup array.
+/// Per-tile lists of setup ids.
 #[derive(Default)]
 pub(crate) struct Bins {
     /// Tiles across.
@@ -24,11 +24,18 @@ impl Bins {
         for list in &mut self.lists {
             list.clear();
         }
-        for (i, s) in setups.tris.iter().enumerate() {
-            let [x0, y0, x1, y1] = s.bounds.map(|v| v as usize / TILE);
-            for ty in y0..=y1 {
-                for tx in x0..=x1 {
-                    self.lists[ty * tiles_x + tx].push(i as u32);
+        for (first, chunk) in setups.chunks() {
+            for (id, s) in (first..).zip(chunk) {
+                let [x0, y0, x1, y1] = s.bounds.map(|v| v as usize / TILE);
+                if x0 == x1 && y0 == y1 {
+                    // Most triangles of a dense mesh lie in one tile.
+                    self.lists[y0 * tiles_x + x0].push(id);
+                    continue;
+                }
+                for ty in y0..=y1 {
+                    for tx in x0..=x1 {
+                        self.lists[ty * tiles_x + tx].push(id);
+                    }
                 }
             }
         }

@@ -140,7 +140,7 @@ fn small_triangle(vis: &mut Visibility, s: &Setup, index: u32, [bx0, by0, bx1, b
 pub(crate) fn rasterize_tile(vis: &mut Visibility, setups: &Setups, list: &[u32], x0: i32, y0: i32, w: i32, h: i32) {
     vis.clear();
     for &index in list {
-        let s = &setups.tris[index as usize];
+        let s = setups.get(index);
         let by0 = s.bounds[1].max(y0);
         let by1 = s.bounds[3].min(y0 + h - 1);
         let (bx0, bx1) = (s.bounds[0].max(x0), s.bounds[2].min(x0 + w - 1));

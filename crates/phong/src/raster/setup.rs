@@ -48,30 +48,67 @@ pub(crate) struct Setup {
     pub clipped: u32,
 }
 
-/// The set-up triangles of a frame, in draw order.
+/// The set-up triangles of a frame, in draw order, as the per-chunk lists setup made them
+/// (not concatenated: copying 100k 120-byte setups into one list cost a fifth of setup on the
+/// 100k torus). A setup's id is `chunk << 16 | index in the chunk`, which orders like the draw
+/// order, as the depth test's ties need.
 #[derive(Default)]
 pub(crate) struct Setups {
-    pub tris: Vec<Setup>,
-    /// Barycentrics of the vertices of clipped pieces, in their source triangle.
-    pub clipped: Vec<[Vec3; 3]>,
-    /// Per-frame scratch kept for the next frame: outcodes per vertex, and each chunk's output.
+    parts: Vec<Part>,
+    used: usize,
+    /// Per-frame scratch kept for the next frame: outcodes per vertex.
     codes: Vec<u8>,
-    parts: Vec<(Vec<Setup>, Vec<[Vec3; 3]>)>,
 }
 
+/// One chunk's setups, and the barycentrics (in their source triangle) of the vertices of its
+/// clipped pieces.
+#[derive(Default)]
+pub(crate) struct Part {
+    pub tris: Vec<Setup>,
+    pub clipped: Vec<[Vec3; 3]>,
+}
+
+/// Source triangles per setup chunk; a chunk makes at most 7 pieces per triangle, so its
+/// setups' indices fit the id's low 16 bits.
+const CHUNK: usize = 8192;
+const ID_SHIFT: u32 = 16;
+
+/// The most triangles one frame takes: the chunk number must leave the id `u32::MAX` free,
+/// which marks empty pixels.
+pub(crate) const MAX_TRIANGLES: usize = CHUNK * ((1 << (32 - ID_SHIFT)) - 1);
+
 impl Setups {
-    /// A vertex attribute of the piece `s` as `[v0, v1 - v0, v2 - v0]`, so that its value at
-    /// piece barycentrics `(b1, b2)` is `v0 + b1 (v1 - v0) + b2 (v2 - v0)`. `values` are the
-    /// source triangle's; a clipped piece's corners are their barycentric combinations.
+    /// The setup with id `id`.
     #[inline]
-    pub fn corners<T>(&self, s: &Setup, values: [T; 3]) -> [T; 3]
+    pub fn get(&self, id: u32) -> &Setup {
+        &self.parts[(id >> ID_SHIFT) as usize].tris[(id & ((1 << ID_SHIFT) - 1)) as usize]
+    }
+
+    /// The chunks' setups in draw order, each with the id of its first setup (the others
+    /// follow by one).
+    pub fn chunks(&self) -> impl Iterator<Item = (u32, &[Setup])> {
+        self.parts[..self.used].iter().enumerate().map(|(c, p)| ((c as u32) << ID_SHIFT, p.tris.as_slice()))
+    }
+
+    /// How many setups there are.
+    pub fn len(&self) -> usize {
+        self.parts[..self.used].iter().map(|p| p.tris.len()).sum()
+    }
+
+    /// A vertex attribute of the piece `s` (whose id is `id`) as `[v0, v1 - v0, v2 - v0]`, so
+    /// that its value at piece barycentrics `(b1, b2)` is `v0 + b1 (v1 - v0) + b2 (v2 - v0)`.
+    /// `values` are the source triangle's; a clipped piece's corners are their barycentric
+    /// combinations.
+    #[inline]
+    pub fn corners<T>(&self, id: u32, s: &Setup, values: [T; 3]) -> [T; 3]
     where
         T: Copy + std::ops::Mul<f32, Output = T> + std::ops::Add<Output = T> + std::ops::Sub<Output = T>,
     {
         let v = if s.clipped == u32::MAX {
             values
         } else {
-            self.clipped[s.clipped as usize].map(|b| values[0] * b.x + values[1] * b.y + values[2] * b.z)
+            self.parts[(id >> ID_SHIFT) as usize].clipped[s.clipped as usize]
+                .map(|b| values[0] * b.x + values[1] * b.y + values[2] * b.z)
         };
         [v[0], v[1] - v[0], v[2] - v[0]]
     }
@@ -91,16 +128,19 @@ pub(crate) struct Target {
 /// (a clipped triangle gives its fan in order), dropping culled, empty and off-screen ones.
 pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Target, setups: &mut Setups) {
     // Chunks keep the output order independent of the thread count.
-    const CHUNK: usize = 8192;
     // Outcodes once per vertex rather than once per corner (a third of the work on a mesh
     // where each vertex has six triangles).
     setups.codes.clear();
     setups.codes.par_extend(clip.par_iter().map(|&p| outcode(p)));
     let codes = &setups.codes;
     let chunks = triangles.len().div_ceil(CHUNK);
-    setups.parts.resize_with(chunks, Default::default);
+    assert!(triangles.len() <= MAX_TRIANGLES, "render checks the triangle count");
+    if setups.parts.len() < chunks {
+        setups.parts.resize_with(chunks, Part::default);
+    }
+    setups.used = chunks;
     setups.parts[..chunks].par_iter_mut().zip(triangles.par_chunks(CHUNK)).enumerate().for_each(
-        |(chunk, ((out, clipped), tris))| {
+        |(chunk, (Part { tris: out, clipped }, tris))| {
             out.clear();
             clipped.clear();
             for (i, t) in tris.iter().enumerate() {
@@ -127,19 +167,6 @@ pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Tar
             }
         },
     );
-    setups.tris.clear();
-    setups.clipped.clear();
-    for (tris, clipped) in &setups.parts[..chunks] {
-        let base = setups.clipped.len() as u32;
-        setups.tris.extend(tris.iter().map(|t| {
-            let mut t = t.clone();
-            if t.clipped != u32::MAX {
-                t.clipped += base;
-            }
-            t
-        }));
-        setups.clipped.extend_from_slice(clipped);
-    }
 }
 
 /// Whether an edge with inward normal `(a, b)` is a top or a left edge (y grows downwards):

@@ -161,9 +161,9 @@ fn a_plane_through_the_near_plane_is_clipped_not_dropped_and_stays_watertight() 
 #[test]
 fn culling_keeps_exactly_one_side() {
     let (clip, tris) = jittered_grid(&mut Rng(3), 5, 32, 32);
-    let front = setups_of(&clip, &tris, target(32, 32, Cull::Back)).tris.len();
-    let back = setups_of(&clip, &tris, target(32, 32, Cull::Front)).tris.len();
-    let all = setups_of(&clip, &tris, target(32, 32, Cull::None)).tris.len();
+    let front = setups_of(&clip, &tris, target(32, 32, Cull::Back)).len();
+    let back = setups_of(&clip, &tris, target(32, 32, Cull::Front)).len();
+    let all = setups_of(&clip, &tris, target(32, 32, Cull::None)).len();
     assert_eq!(front + back, all);
     // The grid is counter-clockwise in NDC, so every triangle is a front face.
     assert_eq!(back, 0);

@@ -102,7 +102,6 @@ impl Shader<'_> {
         out: &mut [u8],
     ) {
         let t = self.transformed;
-        let tris = &self.setups.tris;
         batch.len = 0;
         for y in 0..h {
             let texels = &vis.texel[y * TILE..y * TILE + w];
@@ -122,7 +121,7 @@ impl Shader<'_> {
                     x = end;
                     continue;
                 }
-                let s = &tris[id as usize];
+                let s = self.setups.get(id);
                 let prim = s.prim as usize;
                 if self.shading == ShadingModel::Flat {
                     fill(&mut out[run], t.face_rgb8[prim]);
@@ -141,7 +140,7 @@ impl Shader<'_> {
                     ((n1 + s.num[0].dx * fx) * inv, (n2 + s.num[1].dx * fx) * inv)
                 });
                 if self.shading == ShadingModel::Gouraud {
-                    let [c0, d1, d2] = self.setups.corners(s, tri.map(|v| t.vertex_color[v]));
+                    let [c0, d1, d2] = self.setups.corners(id, s, tri.map(|v| t.vertex_color[v]));
                     let planes = RunPlanes { fx0, den, n1, n2, dx: [s.den.dx, s.num[0].dx, s.num[1].dx] };
                     // Two paths, not a match per pixel: LLVM would evaluate the sRGB branch's
                     // powf for every pixel and select (1080p Gouraud: 17 -> 26 ms).
@@ -153,8 +152,8 @@ impl Shader<'_> {
                         }
                     }
                 } else {
-                    let [p0, p1, p2] = self.setups.corners(s, tri.map(|v| t.eye_pos[v]));
-                    let [q0, q1, q2] = self.setups.corners(s, tri.map(|v| t.eye_normal[v]));
+                    let [p0, p1, p2] = self.setups.corners(id, s, tri.map(|v| t.eye_pos[v]));
+                    let [q0, q1, q2] = self.setups.corners(id, s, tri.map(|v| t.eye_normal[v]));
                     let material = t.material[prim];
                     if material != batch.material {
                         self.light_batch(batch, out);
