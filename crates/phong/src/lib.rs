@@ -20,6 +20,8 @@ mod raster;
 mod render;
 pub mod scene;
 pub mod shading;
+#[doc(hidden)]
+pub mod stages;
 
 pub use camera::Camera;
 pub use color::Encoding;

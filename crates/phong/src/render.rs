@@ -168,6 +168,32 @@ impl Renderer {
     }
 }
 
+/// What the vertex stage takes from the scene: the objects in eye space, the projection and
+/// the light in eye space.
+pub(crate) struct FrameInputs<'a> {
+    pub objects: Vec<DrawObject<'a>>,
+    pub clip_from_view: glam::DMat4,
+    pub light: crate::light::Light,
+}
+
+impl<'a> FrameInputs<'a> {
+    pub(crate) fn new(scene: &'a Scene, options: &RenderOptions) -> Self {
+        let view_from_world = scene.camera.view_from_world();
+        let clip_from_view = scene.camera.clip_from_view(f64::from(options.width) / f64::from(options.height));
+        let light = scene.light.in_view(&view_from_world);
+        let objects = scene
+            .objects
+            .iter()
+            .map(|o| DrawObject {
+                mesh: &o.mesh,
+                view_from_object: view_from_world * o.world_from_object,
+                material: o.material,
+            })
+            .collect();
+        Self { objects, clip_from_view, light }
+    }
+}
+
 fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions) -> Result<Image> {
     let start = std::time::Instant::now();
     options.validate()?;
@@ -177,18 +203,7 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions) 
         return Err(Error::invalid("scene", format!("{triangles} triangles; one frame takes at most {MAX_TRIANGLES}")));
     }
     let (width, height) = (options.width, options.height);
-    let view_from_world = scene.camera.view_from_world();
-    let clip_from_view = scene.camera.clip_from_view(f64::from(width) / f64::from(height));
-    let light = scene.light.in_view(&view_from_world);
-    let objects: Vec<DrawObject<'_>> = scene
-        .objects
-        .iter()
-        .map(|o| DrawObject {
-            mesh: &o.mesh,
-            view_from_object: view_from_world * o.world_from_object,
-            material: o.material,
-        })
-        .collect();
+    let FrameInputs { objects, clip_from_view, light } = FrameInputs::new(scene, options);
 
     let Renderer { transformed, setups, bins, stats } = renderer;
     transformed.fill(&objects, &clip_from_view, &light, options.shading, options.specular, options.encoding);

@@ -1,0 +1,115 @@
+//! The pipeline one stage at a time, for the per-stage benchmarks (`benches/stages.rs`):
+//! [`Stages::new`] runs a whole frame once, then each method re-runs one stage on the output
+//! the stage before it left. Not part of the library's API.
+
+use crate::error::Result;
+use crate::raster::{rasterize_tile, setup_triangles, Bins, Setups, Target, Visibility, TILE};
+use crate::render::{FrameInputs, RenderOptions};
+use crate::scene::Scene;
+use crate::shading::fragment::{Batch, Shader};
+use crate::shading::vertex::Transformed;
+use crate::shading::ShadingModel;
+use rayon::prelude::*;
+
+/// A frame held between its stages.
+pub struct Stages<'a> {
+    options: RenderOptions,
+    background: [u8; 3],
+    inputs: FrameInputs<'a>,
+    transformed: Transformed,
+    setups: Setups,
+    bins: Bins,
+    /// Each tile's visibility, as `raster` left it.
+    tiles: Vec<Visibility>,
+}
+
+impl<'a> Stages<'a> {
+    /// Checks the scene and runs every stage once.
+    ///
+    /// # Errors
+    /// As [`crate::render`].
+    pub fn new(scene: &'a Scene, options: &RenderOptions) -> Result<Self> {
+        options.validate()?;
+        scene.validate()?;
+        let mut s = Self {
+            options: *options,
+            background: options.encoding.encode(scene.background),
+            inputs: FrameInputs::new(scene, options),
+            transformed: Transformed::default(),
+            setups: Setups::default(),
+            bins: Bins::default(),
+            tiles: Vec::new(),
+        };
+        s.vertex();
+        s.setup();
+        s.bin();
+        s.raster();
+        s.shade();
+        Ok(s)
+    }
+
+    /// Transforms and (flat, Gouraud) lights the vertices.
+    pub fn vertex(&mut self) {
+        let (o, i) = (&self.options, &self.inputs);
+        self.transformed.fill(&i.objects, &i.clip_from_view, &i.light, o.shading, o.specular, o.encoding);
+    }
+
+    /// Clips and sets up the triangles; returns how many reached the rasteriser.
+    pub fn setup(&mut self) -> usize {
+        let o = &self.options;
+        let target =
+            Target { width: o.width, height: o.height, cull: o.cull, barycentrics: o.shading != ShadingModel::Flat };
+        setup_triangles(&self.transformed.clip, &self.transformed.triangles, target, &mut self.setups);
+        self.setups.len()
+    }
+
+    /// Bins the set-up triangles into tiles.
+    pub fn bin(&mut self) {
+        self.bins.fill(&self.setups, self.options.width, self.options.height);
+    }
+
+    fn tile(&self, t: usize) -> (i32, i32, i32, i32) {
+        let (w, h) = (self.options.width as usize, self.options.height as usize);
+        let (x0, y0) = ((t % self.bins.tiles_x) * TILE, (t / self.bins.tiles_x) * TILE);
+        (x0 as i32, y0 as i32, TILE.min(w - x0) as i32, TILE.min(h - y0) as i32)
+    }
+
+    /// Rasterises every tile (coverage and depth), in parallel, keeping each visibility buffer.
+    pub fn raster(&mut self) {
+        let n = self.bins.lists.len();
+        if self.tiles.len() != n {
+            self.tiles = (0..n).map(|_| Visibility::new()).collect();
+        }
+        let mut tiles = std::mem::take(&mut self.tiles);
+        tiles.par_iter_mut().enumerate().for_each(|(t, vis)| {
+            let (x0, y0, w, h) = self.tile(t);
+            rasterize_tile(vis, &self.setups, &self.bins.lists[t], x0, y0, w, h);
+        });
+        self.tiles = tiles;
+    }
+
+    /// Shades every tile from its visibility, in parallel; returns a byte of the result so
+    /// the work cannot be optimised away.
+    pub fn shade(&mut self) -> u8 {
+        let o = &self.options;
+        let shader = Shader {
+            transformed: &self.transformed,
+            setups: &self.setups,
+            shading: o.shading,
+            specular: o.specular,
+            light: &self.inputs.light,
+            background: self.background,
+            encoding: o.encoding,
+        };
+        self.tiles
+            .par_iter()
+            .enumerate()
+            .map_init(Batch::new, |batch, (t, vis)| {
+                let (x0, y0, w, h) = self.tile(t);
+                let mut rgb = vec![0u8; (w * h * 3) as usize];
+                shader.shade_tile(vis, batch, x0, y0, w as usize, h as usize, &mut rgb);
+                rgb[rgb.len() / 2]
+            })
+            .reduce(|| 0, u8::wrapping_add)
+    }
+}
