@@ -44,7 +44,7 @@ pub enum Command {
             "spin.png (animated PNG), spin.gif, a sequence pattern like frames/%04d.png, or a folder. \
              [default: <mesh>-turntable.png]"
         )),
-        mut_arg("input", |a| a.help("The mesh or scene file to turn. [default: teapot]"))
+        mut_arg("input", |a| a.help("The mesh or scene file to turn."))
     )]
     Turntable(Box<TurntableArgs>),
     /// Open a window and look around: drag to orbit, wheel to zoom, keys for the lecture's
