@@ -516,7 +516,7 @@ impl RenderArgs {
         let is_scene = input.to_ascii_lowercase().ends_with(".toml");
         let (scene, options, name) = if is_scene {
             let path = PathBuf::from(input);
-            let (scene, options) = Scene::load_toml(&path)?;
+            let (scene, options) = Scene::load_toml_with(&path, &self.load_options())?;
             let stem = path.file_stem().map_or("scene".into(), |s| s.to_string_lossy().into_owned());
             (scene, options, stem)
         } else {

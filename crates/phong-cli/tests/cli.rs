@@ -146,6 +146,21 @@ fn the_readme_scene_file_renders() {
     assert!(l[0] > l[2] && r[1] > r[0], "{l:?} {r:?}");
 }
 
+/// The loader flags reach the meshes a scene file names.
+#[test]
+fn scene_files_read_their_meshes_with_the_loader_flags() {
+    let dir = tempfile::tempdir().unwrap();
+    let bunny = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bunny.obj");
+    let scene = dir.path().join("s.toml");
+    std::fs::write(&scene, format!("[[object]]\nmesh = {:?}\n", bunny.to_str().unwrap())).unwrap();
+    let o = phong(dir.path(), &["render", "s.toml", "--max-triangles", "10", "-o", "s.png"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("over the limit of 10"), "{}", stderr(&o));
+    assert!(!dir.path().join("s.png").exists());
+    let o = phong(dir.path(), &["render", "s.toml", "--size", "16x16", "-o", "s.png"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
 /// A binary STL file of `tris`.
 fn binary_stl(tris: &[[[f32; 3]; 3]]) -> Vec<u8> {
     let mut out = vec![0u8; 80];

@@ -117,6 +117,15 @@ impl Scene {
     /// [`Error::Scene`] with line and column for malformed files; the errors of
     /// [`Mesh::load`] and [`Material::named`] for what it names.
     pub fn load_toml(path: &Path) -> Result<(Self, RenderOptions)> {
+        Self::load_toml_with(path, &crate::mesh::LoadOptions::default())
+    }
+
+    /// [`Scene::load_toml`], reading the mesh files it names with `load` (crease angle,
+    /// normal weighting, the triangle limit).
+    ///
+    /// # Errors
+    /// As [`Scene::load_toml`].
+    pub fn load_toml_with(path: &Path, load: &crate::mesh::LoadOptions) -> Result<(Self, RenderOptions)> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         let file: SceneFile = toml::from_str(&text)
             .map_err(|e| Error::Scene { path: path.to_owned(), message: format_toml_error(&text, &e) })?;
@@ -159,7 +168,7 @@ impl Scene {
             } else {
                 o.mesh.clone()
             };
-            let mesh = Mesh::load(&spec)?;
+            let mesh = Mesh::load_with(&spec, load)?;
             let base = match &o.material {
                 Some(name) => Material::named(name)?,
                 None => Material::default(),
