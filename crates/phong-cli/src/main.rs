@@ -153,14 +153,13 @@ fn run_turntable(t: &args::TurntableArgs) -> Result<()> {
     if t.render.input.len() > 1 {
         anyhow::bail!("a turntable turns one mesh or scene; got {}", t.render.input.len());
     }
-    let mut job = t.render.job_for(input, Some("-".into()))?;
+    let job = t.render.job_for(input, Some("-".into()))?;
     let name = job.scene.objects.iter().map(|o| o.mesh.name.as_str()).next().unwrap_or("scene").to_owned();
     let out = t.render.output.clone().unwrap_or_else(|| PathBuf::from(format!("{name}-turntable.png")));
     if out.as_os_str() == "-" {
         anyhow::bail!("a turntable cannot go to standard output; name a file");
     }
     let target = turntable::Target::parse(&out)?;
-    job.output = args::Output::File(out);
     let spin = turntable::Spin {
         frames: t.frames,
         fps: t.fps,
@@ -194,12 +193,8 @@ fn run_job(job: &args::Job) -> Result<()> {
     let image = phong::render(&job.scene, &job.options)?;
     let elapsed = start.elapsed();
     match &job.output {
-        args::Output::Stdout => {
-            let mut out = std::io::stdout().lock();
-            image.write_png(&mut out)?;
-            out.flush().context("writing to standard output")?;
-        }
-        args::Output::File(path) => image.save_png(path)?,
+        args::Output::Stdout => write_image(&image, Path::new("-"))?,
+        args::Output::File(path) => write_image(&image, path)?,
     }
     if !job.quiet {
         for w in &job.warnings {
@@ -243,10 +238,9 @@ fn output_names(files: &[PathBuf], out: &Path) -> Vec<PathBuf> {
 /// others. A progress line on a terminal; the failures, with why, at the end.
 fn run_batch(render: &args::RenderArgs, files: &[PathBuf], out: &Path) -> Result<()> {
     use rayon::prelude::*;
-    use std::io::IsTerminal;
     use std::sync::atomic::{AtomicUsize, Ordering};
     let names = output_names(files, out);
-    let progress = !render.quiet && std::io::stderr().is_terminal();
+    let progress = show_progress(render.quiet);
     let done = AtomicUsize::new(0);
     let start = Instant::now();
     let results: Vec<Result<Vec<String>>> = files

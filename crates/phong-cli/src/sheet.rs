@@ -314,15 +314,16 @@ pub fn materials_sheet(lecture_only: bool, lang: Lang, cell: u32, aa: u32, dark:
     let rows: Vec<_> = phong::material::LIBRARY.iter().filter(|r| r.in_lecture || !lecture_only).collect();
     let cols = rows.len().min(6);
     let grid_rows = rows.len().div_ceil(cols);
-    let mesh = std::sync::Arc::new(phong::Mesh::load("sphere:64x32")?);
+    // One scene; the cells share its mesh and change the material.
+    let sphere = Scene::single(phong::Mesh::load("sphere:64x32")?, phong::Material::default());
     let options = RenderOptions { width: cell, height: cell, aa, ..RenderOptions::default() };
     options.validate()?;
     let style = style(cell, dark);
     let mut cells: Vec<Image> = rows
         .par_iter()
         .map(|row| {
-            let mut scene = Scene::single((*mesh).clone(), row.material);
-            scene.objects[0].mesh = mesh.clone();
+            let mut scene = sphere.clone();
+            scene.objects[0].material = row.material;
             phong::render(&scene, &options)
         })
         .collect::<phong::Result<_>>()?;

@@ -194,6 +194,36 @@ impl<'a> FrameInputs<'a> {
     }
 }
 
+/// What setup needs of the options: the image size, the culling, and whether the fragment
+/// stage will want perspective-correct barycentrics (Gouraud and Phong do, flat does not).
+pub(crate) fn target(options: &RenderOptions) -> Target {
+    Target {
+        width: options.width,
+        height: options.height,
+        cull: options.cull,
+        barycentrics: options.shading != ShadingModel::Flat,
+    }
+}
+
+/// The fragment stage for a frame's set-up triangles.
+pub(crate) fn shader<'a>(
+    transformed: &'a Transformed,
+    setups: &'a Setups,
+    options: &RenderOptions,
+    light: &'a crate::light::Light,
+    background: [u8; 3],
+) -> Shader<'a> {
+    Shader {
+        transformed,
+        setups,
+        shading: options.shading,
+        specular: options.specular,
+        light,
+        background,
+        encoding: options.encoding,
+    }
+}
+
 fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions) -> Result<Image> {
     let start = std::time::Instant::now();
     options.validate()?;
@@ -209,23 +239,13 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions) 
     transformed.fill(&objects, &clip_from_view, &light, options.shading, options.specular, options.encoding);
     let vertex_done = std::time::Instant::now();
     let (transformed, setups_out, bins_out) = (&*transformed, setups, bins);
-    let barycentrics = options.shading != ShadingModel::Flat;
-    let target = Target { width, height, cull: options.cull, barycentrics };
-    setup_triangles(&transformed.clip, &transformed.triangles, target, setups_out);
+    setup_triangles(&transformed.clip, &transformed.triangles, target(options), setups_out);
     let setup_done = std::time::Instant::now();
     bins_out.fill(setups_out, width, height);
     let bin_done = std::time::Instant::now();
     let (setups, bins) = (&*setups_out, &*bins_out);
 
-    let shader = Shader {
-        transformed,
-        setups,
-        shading: options.shading,
-        specular: options.specular,
-        light: &light,
-        background: options.encoding.encode(scene.background),
-        encoding: options.encoding,
-    };
+    let shader = shader(transformed, setups, options, &light, options.encoding.encode(scene.background));
     let (w, h) = (width as usize, height as usize);
     let mut data = vec![0u8; w * h * 3];
     // One band of tiles per task, a contiguous slice of the image; within a band each tile

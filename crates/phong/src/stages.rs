@@ -3,12 +3,11 @@
 //! the stage before it left. Not part of the library's API.
 
 use crate::error::Result;
-use crate::raster::{rasterize_tile, setup_triangles, Bins, Setups, Target, Visibility, TILE};
-use crate::render::{FrameInputs, RenderOptions};
+use crate::raster::{rasterize_tile, setup_triangles, Bins, Setups, Visibility, TILE};
+use crate::render::{shader, target, FrameInputs, RenderOptions};
 use crate::scene::Scene;
-use crate::shading::fragment::{Batch, Shader};
+use crate::shading::fragment::Batch;
 use crate::shading::vertex::Transformed;
-use crate::shading::ShadingModel;
 use rayon::prelude::*;
 
 /// A frame held between its stages.
@@ -56,10 +55,7 @@ impl<'a> Stages<'a> {
 
     /// Clips and sets up the triangles; returns how many reached the rasteriser.
     pub fn setup(&mut self) -> usize {
-        let o = &self.options;
-        let target =
-            Target { width: o.width, height: o.height, cull: o.cull, barycentrics: o.shading != ShadingModel::Flat };
-        setup_triangles(&self.transformed.clip, &self.transformed.triangles, target, &mut self.setups);
+        setup_triangles(&self.transformed.clip, &self.transformed.triangles, target(&self.options), &mut self.setups);
         self.setups.len()
     }
 
@@ -91,16 +87,7 @@ impl<'a> Stages<'a> {
     /// Shades every tile from its visibility, in parallel; returns a byte of the result so
     /// the work cannot be optimised away.
     pub fn shade(&mut self) -> u8 {
-        let o = &self.options;
-        let shader = Shader {
-            transformed: &self.transformed,
-            setups: &self.setups,
-            shading: o.shading,
-            specular: o.specular,
-            light: &self.inputs.light,
-            background: self.background,
-            encoding: o.encoding,
-        };
+        let shader = shader(&self.transformed, &self.setups, &self.options, &self.inputs.light, self.background);
         self.tiles
             .par_iter()
             .enumerate()

@@ -21,14 +21,14 @@ pub const KEYS: &[(&str, &str)] = &[
     ("Esc  Q", "quit"),
 ];
 
-/// Darkens `area` of `image` by half, for text to stand on.
-fn shade(image: &mut Image, area: Rect) {
+/// Divides the pixels of `area` by `by`, for text to stand on.
+fn shade(image: &mut Image, area: Rect, by: u8) {
     let (w, h) = (image.width as i32, image.height as i32);
     for y in area.y.max(0)..(area.y + area.h as i32).min(h) {
         for x in area.x.max(0)..(area.x + area.w as i32).min(w) {
             let i = 3 * (y as usize * image.width as usize + x as usize);
             for c in &mut image.data[i..i + 3] {
-                *c /= 2;
+                *c /= by;
             }
         }
     }
@@ -49,7 +49,7 @@ pub fn status_band(width: u32, height: u32, scale: f64) -> Rect {
 /// Draws the status line.
 pub fn status(image: &mut Image, line: &str, scale: f64) {
     let band = status_band(image.width, image.height, scale);
-    shade(image, band);
+    shade(image, band, 2);
     let px = text_px(image.height, scale);
     let pad = (px * 0.6) as i32;
     let area = Rect { x: band.x + pad, w: band.w.saturating_sub(2 * pad as u32), ..band };
@@ -76,8 +76,7 @@ pub fn help(image: &mut Image, scale: f64) {
     let pad = (px * 1.2) as i32;
     let (bw, bh) = (key_w + what_w + 3 * pad, line * KEYS.len() as i32 + 2 * pad);
     let (x0, y0) = ((image.width as i32 - bw) / 2, (image.height as i32 - bh) / 2);
-    shade(image, Rect { x: x0, y: y0, w: bw.max(0) as u32, h: bh.max(0) as u32 });
-    shade(image, Rect { x: x0, y: y0, w: bw.max(0) as u32, h: bh.max(0) as u32 });
+    shade(image, Rect { x: x0, y: y0, w: bw.max(0) as u32, h: bh.max(0) as u32 }, 4);
     for (i, (key, what)) in KEYS.iter().enumerate() {
         let y = y0 + pad + i as i32 * line;
         let row = |x, w| Rect { x, y, w, h: line as u32 };

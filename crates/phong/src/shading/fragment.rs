@@ -52,6 +52,26 @@ struct RunPlanes {
     dx: [f32; 3],
 }
 
+impl RunPlanes {
+    /// `(b1, b2)` at the run's pixel `i`.
+    #[inline]
+    fn at(&self, i: usize) -> (f32, f32) {
+        let fx = self.fx0 + i as f32;
+        let inv = 1.0 / (self.den + self.dx[0] * fx);
+        ((self.n1 + self.dx[1] * fx) * inv, (self.n2 + self.dx[2] * fx) * inv)
+    }
+
+    /// [`RunPlanes::at`] for the pixels `i .. i + 8`: the same operations in the same order,
+    /// so the same values.
+    #[inline]
+    fn at_x8(&self, i: usize) -> (f32x8, f32x8) {
+        let splat = f32x8::splat;
+        let fx = splat(self.fx0) + f32x8::from(std::array::from_fn::<f32, 8, _>(|k| (i + k) as f32));
+        let inv = f32x8::ONE / (splat(self.den) + splat(self.dx[0]) * fx);
+        ((splat(self.n1) + splat(self.dx[1]) * fx) * inv, (splat(self.n2) + splat(self.dx[2]) * fx) * inv)
+    }
+}
+
 /// Gouraud's colours along a run, eight pixels at a time: the same operations in the same
 /// order as `to_rgb8(c0 + d1 b1 + d2 b2)` per pixel, so the same bytes. (1080p sphere, one
 /// thread: the scalar loop was a third of the frame.)
@@ -60,10 +80,7 @@ fn gouraud_run(out: &mut [u8], p: &RunPlanes, [c0, d1, d2]: [crate::color::Rgb; 
     let splat = f32x8::splat;
     let mut i = 0;
     while i < n {
-        let fx = splat(p.fx0) + f32x8::from(std::array::from_fn::<f32, 8, _>(|k| (i + k) as f32));
-        let inv = f32x8::ONE / (splat(p.den) + splat(p.dx[0]) * fx);
-        let b1 = (splat(p.n1) + splat(p.dx[1]) * fx) * inv;
-        let b2 = (splat(p.n2) + splat(p.dx[2]) * fx) * inv;
+        let (b1, b2) = p.at_x8(i);
         let channel = |k: usize| {
             let c = splat(c0[k]) + splat(d1[k]) * b1 + splat(d2[k]) * b2;
             (c.max(f32x8::ZERO).min(f32x8::ONE) * splat(255.0) + splat(0.5)).fast_trunc_int().to_array()
@@ -134,14 +151,10 @@ impl Shader<'_> {
                 let fx0 = (x0 + x as i32 - s.bounds[0]) as f32;
                 let tri = t.triangles[prim].map(|v| v as usize);
                 // b1 and b2 of the run's pixels, in the (possibly clipped) piece.
-                let weights = (0..end - x).map(|i| {
-                    let fx = fx0 + i as f32;
-                    let inv = 1.0 / (den + s.den.dx * fx);
-                    ((n1 + s.num[0].dx * fx) * inv, (n2 + s.num[1].dx * fx) * inv)
-                });
+                let planes = RunPlanes { fx0, den, n1, n2, dx: [s.den.dx, s.num[0].dx, s.num[1].dx] };
+                let weights = (0..end - x).map(|i| planes.at(i));
                 if self.shading == ShadingModel::Gouraud {
                     let [c0, d1, d2] = self.setups.corners(id, s, tri.map(|v| t.vertex_color[v]));
-                    let planes = RunPlanes { fx0, den, n1, n2, dx: [s.den.dx, s.num[0].dx, s.num[1].dx] };
                     // Two paths, not a match per pixel: LLVM would evaluate the sRGB branch's
                     // powf for every pixel and select (1080p Gouraud: 17 -> 26 ms).
                     if self.encoding == Encoding::Linear {
