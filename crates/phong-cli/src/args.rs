@@ -269,7 +269,7 @@ pub enum SpaceArg {
     World,
 }
 
-#[derive(Args, Debug)]
+#[derive(Args, Clone, Debug)]
 pub struct RenderArgs {
     /// Mesh files (OBJ, STL, PLY, glTF; the format is read from the content), folders of them, a
     /// built-in shape (teapot, sphere:64x32, ...) or a scene file (.toml). Several inputs or a
@@ -376,6 +376,28 @@ pub struct RenderArgs {
     pub quiet: bool,
 }
 
+/// `--ka`, `--kd`, `--ks` and `--shininess`: fields laid over whatever material an object
+/// gets (its own, `--material`, a sheet's material axis, the viewer's material keys).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MaterialFlags {
+    pub ka: Option<Vec3>,
+    pub kd: Option<Vec3>,
+    pub ks: Option<Vec3>,
+    pub shininess: Option<f32>,
+}
+
+impl MaterialFlags {
+    /// `m` with the flags given over it.
+    pub fn apply(&self, m: Material) -> Material {
+        Material {
+            ka: self.ka.unwrap_or(m.ka),
+            kd: self.kd.unwrap_or(m.kd),
+            ks: self.ks.unwrap_or(m.ks),
+            shininess: self.shininess.unwrap_or(m.shininess),
+        }
+    }
+}
+
 /// Where the PNG goes.
 pub enum Output {
     File(PathBuf),
@@ -463,6 +485,11 @@ impl RenderArgs {
             }
         }
         out
+    }
+
+    /// The material fields given as flags.
+    pub fn material_flags(&self) -> MaterialFlags {
+        MaterialFlags { ka: self.ka, kd: self.kd, ks: self.ks, shininess: self.shininess }
     }
 
     /// How mesh files are to be read.
@@ -575,15 +602,10 @@ impl RenderArgs {
             z_up_to_y_up(&mut scene);
         }
         let named = self.material.as_deref().map(Material::named).transpose()?;
+        let flags = self.material_flags();
         for object in &mut scene.objects {
             let m = &mut object.material;
-            if let Some(n) = named {
-                *m = n;
-            }
-            m.ka = self.ka.unwrap_or(m.ka);
-            m.kd = self.kd.unwrap_or(m.kd);
-            m.ks = self.ks.unwrap_or(m.ks);
-            m.shininess = self.shininess.unwrap_or(m.shininess);
+            *m = flags.apply(named.unwrap_or(*m));
             m.validate().context("the material given by the flags")?;
         }
         let light = &mut scene.light;

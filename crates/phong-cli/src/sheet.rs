@@ -1,7 +1,7 @@
 //! `phong sheet` and `phong materials --sheet`: what varies along the rows and the columns,
 //! the scenes of the cells, and their labels in English or Spanish.
 
-use crate::args::{parse_f32, parse_vec3, RenderArgs};
+use crate::args::{parse_f32, parse_vec3, MaterialFlags, RenderArgs};
 use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
 use phong::figure::{Labels, SheetLayout, Style};
@@ -201,10 +201,11 @@ impl Value {
         }
     }
 
-    /// Applies this value to a cell's scene and options.
-    fn apply(&self, scene: &mut Scene, options: &mut RenderOptions) {
+    /// Applies this value to a cell's scene and options; a material gets the material flags
+    /// (`--ka`, ...) laid over it, as `--material` does.
+    fn apply(&self, scene: &mut Scene, options: &mut RenderOptions, flags: &MaterialFlags) {
         match self {
-            Self::Material(row) => scene.objects.iter_mut().for_each(|o| o.material = row.material),
+            Self::Material(row) => scene.objects.iter_mut().for_each(|o| o.material = flags.apply(row.material)),
             Self::Shading(s) => options.shading = *s,
             Self::Specular(s) => options.specular = *s,
             Self::Terms(t) => scene.light = scene.light.with_terms(*t),
@@ -258,6 +259,7 @@ pub fn render_sheet(render: &RenderArgs, plan: &SheetPlan, progress: &(dyn Fn(us
             .find_map(|v| if let Value::Mesh(m) = v { Some(m.clone()) } else { None })
             .unwrap_or(default_mesh.clone())
     };
+    let flags = render.material_flags();
     let done = std::sync::atomic::AtomicUsize::new(0);
     let cells: Vec<Image> = (0..n)
         .into_par_iter()
@@ -265,8 +267,11 @@ pub fn render_sheet(render: &RenderArgs, plan: &SheetPlan, progress: &(dyn Fn(us
             let (r, c) = (&rows.values[i / cols.values.len()], &cols.values[i % cols.values.len()]);
             let base = &bases[&mesh_of(r, c)];
             let (mut scene, mut options) = (base.scene.clone(), base.options);
-            r.apply(&mut scene, &mut options);
-            c.apply(&mut scene, &mut options);
+            // A material replaces the whole material, so it goes first: a shininess on the
+            // other axis then still applies.
+            let (first, second) = if matches!(c, Value::Material(_)) { (c, r) } else { (r, c) };
+            first.apply(&mut scene, &mut options, &flags);
+            second.apply(&mut scene, &mut options, &flags);
             let image = renderer.render(&scene, &options);
             progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
             image

@@ -8,7 +8,7 @@ mod state;
 
 use crate::args::{RenderArgs, ViewArgs};
 use anyhow::{bail, Context, Result};
-use state::{Entry, Key, ViewState};
+use state::{Entry, Key, Start, ViewState};
 use std::num::NonZeroU32;
 use std::path::PathBuf;
 use std::rc::Rc;
@@ -38,9 +38,12 @@ pub fn run(args: &ViewArgs) -> Result<()> {
             specs.push((*s).to_owned());
         }
     }
+    // The entries' lights keep all three terms; the state applies `--terms`, so A/D/S can
+    // bring a term back.
+    let all_terms = RenderArgs { terms: None, ..render.clone() };
     let mut entries = Vec::new();
     for spec in specs {
-        let job = render.job_for(&spec, Some("-".into()))?;
+        let job = all_terms.job_for(&spec, Some("-".into()))?;
         let name = match job.scene.objects.as_slice() {
             [one] if !spec.to_ascii_lowercase().ends_with(".toml") => one.mesh.name.clone(),
             _ => std::path::Path::new(&spec).file_name().map_or(spec.clone(), |n| n.to_string_lossy().into_owned()),
@@ -48,7 +51,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         entries.push(Entry { name, spec, job });
     }
     let is_scene = render.input.first().is_some_and(|i| i.to_ascii_lowercase().ends_with(".toml"));
-    let initial_material = match (&render.material, is_scene) {
+    let material = match (&render.material, is_scene) {
         (Some(name), _) => Some(library_index(name)?),
         (None, true) => None,
         (None, false) => Some(library_index("gold")?),
@@ -58,8 +61,10 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         anyhow::anyhow!("cannot open a window ({e}); `phong render` draws the same image to a file without a display")
     })?;
     let mut app = App {
-        state: ViewState::new(entries, initial_material),
-        initial_material,
+        state: ViewState::new(
+            entries,
+            Start { material, terms: render.terms.unwrap_or(phong::Terms::ALL), flags: render.material_flags() },
+        ),
         render,
         save_to: render.output.clone(),
         stats: args.stats,
@@ -89,7 +94,6 @@ fn library_index(name: &str) -> Result<usize> {
 
 struct App<'a> {
     state: ViewState,
-    initial_material: Option<usize>,
     render: &'a RenderArgs,
     save_to: Option<PathBuf>,
     stats: bool,
@@ -263,7 +267,7 @@ impl App<'_> {
                 "m" => Key::NextMesh,
                 "h" | "?" => Key::Help,
                 "r" => {
-                    self.state.reset(self.initial_material);
+                    self.state.reset();
                     return self.redraw();
                 }
                 d if d.len() == 1 && ("1"..="9").contains(&d) => Key::Material(d.parse::<usize>().unwrap_or(1) - 1),

@@ -1,9 +1,9 @@
 //! What the viewer shows, apart from any window: the orbit camera, the light, the lecture's
 //! choices, and how keys and the mouse change them. Pure, so it is tested without a display.
 
-use crate::args::Job;
+use crate::args::{Job, MaterialFlags};
 use glam::Vec3;
-use phong::{Material, RenderOptions, Scene, ShadingModel, SpecularModel, Terms};
+use phong::{RenderOptions, Scene, ShadingModel, SpecularModel, Terms};
 
 /// A key the viewer acts on (translated from the window system's key events).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -66,6 +66,17 @@ pub struct Entry {
     pub job: Job,
 }
 
+/// How the viewer starts, and what `R` goes back to.
+#[derive(Clone, Copy, Debug)]
+pub struct Start {
+    /// Index into the library, or `None` for the scene's own materials.
+    pub material: Option<usize>,
+    /// The terms shown (`--terms`; the entries' lights have all three).
+    pub terms: Terms,
+    /// `--ka` and the like, laid over any library material the keys pick.
+    pub flags: MaterialFlags,
+}
+
 /// Everything the viewer can change.
 pub struct ViewState {
     pub entries: Vec<Entry>,
@@ -80,15 +91,15 @@ pub struct ViewState {
     pub terms: Terms,
     pub help: bool,
     pub overlay: bool,
+    pub start: Start,
 }
 
 /// Degrees of orbit per pixel dragged.
 const DEGREES_PER_PIXEL: f32 = 0.4;
 
 impl ViewState {
-    /// The state showing `entries[0]` with its job's settings; `material` is the library row
-    /// to start from (`None`: the scene's own).
-    pub fn new(entries: Vec<Entry>, material: Option<usize>) -> Self {
+    /// The state showing `entries[0]` with its job's settings, from `start`.
+    pub fn new(entries: Vec<Entry>, start: Start) -> Self {
         let job = &entries[0].job;
         let cam = &job.scene.camera;
         Self {
@@ -96,12 +107,13 @@ impl ViewState {
             light: job.scene.light.position,
             shading: job.options.shading,
             specular: job.options.specular,
-            material,
-            terms: Terms::ALL,
+            material: start.material,
+            terms: start.terms,
             help: false,
             overlay: true,
             mesh: 0,
             entries,
+            start,
         }
     }
 
@@ -110,10 +122,10 @@ impl ViewState {
     }
 
     /// Back to how the current mesh started (the mesh itself stays).
-    pub fn reset(&mut self, initial_material: Option<usize>) {
+    pub fn reset(&mut self) {
         let mesh = self.mesh;
         let entries = std::mem::take(&mut self.entries);
-        *self = Self::new(entries, initial_material);
+        *self = Self::new(entries, self.start);
         self.mesh = mesh;
         let cam = &self.entry().job.scene.camera;
         self.orbit = Orbit::from_camera(cam.eye, cam.target, cam.fov_y_deg);
@@ -183,7 +195,7 @@ impl ViewState {
         scene.light.position = self.light;
         scene.light = scene.light.with_terms(self.terms);
         if let Some(m) = self.material {
-            let material: Material = phong::material::LIBRARY[m].material;
+            let material = self.start.flags.apply(phong::material::LIBRARY[m].material);
             for o in &mut scene.objects {
                 o.material = material;
             }
@@ -201,6 +213,7 @@ impl ViewState {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use phong::Material;
 
     fn state() -> ViewState {
         let args = <crate::args::RenderArgs as clap::FromArgMatches>::from_arg_matches(
@@ -208,7 +221,8 @@ mod tests {
         )
         .unwrap();
         let job = args.job_for("cube", Some("-".into())).unwrap();
-        ViewState::new(vec![Entry { name: "cube".into(), spec: "cube".into(), job }], None)
+        let start = Start { material: None, terms: Terms::ALL, flags: MaterialFlags::default() };
+        ViewState::new(vec![Entry { name: "cube".into(), spec: "cube".into(), job }], start)
     }
 
     #[test]
@@ -268,7 +282,7 @@ mod tests {
         assert_eq!(scene.objects[0].material, Material::named("gold").unwrap());
         s.drag_light(100.0, 0.0, 200.0);
         assert_eq!(s.light, Vec3::new(20.0, 10.0, 0.0));
-        s.reset(None);
+        s.reset();
         assert_eq!((s.shading, s.material, s.terms), (ShadingModel::Phong, None, Terms::ALL));
     }
 }
