@@ -16,7 +16,7 @@ mod setup;
 
 pub(crate) use bin::Bins;
 pub(crate) use rasterize::{rasterize_tile, Visibility, EMPTY};
-pub(crate) use setup::{setup_triangles, Plane, Setups, Target, MAX_TRIANGLES};
+pub(crate) use setup::{setup_triangles, Plane, Setups, Target, MAX_TRIANGLES, NO_WALK};
 
 /// Which faces to skip. A front face is counter-clockwise in normalised device coordinates.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Deserialize)]

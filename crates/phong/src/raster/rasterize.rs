@@ -8,37 +8,67 @@
 //! the bounding box spent 27% of the frame here; spans cost about a third of that.)
 
 use super::setup::{Setup, Setups};
-use super::{ONE, TILE};
+use super::{NO_WALK, ONE, TILE};
+use wide::{f32x8, CmpLt};
 
 /// Marks a pixel no triangle covers.
 pub(crate) const EMPTY: u32 = u32::MAX;
 
-/// A tile's visibility buffer, row-major with a stride of `TILE`: per pixel, the depth's bits
-/// in the high half and the visible setup's index in the low half. Window depths are >= 0, so
-/// their bits order like the numbers, and one integer compare is the whole depth test: a
-/// nearer fragment is smaller, and at equal depth the earlier triangle (smaller index) stays,
-/// which is exactly LESS. (One array instead of two: a third fewer instructions per pixel
-/// and half the clearing.)
+/// A tile's visibility buffer, row-major with a stride of `TILE`: per pixel, the window
+/// depth of the nearest fragment so far and the index of its setup. The depth test is
+/// `z < depth` (LESS): triangles arrive in draw order, so at equal depth the earlier one stays.
+/// Two arrays of 32-bit lanes, so a span tests eight pixels with one compare: SSE2 has no
+/// 64-bit integer minimum, which a packed `depth << 32 | id` word would need. (Alone, this
+/// gained little, 24.6 -> 23.9 ms of tiles for the 1080p Gouraud sphere on one thread: rows,
+/// not pixels, were the cost; see `two_edges`.)
 pub(crate) struct Visibility {
-    pub texel: Vec<u64>,
+    pub depth: Vec<f32>,
+    pub id: Vec<u32>,
 }
 
-/// Depth 1 (the far plane), nothing drawn.
-const CLEAR: u64 = (0x3f80_0000u64 << 32) | EMPTY as u64;
+/// Lanes of slack after the last row: a span's last group of eight may reach past its row's
+/// end (lanes past the span are masked, and read and written back unchanged).
+const SLACK: usize = 8;
 
 impl Visibility {
     pub(crate) fn new() -> Self {
-        Self { texel: vec![CLEAR; TILE * TILE] }
+        Self { depth: vec![1.0; TILE * TILE + SLACK], id: vec![EMPTY; TILE * TILE + SLACK] }
     }
 
     fn clear(&mut self) {
-        self.texel.fill(CLEAR);
+        self.depth.fill(1.0); // the far plane
+        self.id.fill(EMPTY);
     }
 
     /// The index of the setup visible at `at`, or [`EMPTY`].
     #[cfg(test)]
     pub(crate) fn id(&self, at: usize) -> u32 {
-        self.texel[at] as u32
+        self.id[at]
+    }
+}
+
+/// Depth-tests the pixels `start .. start + len` of `vis` against the plane `z_row + dz fx`,
+/// `fx = fx0, fx0 + 1, ...` (clamped at 0: depth never goes below the near plane), writing
+/// `index` where it is nearer: eight lanes at a time, the last group masked.
+#[inline]
+fn span(vis: &mut Visibility, start: usize, len: usize, z_row: f32, dz: f32, fx0: f32, index: u32) {
+    let lanes = f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+    let (z_row, dz) = (f32x8::splat(z_row), f32x8::splat(dz));
+    // The ids ride in float lanes as bit patterns: blends move bits, they do no arithmetic.
+    let id = f32x8::splat(f32::from_bits(index));
+    let mut i = 0;
+    while i < len {
+        let at = start + i;
+        let depth: &mut [f32; 8] = (&mut vis.depth[at..at + 8]).try_into().unwrap();
+        let ids: &mut [u32; 8] = (&mut vis.id[at..at + 8]).try_into().unwrap();
+        let fx = f32x8::splat(fx0 + i as f32) + lanes;
+        let z = (z_row + dz * fx).max(f32x8::ZERO);
+        let old = f32x8::from(*depth);
+        let nearer = z.cmp_lt(old) & lanes.cmp_lt(f32x8::splat((len - i) as f32));
+        *depth = nearer.blend(z, old).to_array();
+        let old_ids = f32x8::from(ids.map(f32::from_bits));
+        *ids = nearer.blend(id, old_ids).to_array().map(f32::to_bits);
+        i += 8;
     }
 }
 
@@ -118,12 +148,14 @@ fn small_triangle(vis: &mut Visibility, s: &Setup, index: u32, [bx0, by0, bx1, b
         let row = ((py - y0) as usize) * TILE + (bx0 - x0) as usize;
         let z_row = s.z.at + s.z.dy * (py - s.bounds[1]) as f32;
         let mut e = row_e;
-        for (i, texel) in vis.texel[row..=row + (bx1 - bx0) as usize].iter_mut().enumerate() {
+        for i in 0..=(bx1 - bx0) as usize {
             if (e[0] | e[1] | e[2]) >= 0 {
                 // All three non-negative: the sign bit of their OR is clear.
                 let z = (z_row + s.z.dx * (z_x0 + i as f32)).max(0.0);
-                let candidate = (u64::from(z.to_bits()) << 32) | u64::from(index);
-                *texel = (*texel).min(candidate);
+                if z < vis.depth[row + i] {
+                    vis.depth[row + i] = z;
+                    vis.id[row + i] = index;
+                }
             }
             for k in 0..3 {
                 e[k] += a[k];
@@ -132,6 +164,41 @@ fn small_triangle(vis: &mut Visibility, s: &Setup, index: u32, [bx0, by0, bx1, b
         for k in 0..3 {
             row_e[k] += b[k];
         }
+    }
+}
+
+/// Writes `s` (a triangle with no horizontal edge) over the rows `by0 ..= by1` and columns
+/// `bx0 ..= bx1`, walking only the two edges that bound each row: the long edge, and the
+/// upper short edge above the split row, the lower one from it on. (The three-edge walk chose
+/// the bounding edges row by row. 1080p flat sphere, one thread, with the 8-wide spans: tiles
+/// 16.4 -> 13.7 ms, median of 5 alternating runs.)
+#[inline]
+fn two_edges(vis: &mut Visibility, s: &Setup, index: u32, [bx0, by0, bx1, by1]: [i32; 4], x0: i32, y0: i32) {
+    let mut long = EdgeWalk::new(s, usize::from(s.long), by0);
+    let halves = [(s.short[0], by0, by1.min(s.split - 1)), (s.short[1], by0.max(s.split), by1)];
+    for (short, first, last) in halves {
+        if first > last {
+            continue;
+        }
+        // The long walk is at row `first` already: it starts at by0, and the upper half ends
+        // just before the split.
+        let short = EdgeWalk::new(s, usize::from(short), first);
+        let (mut left, mut right) = if s.long_left { (long, short) } else { (short, long) };
+        let (lo_x, hi_x) = (i64::from(bx0), i64::from(bx1));
+        for py in first..=last {
+            let lo = lo_x.max(-left.q);
+            let hi = hi_x.min(right.q);
+            left.next_row();
+            right.next_row();
+            if lo > hi {
+                continue;
+            }
+            let row = ((py - y0) as usize) * TILE;
+            let z_row = s.z.at + s.z.dy * (py - s.bounds[1]) as f32;
+            let len = (hi - lo + 1) as usize;
+            span(vis, row + (lo as i32 - x0) as usize, len, z_row, s.z.dx, (lo as i32 - s.bounds[0]) as f32, index);
+        }
+        long = if s.long_left { left } else { right };
     }
 }
 
@@ -149,6 +216,10 @@ pub(crate) fn rasterize_tile(vis: &mut Visibility, setups: &Setups, list: &[u32]
         }
         if (by1 - by0 + 1) * (bx1 - bx0 + 1) <= SMALL {
             small_triangle(vis, s, index, [bx0, by0, bx1, by1], x0, y0);
+            continue;
+        }
+        if s.long != NO_WALK {
+            two_edges(vis, s, index, [bx0, by0, bx1, by1], x0, y0);
             continue;
         }
         let mut edges = [EdgeWalk::new(s, 0, by0), EdgeWalk::new(s, 1, by0), EdgeWalk::new(s, 2, by0)];
@@ -171,14 +242,8 @@ pub(crate) fn rasterize_tile(vis: &mut Visibility, setups: &Setups, list: &[u32]
             let row = ((py - y0) as usize) * TILE;
             let fy = (py - s.bounds[1]) as f32;
             let z_row = s.z.at + s.z.dy * fy;
-            let texels = &mut vis.texel[row + (sx0 - x0) as usize..=row + (sx1 - x0) as usize];
-            let mut fx = (sx0 - s.bounds[0]) as f32;
-            for texel in texels {
-                let z = (z_row + s.z.dx * fx).max(0.0); // no -0.0: its bits would sort last
-                fx += 1.0;
-                let candidate = (u64::from(z.to_bits()) << 32) | u64::from(index);
-                *texel = (*texel).min(candidate);
-            }
+            let start = row + (sx0 - x0) as usize;
+            span(vis, start, (sx1 - sx0 + 1) as usize, z_row, s.z.dx, (sx0 - s.bounds[0]) as f32, index);
         }
     }
 }

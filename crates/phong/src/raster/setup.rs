@@ -41,6 +41,16 @@ pub(crate) struct Setup {
     /// Perspective-correct barycentrics: `b_k = num[k] / den` (k = 1, 2; `b_0 = 1 - b_1 - b_2`).
     pub num: [Plane; 2],
     pub den: Plane,
+    /// How rows are walked. Without a horizontal edge, a triangle's left (or right) side is
+    /// one long edge from its top to its bottom vertex, and the other side is two short
+    /// edges that meet at the middle vertex: `long` is the long edge, `short` the upper and
+    /// lower short edges, `split` the first pixel row at or below the middle vertex, and
+    /// `long_left` whether the long edge bounds spans on the left. `long == NO_WALK` marks a
+    /// triangle with a horizontal edge, which the rasteriser walks with all three edges.
+    pub long: u8,
+    pub short: [u8; 2],
+    pub long_left: bool,
+    pub split: i32,
     /// Index of the source triangle.
     pub prim: u32,
     /// For a piece of a clipped triangle: index into [`Setups::clipped`] of its vertices'
@@ -169,6 +179,9 @@ pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Tar
     );
 }
 
+/// [`Setup::long`] of a triangle with a horizontal edge.
+pub(crate) const NO_WALK: u8 = u8::MAX;
+
 /// Whether an edge with inward normal `(a, b)` is a top or a left edge (y grows downwards):
 /// left edges have the inside to their right (`a > 0`), top edges are horizontal with the
 /// inside below (`a == 0`, `b > 0`).
@@ -264,7 +277,25 @@ fn setup_one(v: [Vec4; 3], prim: u32, clipped: u32, target: &Target) -> Option<S
             c[k] -= 1;
         }
     }
+    // The long edge is the one opposite the middle vertex in y; with all three y distinct no
+    // edge is horizontal (a horizontal edge has a = 0).
+    let (long, short, long_left, split) = if a.contains(&0) {
+        (NO_WALK, [NO_WALK; 2], false, 0)
+    } else {
+        let mut order = [0usize, 1, 2];
+        order.sort_by_key(|&k| s[k].1);
+        let [top, mid, bottom] = order;
+        // Edge k is opposite vertex k: top-mid is opposite the bottom vertex, mid-bottom
+        // opposite the top one. Rows whose centre is at or below the middle vertex are the
+        // lower half (at its exact height both halves give the same span).
+        let split = (s[mid].1 - half + ONE - 1).div_euclid(ONE);
+        (mid as u8, [bottom as u8, top as u8], a[mid] > 0, split as i32)
+    };
     Some(Setup {
+        long,
+        short,
+        long_left,
+        split,
         a: a.map(|v| v as i32),
         b: b.map(|v| v as i32),
         c,

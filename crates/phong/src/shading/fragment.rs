@@ -121,15 +121,15 @@ impl Shader<'_> {
         let t = self.transformed;
         batch.len = 0;
         for y in 0..h {
-            let texels = &vis.texel[y * TILE..y * TILE + w];
+            let ids = &vis.id[y * TILE..y * TILE + w];
             // Runs of pixels showing the same triangle: its data is fetched once per run, and
             // along the run only the planes' x terms change. (Per pixel, fetching and mapping
             // the triangle's vertices cost more than the interpolation itself.)
             let mut x = 0;
             while x < w {
-                let id = texels[x] as u32;
+                let id = ids[x];
                 let mut end = x + 1;
-                while end < w && texels[end] as u32 == id {
+                while end < w && ids[end] == id {
                     end += 1;
                 }
                 let run = 3 * (y * w + x)..3 * (y * w + end);
