@@ -249,36 +249,26 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions) 
     let (w, h) = (width as usize, height as usize);
     let mut data = vec![0u8; w * h * 3];
     // One band of tiles per task, a contiguous slice of the image; within a band each tile
-    // is a task too (rayon steals), so a few heavy tiles do not hold a whole band back.
+    // is a task too (rayon steals), so a few heavy tiles do not hold a whole band back. Tiles
+    // shade straight into the image, through their rows' slices of the band (a tile-sized
+    // buffer and its copy cost 5% of the 1080p flat sphere).
     data.par_chunks_mut(TILE * w * 3).enumerate().for_each(|(ty, band)| {
-        let y0 = ty * TILE;
-        let th = TILE.min(h - y0);
-        let tiles: Vec<Vec<u8>> = (0..bins.tiles_x)
-            .into_par_iter()
-            .map_init(
-                || (Visibility::new(), Batch::new()),
-                |(vis, batch), tx| {
-                    let x0 = tx * TILE;
-                    let tw = TILE.min(w - x0);
-                    let list = &bins.lists[ty * bins.tiles_x + tx];
-                    if list.is_empty() {
-                        // Nothing here: no clearing, rasterising or shading (at 1080p most
-                        // tiles of a centred mesh are empty).
-                        return shader.background.repeat(tw * th);
-                    }
-                    rasterize_tile(vis, setups, list, x0 as i32, y0 as i32, tw as i32, th as i32);
-                    let mut rgb = vec![0u8; tw * th * 3];
-                    shader.shade_tile(vis, batch, x0 as i32, y0 as i32, tw, th, &mut rgb);
-                    rgb
-                },
-            )
-            .collect();
-        for (tx, rgb) in tiles.iter().enumerate() {
-            let (x0, tw) = (tx * TILE, TILE.min(w - tx * TILE));
-            for y in 0..th {
-                band[3 * (y * w + x0)..3 * (y * w + x0 + tw)].copy_from_slice(&rgb[3 * y * tw..3 * (y + 1) * tw]);
-            }
-        }
+        let (y0, tiles) = (ty * TILE, tile_rows(band, w, bins.tiles_x));
+        tiles.into_par_iter().enumerate().for_each_init(
+            || (Visibility::new(), Batch::new()),
+            |(vis, batch), (tx, mut rows)| {
+                let list = &bins.lists[ty * bins.tiles_x + tx];
+                // Nothing here: no clearing, rasterising or shading (at 1080p most tiles of a
+                // centred mesh are empty); an empty visibility buffer shades to background.
+                if !list.is_empty() {
+                    let (x0, tw, th) = ((tx * TILE) as i32, rows[0].len() as i32 / 3, rows.len() as i32);
+                    rasterize_tile(vis, setups, list, x0, y0 as i32, tw, th);
+                    shader.shade_tile(vis, batch, x0, y0 as i32, &mut rows);
+                } else {
+                    shader.fill_background(&mut rows);
+                }
+            },
+        );
     });
     *stats = FrameStats {
         vertex: vertex_done - start,
@@ -288,6 +278,21 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions) 
         triangles_set_up: setups.len(),
     };
     Ok(Image { width, height, data })
+}
+
+/// A band of tile rows (`TILE` image rows of `w` RGB pixels, or fewer at the bottom) cut
+/// into its tiles: per tile, its part of each image row.
+pub(crate) fn tile_rows(band: &mut [u8], w: usize, tiles_x: usize) -> Vec<Vec<&mut [u8]>> {
+    let rows = band.len() / (w * 3);
+    let mut tiles: Vec<Vec<&mut [u8]>> = (0..tiles_x).map(|_| Vec::with_capacity(rows)).collect();
+    for mut row in band.chunks_exact_mut(w * 3) {
+        for tile in &mut tiles {
+            let (part, rest) = row.split_at_mut((TILE * 3).min(row.len()));
+            tile.push(part);
+            row = rest;
+        }
+    }
+    tiles
 }
 
 /// Each `k x k` block of `samples` to one pixel: the mean of its linear 8-bit values, rounded

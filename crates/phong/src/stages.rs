@@ -94,7 +94,8 @@ impl<'a> Stages<'a> {
             .map_init(Batch::new, |batch, (t, vis)| {
                 let (x0, y0, w, h) = self.tile(t);
                 let mut rgb = vec![0u8; (w * h * 3) as usize];
-                shader.shade_tile(vis, batch, x0, y0, w as usize, h as usize, &mut rgb);
+                let mut rows: Vec<&mut [u8]> = rgb.chunks_exact_mut(w as usize * 3).collect();
+                shader.shade_tile(vis, batch, x0, y0, &mut rows);
                 rgb[rgb.len() / 2]
             })
             .reduce(|| 0, u8::wrapping_add)

@@ -11,7 +11,7 @@ use crate::color::{srgb_from_linear, Encoding};
 use crate::light::Light;
 use crate::raster::{Plane, Setups, Visibility, EMPTY, TILE};
 use crate::shading::vertex::Transformed;
-use wide::f32x8;
+use wide::{f32x8, i32x8, CmpEq};
 
 /// What shading a tile needs, shared by every tile of a frame.
 pub(crate) struct Shader<'a> {
@@ -100,48 +100,56 @@ fn fill(run: &mut [u8], rgb: [u8; 3]) {
     }
 }
 
+/// The end of the run of `id` that starts at `start`: the first `x` in `start + 1 ..= w` with
+/// `ids[x] != id` (or `w`), comparing eight ids at a time. `ids` reaches at least 8 past `w`.
+/// (Scanning one id at a time cost as much as shading the 1080p flat sphere.)
 #[inline]
-fn put(out: &mut [u8], pixel: usize, rgb: [u8; 3]) {
-    out[3 * pixel..3 * pixel + 3].copy_from_slice(&rgb);
+fn run_end(ids: &[u32], start: usize, w: usize, id: u32) -> usize {
+    let want = i32x8::splat(id as i32);
+    let mut end = start + 1;
+    while end < w {
+        let lanes: [u32; 8] = ids[end..end + 8].try_into().unwrap();
+        let same = i32x8::from(lanes.map(|v| v as i32)).cmp_eq(want).move_mask() as u32;
+        let n = (!same).trailing_zeros() as usize;
+        end += n;
+        if n < 8 {
+            break;
+        }
+    }
+    end.min(w)
 }
 
+/// A batch pixel's place in the tile: row in the high bits, column (below `TILE`) in the low.
+const ROW_SHIFT: u32 = 8;
+
 impl Shader<'_> {
-    /// Shades the `w x h` tile at `(x0, y0)` into `out` (`w * h` RGB pixels, row-major).
-    #[expect(clippy::too_many_arguments, reason = "a tile's position, size and buffers")]
-    pub(crate) fn shade_tile(
-        &self,
-        vis: &Visibility,
-        batch: &mut Batch,
-        x0: i32,
-        y0: i32,
-        w: usize,
-        h: usize,
-        out: &mut [u8],
-    ) {
+    /// Shades the tile at `(x0, y0)` whose rows are `rows` (each `w` RGB pixels, straight in
+    /// the image), from its visibility `vis`. An empty list of triangles (`vis` unused) gives
+    /// the background.
+    pub(crate) fn shade_tile(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
         let t = self.transformed;
+        let background = self.background.repeat(TILE);
         batch.len = 0;
-        for y in 0..h {
-            let ids = &vis.id[y * TILE..y * TILE + w];
+        for y in 0..rows.len() {
+            let w = rows[y].len() / 3;
+            let ids = &vis.id[y * TILE..y * TILE + TILE + 8];
             // Runs of pixels showing the same triangle: its data is fetched once per run, and
             // along the run only the planes' x terms change. (Per pixel, fetching and mapping
             // the triangle's vertices cost more than the interpolation itself.)
             let mut x = 0;
             while x < w {
                 let id = ids[x];
-                let mut end = x + 1;
-                while end < w && ids[end] == id {
-                    end += 1;
-                }
-                let run = 3 * (y * w + x)..3 * (y * w + end);
+                let end = run_end(ids, x, w, id);
+                let run = 3 * x..3 * end;
                 if id == EMPTY {
-                    fill(&mut out[run], self.background);
+                    rows[y][run.clone()].copy_from_slice(&background[run]);
                     x = end;
                     continue;
                 }
                 let s = self.setups.get(id);
                 let prim = s.prim as usize;
                 if self.shading == ShadingModel::Flat {
-                    fill(&mut out[run], t.face_rgb8[prim]);
+                    fill(&mut rows[y][run], t.face_rgb8[prim]);
                     x = end;
                     continue;
                 }
@@ -158,9 +166,9 @@ impl Shader<'_> {
                     // Two paths, not a match per pixel: LLVM would evaluate the sRGB branch's
                     // powf for every pixel and select (1080p Gouraud: 17 -> 26 ms).
                     if self.encoding == Encoding::Linear {
-                        gouraud_run(&mut out[run], &planes, [c0, d1, d2]);
+                        gouraud_run(&mut rows[y][run], &planes, [c0, d1, d2]);
                     } else {
-                        for ((b1, b2), rgb) in weights.zip(out[run].chunks_exact_mut(3)) {
+                        for ((b1, b2), rgb) in weights.zip(rows[y][run].chunks_exact_mut(3)) {
                             rgb.copy_from_slice(&self.encoding.encode(c0 + d1 * b1 + d2 * b2));
                         }
                     }
@@ -169,7 +177,7 @@ impl Shader<'_> {
                     let [q0, q1, q2] = self.setups.corners(id, s, tri.map(|v| t.eye_normal[v]));
                     let material = t.material[prim];
                     if material != batch.material {
-                        self.light_batch(batch, out);
+                        self.light_batch(batch, rows);
                         batch.material = material;
                     }
                     for (i, (b1, b2)) in weights.enumerate() {
@@ -177,21 +185,29 @@ impl Shader<'_> {
                         let g = batch.len & 7;
                         (batch.p[0][g], batch.p[1][g], batch.p[2][g]) = (p.x, p.y, p.z);
                         (batch.n[0][g], batch.n[1][g], batch.n[2][g]) = (n.x, n.y, n.z);
-                        batch.pixel[g] = (y * w + x + i) as u32;
+                        batch.pixel[g] = ((y as u32) << ROW_SHIFT) | (x + i) as u32;
                         batch.len += 1;
                         if batch.len == 8 {
-                            self.light_batch(batch, out);
+                            self.light_batch(batch, rows);
                         }
                     }
                 }
                 x = end;
             }
         }
-        self.light_batch(batch, out);
+        self.light_batch(batch, rows);
+    }
+
+    /// Fills a tile's rows with the background.
+    pub(crate) fn fill_background(&self, rows: &mut [&mut [u8]]) {
+        let background = self.background.repeat(TILE);
+        for row in rows {
+            row.copy_from_slice(&background[..row.len()]);
+        }
     }
 
     /// Lights the batch's pixels (all eight lanes; only `len` are written) and empties it.
-    fn light_batch(&self, b: &mut Batch, out: &mut [u8]) {
+    fn light_batch(&self, b: &mut Batch, rows: &mut [&mut [u8]]) {
         if b.len == 0 {
             return;
         }
@@ -206,7 +222,8 @@ impl Shader<'_> {
         // round(255 c), c already in [0, 1]: as color::to_rgb8, eight at a time.
         let q = c.map(|c| (c * f32x8::splat(255.0) + f32x8::splat(0.5)).fast_trunc_int().to_array());
         for (i, &pixel) in b.pixel[..b.len].iter().enumerate() {
-            put(out, pixel as usize, [q[0][i] as u8, q[1][i] as u8, q[2][i] as u8]);
+            let (y, x) = ((pixel >> ROW_SHIFT) as usize, (pixel & ((1 << ROW_SHIFT) - 1)) as usize);
+            rows[y][3 * x..3 * x + 3].copy_from_slice(&[q[0][i] as u8, q[1][i] as u8, q[2][i] as u8]);
         }
         b.len = 0;
     }
