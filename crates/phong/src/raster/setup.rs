@@ -66,8 +66,9 @@ pub(crate) struct Setup {
 pub(crate) struct Setups {
     parts: Vec<Part>,
     used: usize,
-    /// Per-frame scratch kept for the next frame: outcodes per vertex.
+    /// Per-frame scratch kept for the next frame: outcode and window position per vertex.
     codes: Vec<u8>,
+    screen: Vec<Screen>,
 }
 
 /// One chunk's setups, and the barycentrics (in their source triangle) of the vertices of its
@@ -142,7 +143,9 @@ pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Tar
     // where each vertex has six triangles).
     setups.codes.clear();
     setups.codes.par_extend(clip.par_iter().map(|&p| outcode(p)));
-    let codes = &setups.codes;
+    setups.screen.clear();
+    setups.screen.par_extend(clip.par_iter().map(|&p| Screen::of(p, &target)));
+    let (codes, screen) = (&setups.codes, &setups.screen);
     let chunks = triangles.len().div_ceil(CHUNK);
     assert!(triangles.len() <= MAX_TRIANGLES, "render checks the triangle count");
     if setups.parts.len() < chunks {
@@ -159,15 +162,21 @@ pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Tar
                 if c[0] & c[1] & c[2] != 0 {
                     continue; // wholly outside one plane
                 }
+                if c[0] | c[1] | c[2] == 0 {
+                    out.extend(setup_one(t.map(|v| screen[v as usize]), prim, u32::MAX, &target));
+                    continue;
+                }
                 let p = t.map(|v| clip[v as usize]);
                 match clip_triangle(p, c) {
-                    Clipped::Inside => out.extend(setup_one(p, prim, u32::MAX, &target)),
+                    Clipped::Inside => {
+                        out.extend(setup_one(p.map(|p| Screen::of(p, &target)), prim, u32::MAX, &target))
+                    }
                     Clipped::Outside => {}
                     Clipped::Polygon(poly) => {
                         for k in 1..poly.len() - 1 {
                             let v = [poly[0], poly[k], poly[k + 1]];
                             let index = clipped.len() as u32;
-                            if let Some(s) = setup_one(v.map(|v| v.pos), prim, index, &target) {
+                            if let Some(s) = setup_one(v.map(|v| Screen::of(v.pos, &target)), prim, index, &target) {
                                 clipped.push(v.map(|v| v.bary));
                                 out.push(s);
                             }
@@ -181,6 +190,35 @@ pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Tar
 
 /// [`Setup::long`] of a triangle with a horizontal edge.
 pub(crate) const NO_WALK: u8 = u8::MAX;
+
+/// A vertex in window coordinates: snapped fixed-point x and y, window depth, `1 / w`.
+/// Computed once per vertex rather than once per corner (a vertex has six triangles in a
+/// closed mesh); only meaningful for vertices inside every clip plane.
+#[derive(Clone, Copy, Debug, Default)]
+struct Screen {
+    x: i32,
+    y: i32,
+    z: f32,
+    inv_w: f32,
+}
+
+impl Screen {
+    /// The divide by `w`, the viewport transform (x right, y down: row 0 at the top) and the
+    /// snap to 1/256 pixel.
+    #[inline]
+    fn of(v: Vec4, target: &Target) -> Self {
+        let (w2, h2) = (target.width as f32 * 0.5, target.height as f32 * 0.5);
+        let inv_w = 1.0 / v.w;
+        let (x, y) = (v.x * inv_w, v.y * inv_w);
+        let (xw, yw) = (x * w2 + w2, h2 - y * h2);
+        Self {
+            x: round_to_i64(xw * ONE as f32) as i32,
+            y: round_to_i64(yw * ONE as f32) as i32,
+            z: v.z * inv_w * 0.5 + 0.5,
+            inv_w,
+        }
+    }
+}
 
 /// Whether an edge with inward normal `(a, b)` is a top or a left edge (y grows downwards):
 /// left edges have the inside to their right (`a > 0`), top edges are horizontal with the
@@ -197,17 +235,9 @@ fn round_to_i64(v: f32) -> i64 {
     (v + 0.5f32.copysign(v)) as i64
 }
 
-fn setup_one(v: [Vec4; 3], prim: u32, clipped: u32, target: &Target) -> Option<Setup> {
+fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target) -> Option<Setup> {
     let Target { width, height, cull, barycentrics } = *target;
-    let (w2, h2) = (width as f32 * 0.5, height as f32 * 0.5);
-    let inv_w = v.map(|v| 1.0 / v.w);
-    // Window coordinates: x right, y down (row 0 at the top), snapped to 1/256 pixel.
-    let snap = |k: usize| {
-        let (x, y) = (v[k].x * inv_w[k], v[k].y * inv_w[k]);
-        let (xw, yw) = (x * w2 + w2, h2 - y * h2);
-        (round_to_i64(xw * ONE as f32), round_to_i64(yw * ONE as f32))
-    };
-    let s = [snap(0), snap(1), snap(2)];
+    let s = v.map(|v| (i64::from(v.x), i64::from(v.y)));
     // Bounds first: most triangles of a dense mesh cover no pixel centre at all and stop here.
     // Pixel x is a candidate when its centre x * ONE + ONE / 2 lies within the snapped bounds.
     let half = ONE / 2;
@@ -263,11 +293,17 @@ fn setup_one(v: [Vec4; 3], prim: u32, clipped: u32, target: &Target) -> Option<S
         dx: (l_dx[0] * w[0] + l_dx[1] * w[1] + l_dx[2] * w[2]) as f32,
         dy: (l_dy[0] * w[0] + l_dy[1] * w[1] + l_dy[2] * w[2]) as f32,
     };
-    let z = weighted(v.map(|v| f64::from(v.z * (1.0 / v.w) * 0.5 + 0.5)));
-    let iw = inv_w.map(f64::from);
+    let z = weighted(v.map(|v| f64::from(v.z)));
+    let iw = v.map(|v| f64::from(v.inv_w));
     // Perspective-correct barycentrics (only the Gouraud and Phong fragment stages need them).
     let (num, den) = if barycentrics {
-        ([weighted([0.0, iw[1], 0.0]), weighted([0.0, 0.0, iw[2]])], weighted(iw))
+        // b_k's numerator is l_k / w_k alone: one product per term, not a weighted sum of zeros.
+        let one = |k: usize| Plane {
+            at: (l_at[k] * iw[k]) as f32,
+            dx: (l_dx[k] * iw[k]) as f32,
+            dy: (l_dy[k] * iw[k]) as f32,
+        };
+        ([one(1), one(2)], weighted(iw))
     } else {
         ([Plane::default(); 2], Plane::default())
     };
