@@ -32,8 +32,7 @@ pub(crate) struct Transformed {
     pub vertex_color: Vec<Rgb>,
     /// Triangles, indexing the per-vertex arrays.
     pub triangles: Vec<[u32; 3]>,
-    /// Lit colour per triangle (flat), and as written to the image.
-    pub face_color: Vec<Rgb>,
+    /// Lit colour per triangle (flat), as written to the image.
     pub face_rgb8: Vec<[u8; 3]>,
     /// Index into `materials` per triangle (Phong).
     pub material: Vec<u32>,
@@ -65,14 +64,8 @@ impl Transformed {
         encoding: Encoding,
     ) {
         let out = self;
-        for v in [
-            &mut out.eye_pos,
-            &mut out.eye_normal,
-            &mut out.vertex_color,
-            &mut out.face_color,
-            &mut out.scratch_p,
-            &mut out.scratch_n,
-        ] {
+        for v in [&mut out.eye_pos, &mut out.eye_normal, &mut out.vertex_color, &mut out.scratch_p, &mut out.scratch_n]
+        {
             v.clear();
         }
         out.clip.clear();
@@ -104,19 +97,14 @@ impl Transformed {
                     out.scratch_n.par_extend(mesh.normals.par_iter().map(|n| nm * *n));
                     illuminate_many(&out.scratch_p, &out.scratch_n, light, m, specular, &mut out.vertex_color);
                 }
-                ShadingModel::Flat => light_faces(mesh, &view, &nm, light, m, specular, &mut out.face_color),
+                ShadingModel::Flat => {
+                    let lit = Lighting { light, material: m, specular, encoding };
+                    light_faces(mesh, &view, &nm, &lit, &mut out.face_rgb8);
+                }
             }
             out.triangles.extend(mesh.triangles.iter().map(|t| t.map(|i| i + base)));
             out.material.extend(std::iter::repeat_n(index as u32, mesh.triangles.len()));
             out.materials.push(*m);
-        }
-        if shading == ShadingModel::Flat {
-            // Branching once, outside the loop (see `Shader::shade_tile` on speculated powf).
-            if encoding == Encoding::Linear {
-                out.face_rgb8.extend(out.face_color.iter().map(|&c| crate::color::to_rgb8(c)));
-            } else {
-                out.face_rgb8.extend(out.face_color.iter().map(|&c| encoding.encode(c)));
-            }
         }
     }
 }
@@ -135,30 +123,32 @@ fn flat_point(mesh: &Mesh, t: &[u32; 3], view: &Mat4, nm: &Mat3) -> (Vec3, Vec3)
     (view.transform_point3(centroid), *nm * face)
 }
 
-/// Flat shading's colour per triangle of `mesh`, appended to `into`: [`flat_point`] and the
-/// illumination eight triangles at a time, in parallel, straight from the triangles (as
-/// `illuminate_many`: groups of eight on the 8-wide kernel, a last partial group scalar).
-/// (Collecting points and normals into two arrays first, then lighting them, took 4.2 of the
-/// 100k torus's 4.9 ms vertex stage at 512x512 on 2 threads.)
-fn light_faces(
-    mesh: &Mesh,
-    view: &Mat4,
-    nm: &Mat3,
-    light: &Light,
-    m: &Material,
+/// What lights a face: the light, the material, the specular term, the output encoding.
+struct Lighting<'a> {
+    light: &'a Light,
+    material: &'a Material,
     specular: SpecularModel,
-    into: &mut Vec<Rgb>,
-) {
+    encoding: Encoding,
+}
+
+/// Flat shading's colour per triangle of `mesh`, encoded, appended to `into`: [`flat_point`]
+/// and the illumination eight triangles at a time, in parallel, straight from the triangles
+/// (as `illuminate_many`: groups of eight on the 8-wide kernel, a last partial group scalar).
+/// (Collecting points and normals into two arrays first, lighting them, then encoding them in
+/// a pass of its own took 9.2 ms of the 100k torus's frame at 512x512 on one thread; 6.5 ms
+/// once the points came straight from the triangles.)
+fn light_faces(mesh: &Mesh, view: &Mat4, nm: &Mat3, lit: &Lighting<'_>, into: &mut Vec<[u8; 3]>) {
     use wide::f32x8;
     const CHUNK: usize = 8 * 512;
+    let Lighting { light, material: m, specular, encoding } = *lit;
     let start = into.len();
-    into.resize(start + mesh.triangles.len(), Vec3::ZERO);
+    into.resize(start + mesh.triangles.len(), [0; 3]);
     into[start..].par_chunks_mut(CHUNK).zip(mesh.triangles.par_chunks(CHUNK)).for_each(|(out, tris)| {
         for (out, tris) in out.chunks_mut(8).zip(tris.chunks(8)) {
             if tris.len() < 8 {
                 for (o, t) in out.iter_mut().zip(tris) {
                     let (p, n) = flat_point(mesh, t, view, nm);
-                    *o = illuminate(p, n, light, m, specular);
+                    *o = encoding.encode(illuminate(p, n, light, m, specular));
                 }
                 continue;
             }
@@ -166,9 +156,19 @@ fn light_faces(
             let lane = |f: fn(&(Vec3, Vec3)) -> f32| f32x8::from(points.each_ref().map(f));
             let p = [lane(|q| q.0.x), lane(|q| q.0.y), lane(|q| q.0.z)];
             let n = [lane(|q| q.1.x), lane(|q| q.1.y), lane(|q| q.1.z)];
-            let c = illuminate_x8(p, n, light, m, specular).map(|c| c.to_array());
-            for (k, o) in out.iter_mut().enumerate() {
-                *o = Vec3::new(c[0][k], c[1][k], c[2][k]);
+            let c = illuminate_x8(p, n, light, m, specular);
+            // Branching once, outside the loop (see `Shader::shade_tile` on speculated powf).
+            if encoding == Encoding::Linear {
+                // round(255 c), c already in [0, 1]: as color::to_rgb8, eight at a time.
+                let q = c.map(|c| (c * f32x8::splat(255.0) + f32x8::splat(0.5)).fast_trunc_int().to_array());
+                for (k, o) in out.iter_mut().enumerate() {
+                    *o = [q[0][k] as u8, q[1][k] as u8, q[2][k] as u8];
+                }
+            } else {
+                let c = c.map(|c| c.to_array());
+                for (k, o) in out.iter_mut().enumerate() {
+                    *o = encoding.encode(Vec3::new(c[0][k], c[1][k], c[2][k]));
+                }
             }
         }
     });
