@@ -62,7 +62,7 @@ fn span(vis: &mut Visibility, start: usize, len: usize, z_row: f32, dz: f32, fx0
         let depth: &mut [f32; 8] = (&mut vis.depth[at..at + 8]).try_into().unwrap();
         let ids: &mut [u32; 8] = (&mut vis.id[at..at + 8]).try_into().unwrap();
         let fx = f32x8::splat(fx0 + i as f32) + lanes;
-        let z = (z_row + dz * fx).max(f32x8::ZERO);
+        let z = (z_row + dz * fx).fast_max(f32x8::ZERO);
         let old = f32x8::from(*depth);
         let nearer = z.cmp_lt(old) & lanes.cmp_lt(f32x8::splat((len - i) as f32));
         *depth = nearer.blend(z, old).to_array();

@@ -83,7 +83,7 @@ fn gouraud_run(out: &mut [u8], p: &RunPlanes, [c0, d1, d2]: [crate::color::Rgb; 
         let (b1, b2) = p.at_x8(i);
         let channel = |k: usize| {
             let c = splat(c0[k]) + splat(d1[k]) * b1 + splat(d2[k]) * b2;
-            (c.max(f32x8::ZERO).min(f32x8::ONE) * splat(255.0) + splat(0.5)).fast_trunc_int().to_array()
+            (c.fast_max(f32x8::ZERO).fast_min(f32x8::ONE) * splat(255.0) + splat(0.5)).fast_trunc_int().to_array()
         };
         let (r, g, b) = (channel(0), channel(1), channel(2));
         for k in 0..(n - i).min(8) {

@@ -83,11 +83,11 @@ pub(crate) fn illuminate_x8(p: Vec3x8, n: Vec3x8, light: &Light, m: &Material, s
     let zero_pow = if m.shininess == 0.0 { f32x8::ONE } else { f32x8::ZERO }; // pow(0, 0) = 1
     let highlight = cos.cmp_gt(f32x8::ZERO).blend(cos.pow_f32x8(s), zero_pow);
     let highlight = lit.blend(highlight, f32x8::ZERO);
-    let diffuse = n_dot_l.max(f32x8::ZERO);
+    let diffuse = n_dot_l.fast_max(f32x8::ZERO);
     let (ambient, kd_ld, ks_ls) = (light.la * m.ka, m.kd * light.ld, m.ks * light.ls);
     let channel = |i: usize| {
         let c = f32x8::splat(ambient[i]) + f32x8::splat(kd_ld[i]) * diffuse + f32x8::splat(ks_ls[i]) * highlight;
-        c.max(f32x8::ZERO).min(f32x8::ONE)
+        c.fast_max(f32x8::ZERO).fast_min(f32x8::ONE)
     };
     [channel(0), channel(1), channel(2)]
 }
