@@ -5,7 +5,7 @@
 //! them eight at a time (`illuminate_x8`). Attributes are interpolated perspective-correct,
 //! from the source triangle's three vertices even when it was clipped.
 
-use super::illumination::illuminate_x8;
+use super::illumination::{illuminate_x8, Vec3x8};
 use super::{ShadingModel, SpecularModel};
 use crate::color::{srgb_from_linear, Encoding};
 use crate::light::Light;
@@ -24,21 +24,59 @@ pub(crate) struct Shader<'a> {
     pub encoding: Encoding,
 }
 
-/// Up to eight Phong pixels waiting to be lit together: eye-space positions and normals in
-/// lanes, where they go in the tile, and their material. Fixed-size arrays, so gathering has
-/// no bounds checks and lighting starts as soon as eight are in (a tile-sized structure of
-/// arrays spent a fifth of the gather on index checks).
+/// Phong pixels waiting to be lit eight at a time: eye-space positions and normals in lanes,
+/// where they go in the tile, and their material. Runs append eight interpolated lanes at
+/// once at `len` (fewer at a run's end), so the arrays hold sixteen: when eight are in they
+/// are lit, and what lies past them moves down. Fixed-size arrays, so gathering has no
+/// bounds checks (a tile-sized structure of arrays spent a fifth of the gather on index
+/// checks).
 pub(crate) struct Batch {
-    p: [[f32; 8]; 3],
-    n: [[f32; 8]; 3],
-    pixel: [u32; 8],
+    p: [[f32; 16]; 3],
+    n: [[f32; 16]; 3],
+    pixel: [u32; 16],
     material: u32,
+    /// Pixels waiting, below 8 between appends.
     len: usize,
 }
 
 impl Batch {
     pub(crate) fn new() -> Self {
-        Self { p: [[0.0; 8]; 3], n: [[0.0; 8]; 3], pixel: [0; 8], material: 0, len: 0 }
+        Self { p: [[0.0; 16]; 3], n: [[0.0; 16]; 3], pixel: [0; 16], material: 0, len: 0 }
+    }
+
+    /// Appends the first `count` (1 to 8) of eight pixels whose first lies at `pixel`.
+    #[inline]
+    fn push(&mut self, p: Vec3x8, n: Vec3x8, pixel: u32, count: usize) {
+        let at = self.len;
+        for c in 0..3 {
+            self.p[c][at..at + 8].copy_from_slice(&p[c].to_array());
+            self.n[c][at..at + 8].copy_from_slice(&n[c].to_array());
+        }
+        for (k, slot) in self.pixel[at..at + 8].iter_mut().enumerate() {
+            *slot = pixel + k as u32;
+        }
+        self.len += count;
+    }
+
+    /// Appends one pixel.
+    #[inline]
+    fn push_one(&mut self, p: glam::Vec3, n: glam::Vec3, pixel: u32) {
+        let g = self.len;
+        (self.p[0][g], self.p[1][g], self.p[2][g]) = (p.x, p.y, p.z);
+        (self.n[0][g], self.n[1][g], self.n[2][g]) = (n.x, n.y, n.z);
+        self.pixel[g] = pixel;
+        self.len += 1;
+    }
+
+    /// After lighting the first eight: the rest moves down.
+    #[inline]
+    fn shift(&mut self) {
+        for c in 0..3 {
+            self.p[c].copy_within(8..16, 0);
+            self.n[c].copy_within(8..16, 0);
+        }
+        self.pixel.copy_within(8..16, 0);
+        self.len -= 8;
     }
 }
 
@@ -66,7 +104,8 @@ impl RunPlanes {
     #[inline]
     fn at_x8(&self, i: usize) -> (f32x8, f32x8) {
         let splat = f32x8::splat;
-        let fx = splat(self.fx0) + f32x8::from(std::array::from_fn::<f32, 8, _>(|k| (i + k) as f32));
+        // fx0 and i are whole numbers, so (fx0 + i) + k is exactly fx0 + (i + k).
+        let fx = splat(self.fx0 + i as f32) + f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
         let inv = f32x8::ONE / (splat(self.den) + splat(self.dx[0]) * fx);
         ((splat(self.n1) + splat(self.dx[1]) * fx) * inv, (splat(self.n2) + splat(self.dx[2]) * fx) * inv)
     }
@@ -118,6 +157,9 @@ fn run_end(ids: &[u32], start: usize, w: usize, id: u32) -> usize {
     }
     end.min(w)
 }
+
+/// Phong runs this short or shorter are interpolated pixel by pixel.
+const SHORT_RUN: usize = 2;
 
 /// A batch pixel's place in the tile: row in the high bits, column (below `TILE`) in the low.
 const ROW_SHIFT: u32 = 8;
@@ -180,22 +222,54 @@ impl Shader<'_> {
                         self.light_batch(batch, rows);
                         batch.material = material;
                     }
-                    for (i, (b1, b2)) in weights.enumerate() {
-                        let (p, n) = (p0 + p1 * b1 + p2 * b2, q0 + q1 * b1 + q2 * b2);
-                        let g = batch.len & 7;
-                        (batch.p[0][g], batch.p[1][g], batch.p[2][g]) = (p.x, p.y, p.z);
-                        (batch.n[0][g], batch.n[1][g], batch.n[2][g]) = (n.x, n.y, n.z);
-                        batch.pixel[g] = ((y as u32) << ROW_SHIFT) | (x + i) as u32;
-                        batch.len += 1;
-                        if batch.len == 8 {
-                            self.light_batch(batch, rows);
+                    let pixel = ((y as u32) << ROW_SHIFT) | x as u32;
+                    if end - x <= SHORT_RUN {
+                        // Pixel by pixel: eight lanes for one or two pixels cost more.
+                        for (i, (b1, b2)) in weights.enumerate() {
+                            let (p, n) = (p0 + p1 * b1 + p2 * b2, q0 + q1 * b1 + q2 * b2);
+                            batch.push_one(p, n, pixel + i as u32);
+                            if batch.len == 8 {
+                                self.light_batch(batch, rows);
+                            }
                         }
+                    } else {
+                        self.phong_run(batch, rows, &planes, end - x, pixel, [p0, p1, p2], [q0, q1, q2]);
                     }
                 }
                 x = end;
             }
         }
         self.light_batch(batch, rows);
+    }
+
+    /// Appends a run of `n` Phong pixels, the first at `pixel`, to the batch eight at a time,
+    /// with the scalar `p0 + p1 b1 + p2 b2`'s operations in its order, lighting as batches
+    /// fill. (Per pixel, glam's scalar Vec3 arithmetic and a division were half the Phong
+    /// frame's instructions: 1080p sphere, 209 -> 188 M per frame.)
+    #[expect(clippy::too_many_arguments, reason = "a run's planes, extent and corners")]
+    #[inline]
+    fn phong_run(
+        &self,
+        batch: &mut Batch,
+        rows: &mut [&mut [u8]],
+        planes: &RunPlanes,
+        n: usize,
+        pixel: u32,
+        p: [glam::Vec3; 3],
+        q: [glam::Vec3; 3],
+    ) {
+        let splat3 = |v: glam::Vec3| [f32x8::splat(v.x), f32x8::splat(v.y), f32x8::splat(v.z)];
+        let (p, q) = (p.map(splat3), q.map(splat3));
+        let mut i = 0;
+        while i < n {
+            let (b1, b2) = planes.at_x8(i);
+            let at = |v: &[Vec3x8; 3]| [0, 1, 2].map(|c| v[0][c] + v[1][c] * b1 + v[2][c] * b2);
+            batch.push(at(&p), at(&q), pixel + i as u32, (n - i).min(8));
+            if batch.len >= 8 {
+                self.light_batch(batch, rows);
+            }
+            i += 8;
+        }
     }
 
     /// Fills a tile's rows with the background.
@@ -206,12 +280,13 @@ impl Shader<'_> {
         }
     }
 
-    /// Lights the batch's pixels (all eight lanes; only `len` are written) and empties it.
+    /// Lights the batch's first eight lanes and writes the first `min(len, 8)` of them; the
+    /// rest of the batch moves down.
     fn light_batch(&self, b: &mut Batch, rows: &mut [&mut [u8]]) {
         if b.len == 0 {
             return;
         }
-        let lane = |v: &[f32; 8]| f32x8::from(*v);
+        let lane = |v: &[f32; 16]| f32x8::from(<[f32; 8]>::try_from(&v[..8]).unwrap());
         let p = [lane(&b.p[0]), lane(&b.p[1]), lane(&b.p[2])];
         let n = [lane(&b.n[0]), lane(&b.n[1]), lane(&b.n[2])];
         let m = &self.transformed.materials[b.material as usize];
@@ -221,10 +296,14 @@ impl Shader<'_> {
         }
         // round(255 c), c already in [0, 1]: as color::to_rgb8, eight at a time.
         let q = c.map(|c| (c * f32x8::splat(255.0) + f32x8::splat(0.5)).fast_trunc_int().to_array());
-        for (i, &pixel) in b.pixel[..b.len].iter().enumerate() {
+        for (i, &pixel) in b.pixel[..b.len.min(8)].iter().enumerate() {
             let (y, x) = ((pixel >> ROW_SHIFT) as usize, (pixel & ((1 << ROW_SHIFT) - 1)) as usize);
             rows[y][3 * x..3 * x + 3].copy_from_slice(&[q[0][i] as u8, q[1][i] as u8, q[2][i] as u8]);
         }
-        b.len = 0;
+        if b.len > 8 {
+            b.shift();
+        } else {
+            b.len = 0;
+        }
     }
 }
