@@ -257,12 +257,12 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions) 
         tiles.into_par_iter().enumerate().for_each_init(
             || (Visibility::new(), Batch::new()),
             |(vis, batch), (tx, mut rows)| {
-                let list = &bins.lists[ty * bins.tiles_x + tx];
+                let t = ty * bins.tiles_x + tx;
                 // Nothing here: no clearing, rasterising or shading (at 1080p most tiles of a
-                // centred mesh are empty); an empty visibility buffer shades to background.
-                if !list.is_empty() {
+                // centred mesh are empty).
+                if !bins.is_empty(t) {
                     let (x0, tw, th) = ((tx * TILE) as i32, rows[0].len() as i32 / 3, rows.len() as i32);
-                    rasterize_tile(vis, setups, list, x0, y0 as i32, tw, th);
+                    rasterize_tile(vis, setups, bins.lists(t), x0, y0 as i32, tw, th);
                     shader.shade_tile(vis, batch, x0, y0 as i32, &mut rows);
                 } else {
                     shader.fill_background(&mut rows);

@@ -72,14 +72,14 @@ impl<'a> Stages<'a> {
 
     /// Rasterises every tile (coverage and depth), in parallel, keeping each visibility buffer.
     pub fn raster(&mut self) {
-        let n = self.bins.lists.len();
+        let n = self.bins.tiles;
         if self.tiles.len() != n {
             self.tiles = (0..n).map(|_| Visibility::new()).collect();
         }
         let mut tiles = std::mem::take(&mut self.tiles);
         tiles.par_iter_mut().enumerate().for_each(|(t, vis)| {
             let (x0, y0, w, h) = self.tile(t);
-            rasterize_tile(vis, &self.setups, &self.bins.lists[t], x0, y0, w, h);
+            rasterize_tile(vis, &self.setups, self.bins.lists(t), x0, y0, w, h);
         });
         self.tiles = tiles;
     }

@@ -1,42 +1,78 @@
 //! Binning: the list of triangles touching each 64 x 64 tile, in submission order, so that
 //! tiles can be rasterised independently (one thread per tile) and still draw triangles in
 //! the order the depth test's ties need.
+//!
+//! Binning runs in parallel over groups of consecutive setup chunks, each into lists of its
+//! own; a tile's triangles are its lists group by group, which is still the draw order. (One
+//! thread binning everything was 1 ms of the 100k torus's 11 ms frame on 2 threads.)
 
+use super::setup::Setup;
 use super::{Setups, TILE};
+use rayon::prelude::*;
 
-/// Per-tile lists of setup ids.
+/// Per-tile lists of setup ids, per group of setup chunks.
 #[derive(Default)]
 pub(crate) struct Bins {
     /// Tiles across.
     pub tiles_x: usize,
-    /// Row-major, one list per tile.
-    pub lists: Vec<Vec<u32>>,
+    /// Tiles in all.
+    pub tiles: usize,
+    /// `[group][tile]`: the ids binned by each group, in order.
+    groups: Vec<Vec<Vec<u32>>>,
+    used: usize,
 }
 
 impl Bins {
     /// Bins every setup by its pixel bounds, reusing the lists' memory.
     pub(crate) fn fill(&mut self, setups: &Setups, width: u32, height: u32) {
         let tiles_x = (width as usize).div_ceil(TILE);
-        let tiles_y = (height as usize).div_ceil(TILE);
-        self.tiles_x = tiles_x;
-        self.lists.resize_with(tiles_x * tiles_y, Vec::new);
-        self.lists.truncate(tiles_x * tiles_y);
-        for list in &mut self.lists {
-            list.clear();
+        let tiles = tiles_x * (height as usize).div_ceil(TILE);
+        (self.tiles_x, self.tiles) = (tiles_x, tiles);
+        let chunks: Vec<(u32, &[Setup])> = setups.chunks().collect();
+        // Two groups per thread, so a slow group does not hold the other thread up; never
+        // more groups than chunks (each group's lists cost a vector per tile).
+        let groups = (2 * rayon::current_num_threads()).clamp(1, chunks.len().max(1));
+        let per_group = chunks.len().div_ceil(groups).max(1);
+        self.used = chunks.len().div_ceil(per_group);
+        if self.groups.len() < self.used {
+            self.groups.resize_with(self.used, Vec::new);
         }
-        for (first, chunk) in setups.chunks() {
-            for (id, s) in (first..).zip(chunk) {
-                let [x0, y0, x1, y1] = s.bounds.map(|v| v as usize / TILE);
-                if x0 == x1 && y0 == y1 {
-                    // Most triangles of a dense mesh lie in one tile.
-                    self.lists[y0 * tiles_x + x0].push(id);
-                    continue;
-                }
-                for ty in y0..=y1 {
-                    for tx in x0..=x1 {
-                        self.lists[ty * tiles_x + tx].push(id);
-                    }
-                }
+        self.groups[..self.used].par_iter_mut().zip(chunks.par_chunks(per_group)).for_each(|(lists, chunks)| {
+            lists.resize_with(tiles, Vec::new);
+            lists.truncate(tiles);
+            for list in lists.iter_mut() {
+                list.clear();
+            }
+            for &(first, chunk) in chunks {
+                bin_chunk(chunk, first, tiles_x, lists);
+            }
+        });
+    }
+
+    /// The ids of the setups touching tile `t`, in draw order, as consecutive lists.
+    pub(crate) fn lists(&self, t: usize) -> impl Iterator<Item = &[u32]> {
+        self.groups[..self.used].iter().map(move |g| g[t].as_slice())
+    }
+
+    /// Whether no setup touches tile `t`.
+    pub(crate) fn is_empty(&self, t: usize) -> bool {
+        self.lists(t).all(<[u32]>::is_empty)
+    }
+}
+
+/// Appends the ids of `chunk` (the first is `first`, the others follow by one) to the lists
+/// of the tiles their bounds touch.
+fn bin_chunk(chunk: &[Setup], first: u32, tiles_x: usize, lists: &mut [Vec<u32>]) {
+    for (id, s) in (first..).zip(chunk) {
+        let [x0, y0, x1, y1] = s.bounds.map(|v| v as usize / TILE);
+        if x0 == x1 && y0 == y1 {
+            // Most triangles of a dense mesh lie in one tile.
+            lists[y0 * tiles_x + x0].push(id);
+            continue;
+        }
+        for ty in y0..=y1 {
+            for tx in x0..=x1 {
+                lists[ty * tiles_x + tx].push(id);
             }
         }
     }

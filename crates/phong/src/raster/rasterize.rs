@@ -202,11 +202,19 @@ fn two_edges(vis: &mut Visibility, s: &Setup, index: u32, [bx0, by0, bx1, by1]: 
     }
 }
 
-/// Rasterises the setups `list` (indices into `setups`, in draw order) over the tile whose
-/// top-left pixel is `(x0, y0)` and whose size is `w x h` (at most `TILE`).
-pub(crate) fn rasterize_tile(vis: &mut Visibility, setups: &Setups, list: &[u32], x0: i32, y0: i32, w: i32, h: i32) {
+/// Rasterises the setups in `lists` (ids into `setups`, in draw order, list after list) over
+/// the tile whose top-left pixel is `(x0, y0)` and whose size is `w x h` (at most `TILE`).
+pub(crate) fn rasterize_tile<'a>(
+    vis: &mut Visibility,
+    setups: &Setups,
+    lists: impl IntoIterator<Item = &'a [u32]>,
+    x0: i32,
+    y0: i32,
+    w: i32,
+    h: i32,
+) {
     vis.clear();
-    for &index in list {
+    for &index in lists.into_iter().flatten() {
         let s = setups.get(index);
         let by0 = s.bounds[1].max(y0);
         let by1 = s.bounds[3].min(y0 + h - 1);

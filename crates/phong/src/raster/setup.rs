@@ -60,7 +60,7 @@ pub(crate) struct Setup {
 
 /// The set-up triangles of a frame, in draw order, as the per-chunk lists setup made them
 /// (not concatenated: copying 100k 120-byte setups into one list cost a fifth of setup on the
-/// 100k torus). A setup's id is `chunk << 16 | index in the chunk`, which orders like the draw
+/// 100k torus). A setup's id is `chunk << ID_SHIFT | index in the chunk`, which orders like the draw
 /// order, as the depth test's ties need.
 #[derive(Default)]
 pub(crate) struct Setups {
@@ -80,9 +80,10 @@ pub(crate) struct Part {
 }
 
 /// Source triangles per setup chunk; a chunk makes at most 7 pieces per triangle, so its
-/// setups' indices fit the id's low 16 bits.
-const CHUNK: usize = 8192;
-const ID_SHIFT: u32 = 16;
+/// setups' indices fit the id's low 14 bits. (Small enough that the 20k sphere's ten chunks
+/// spread evenly over two threads; with 8192 it had three.)
+const CHUNK: usize = 2048;
+const ID_SHIFT: u32 = 14;
 
 /// The most triangles one frame takes: the chunk number must leave the id `u32::MAX` free,
 /// which marks empty pixels.

@@ -33,11 +33,11 @@ fn coverage(clip: &[Vec4], triangles: &[[u32; 3]], w: u32, h: u32) -> Vec<u32> {
     bins.fill(&setups, w, h);
     let mut count = vec![0u32; (w * h) as usize];
     let mut vis = Visibility::new();
-    for (ti, list) in bins.lists.iter().enumerate() {
+    for ti in 0..bins.tiles {
         let (x0, y0) = ((ti % bins.tiles_x * TILE) as i32, (ti / bins.tiles_x * TILE) as i32);
         let (tw, th) = ((w as i32 - x0).min(TILE as i32), (h as i32 - y0).min(TILE as i32));
-        for &s in list {
-            rasterize_tile(&mut vis, &setups, &[s], x0, y0, tw, th);
+        for &s in bins.lists(ti).flatten() {
+            rasterize_tile(&mut vis, &setups, [&[s][..]], x0, y0, tw, th);
             for y in 0..th {
                 for x in 0..tw {
                     if vis.id((y as usize) * TILE + x as usize) != EMPTY {
