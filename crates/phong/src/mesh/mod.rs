@@ -33,6 +33,16 @@ pub struct Mesh {
     pub warnings: Vec<String>,
 }
 
+/// Whether every component of every vector is finite (its exponent field is not all ones,
+/// which marks infinity and NaN), folded without short-circuit so the compiler vectorises it.
+fn all_finite(v: &[Vec3]) -> bool {
+    const EXPONENT: u32 = 0x7f80_0000;
+    v.iter().fold(true, |ok, p| {
+        let finite = |c: f32| c.to_bits() & EXPONENT != EXPONENT;
+        ok & finite(p.x) & finite(p.y) & finite(p.z)
+    })
+}
+
 /// The crease angle used for files without usable normals (STL, PLY without `nx ny nz`).
 pub const DEFAULT_CREASE_DEG: f32 = 30.0;
 
@@ -213,14 +223,21 @@ impl Mesh {
                 format!("{} normals for {} vertices", self.normals.len(), self.positions.len()),
             ));
         }
+        // Every frame checks its meshes, so the common case (all is well) is a branch-free
+        // pass the compiler vectorises (the short-circuiting searches were 6% of the 100k
+        // torus's frame); the searches run only to name what is wrong.
         let n = self.positions.len();
-        if let Some(t) = self.triangles.iter().find(|t| t.iter().any(|&i| i as usize >= n)) {
+        let largest = self.triangles.as_flattened().iter().fold(0, |m, &i| m.max(i));
+        if largest as usize >= n {
+            let t = self.triangles.iter().find(|t| t.iter().any(|&i| i as usize >= n)).expect("one is past the end");
             return Err(Error::invalid(&self.name, format!("triangle {t:?} indexes past the {n} vertices")));
         }
-        if let Some(i) = self.positions.iter().position(|p| !p.is_finite()) {
+        if !all_finite(&self.positions) {
+            let i = self.positions.iter().position(|p| !p.is_finite()).expect("one is not finite");
             return Err(Error::invalid(&self.name, format!("vertex {} is {}, not finite", i + 1, self.positions[i])));
         }
-        if let Some(i) = self.normals.iter().position(|p| !p.is_finite()) {
+        if !all_finite(&self.normals) {
+            let i = self.normals.iter().position(|p| !p.is_finite()).expect("one is not finite");
             return Err(Error::invalid(&self.name, format!("normal {} is {}, not finite", i + 1, self.normals[i])));
         }
         Ok(())
