@@ -36,18 +36,20 @@ fn set_threads(threads: Option<u16>) -> Result<()> {
 fn run_bench(b: args::BenchArgs) -> Result<()> {
     set_threads(b.render.threads)?;
     let job = b.render.single_job()?;
-    // One renderer for every frame, as a viewer or a turntable would keep one.
+    // One renderer and one image for every frame, as a viewer keeps them (and as the
+    // llvmpipe comparison keeps its framebuffer).
     let mut renderer = phong::Renderer::new();
+    let mut image = phong::Image::default();
     for _ in 0..b.warmup {
-        renderer.render(&job.scene, &job.options)?;
+        renderer.render_into(&job.scene, &job.options, &mut image)?;
     }
     let mut ms = Vec::with_capacity(b.frames as usize);
     let mut stages: [Vec<f64>; 4] = Default::default();
     for _ in 0..b.frames {
         let start = Instant::now();
-        let image = renderer.render(&job.scene, &job.options)?;
+        renderer.render_into(&job.scene, &job.options, &mut image)?;
         ms.push(start.elapsed().as_secs_f64() * 1e3);
-        std::hint::black_box(image);
+        std::hint::black_box(&image);
         let f = renderer.last_frame();
         for (v, d) in stages.iter_mut().zip([f.vertex, f.setup, f.bin, f.tiles]) {
             v.push(d.as_secs_f64() * 1e3);

@@ -6,7 +6,7 @@ use std::io::Write;
 use std::path::Path;
 
 /// An RGB image, 8 bits per channel, rows top to bottom.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Image {
     /// Width in pixels.
     pub width: u32,

@@ -168,6 +168,37 @@ fn a_renderer_reused_across_scenes_gives_the_same_images_as_fresh_ones() {
     }
 }
 
+/// `render_into` reuses the image it is given: the same pixels as a fresh render when the
+/// size stays, when it changes, with anti-aliasing, and after a frame of other content (no
+/// stale bytes survive); a failed render leaves the image as it was.
+#[test]
+fn rendering_into_a_reused_image_gives_the_same_pixels() {
+    let mut renderer = phong::Renderer::new();
+    let torus = Scene::single(Mesh::load("torus:64x48").unwrap(), Material::named("ruby").unwrap());
+    let mut cube = Scene::single(Mesh::load("cube").unwrap(), Material::named("jade").unwrap());
+    cube.background = Vec3::new(0.0, 0.0, 1.0);
+    let mut image = phong::Image::default();
+    let aa = RenderOptions { aa: 4, ..options(40, 30, ShadingModel::Phong) };
+    // 400 x 300 has whole tiles of background in its corners.
+    for (scene, opts) in [
+        (&torus, options(400, 300, ShadingModel::Phong)),
+        (&cube, options(400, 300, ShadingModel::Flat)),
+        (&torus, options(64, 200, ShadingModel::Gouraud)),
+        (&cube, aa),
+        (&torus, aa),
+    ] {
+        renderer.render_into(scene, &opts, &mut image).unwrap();
+        assert!(image == render(scene, &opts).unwrap(), "{opts:?}");
+        let corner = scene.background.to_array().map(|c| (c * 255.0).round() as u8);
+        assert_eq!(image.pixel(0, 0), corner, "{opts:?}");
+        assert_eq!(image.pixel(opts.width - 1, opts.height - 1), corner, "{opts:?}");
+    }
+    let before = image.clone();
+    let bad = options(0, 10, ShadingModel::Phong);
+    assert!(renderer.render_into(&torus, &bad, &mut image).is_err());
+    assert!(image == before, "a failed render changed the image");
+}
+
 /// Each term alone, by hand: with only the ambient term every covered pixel is
 /// round(255 La Ka); and where nothing clamps, the three single-term images add up to the
 /// full one (within the three roundings).
