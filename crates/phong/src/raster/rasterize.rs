@@ -47,6 +47,23 @@ impl Visibility {
     }
 }
 
+/// `LANES_BELOW[n]`: a mask of the first `n` of eight lanes.
+const LANES_BELOW: [f32x8; 9] = {
+    let mut masks = [f32x8::ZERO; 9];
+    let mut n = 0;
+    while n <= 8 {
+        let mut bits = [0.0f32; 8];
+        let mut k = 0;
+        while k < n {
+            bits[k] = f32::from_bits(u32::MAX);
+            k += 1;
+        }
+        masks[n] = f32x8::new(bits);
+        n += 1;
+    }
+    masks
+};
+
 /// Depth-tests the pixels `start .. start + len` of `vis` against the plane `z_row + dz fx`,
 /// `fx = fx0, fx0 + 1, ...` (clamped at 0: depth never goes below the near plane), writing
 /// `index` where it is nearer: eight lanes at a time, the last group masked.
@@ -64,7 +81,7 @@ fn span(vis: &mut Visibility, start: usize, len: usize, z_row: f32, dz: f32, fx0
         let fx = f32x8::splat(fx0 + i as f32) + lanes;
         let z = (z_row + dz * fx).fast_max(f32x8::ZERO);
         let old = f32x8::from(*depth);
-        let nearer = z.cmp_lt(old) & lanes.cmp_lt(f32x8::splat((len - i) as f32));
+        let nearer = z.cmp_lt(old) & LANES_BELOW[(len - i).min(8)];
         *depth = nearer.blend(z, old).to_array();
         let old_ids = f32x8::from(ids.map(f32::from_bits));
         *ids = nearer.blend(id, old_ids).to_array().map(f32::to_bits);
