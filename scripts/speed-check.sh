@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# Two checks for speed work, comparing a binary from before a change with one from after.
+#   scripts/speed-check.sh same OLD NEW
+#       renders the benchmark matrix on the gl_ref.py meshes (2 meshes x 2 sizes x 3 shadings
+#       x 2 speculars), plus a teapot, a near-clipped torus, an odd-sized cube and an sRGB
+#       flat teapot, with both binaries, and says which images differ in any byte.
+#   scripts/speed-check.sh count BIN MESH SIZE SHADING
+#       instructions per frame (valgrind's callgrind, one thread): deterministic, so a 2%
+#       change shows where timings on this shared machine drift by 10-30%. The difference
+#       between a 4-frame and a 1-frame run, over 3, so loading does not count.
+# Binaries: copy target/release/phong aside before the change (cp target/release/phong
+# /tmp/phong.old). Needs the peers for the meshes (../shared/peers) and, for count, valgrind.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+peers=${PEERS:-$root/../shared/peers}
+meshes=${MESHES:-/tmp/phong-speed-meshes}
+
+meshes() {
+  mkdir -p "$meshes"
+  for spec in sphere:128x80 torus:256x196; do
+    f=$meshes/${spec%%:*}.obj
+    [ -f "$f" ] || (cd "$peers" && python3 gl_ref.py --mesh "$spec" --write-obj "$f" --no-gl >/dev/null)
+  done
+}
+
+snap() { # BIN DIR
+  local bin=$1 out=$2
+  mkdir -p "$out"
+  for m in sphere torus; do for s in 512x512 1920x1080; do for sh in flat gouraud phong; do
+    for sp in phong blinn; do
+      "$bin" render "$meshes/$m.obj" --size "$s" --shading "$sh" --specular "$sp" -o "$out/$m-$s-$sh-$sp.png" -q
+    done
+  done; done; done
+  "$bin" render teapot --size 300x200 -o "$out/teapot.png" -q
+  "$bin" render torus:48x24 --size 256x256 --material ruby --eye 0,0.2,0.6 -o "$out/nearclip.png" -q
+  "$bin" render cube --shading gouraud --eye 2,2,3 --size 97x61 -o "$out/cube.png" -q
+  "$bin" render teapot --shading flat --srgb -o "$out/srgb.png" -q
+}
+
+case "${1:-}" in
+  same)
+    [ $# -eq 3 ] || { echo "usage: $0 same OLD NEW" >&2; exit 2; }
+    meshes
+    tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+    snap "$2" "$tmp/old"; snap "$3" "$tmp/new"
+    differ=0
+    for f in "$tmp"/old/*.png; do
+      cmp -s "$f" "$tmp/new/$(basename "$f")" || { echo "differs: $(basename "$f")"; differ=1; }
+    done
+    [ $differ = 1 ] || echo "all $(ls "$tmp/old" | wc -l) images byte-identical"
+    exit $differ
+    ;;
+  count)
+    [ $# -eq 5 ] || { echo "usage: $0 count BIN MESH SIZE SHADING" >&2; exit 2; }
+    bin=$2 mesh=$3 size=$4 shading=$5
+    case $mesh in sphere|torus) meshes; mesh=$meshes/$mesh.obj ;; esac
+    out=$(mktemp); trap 'rm -f "$out"' EXIT
+    ir() { # FRAMES: total instructions of a run
+      valgrind --tool=callgrind --callgrind-out-file="$out" "$bin" bench "$mesh" --size "$size" \
+        --shading "$shading" --frames "$1" --warmup 0 --threads 1 >/dev/null 2>&1
+      # awk reads to the end: closing the pipe early would fail it under pipefail.
+      callgrind_annotate "$out" 2>/dev/null | awk '/PROGRAM TOTALS/ && !n++ {gsub(",", "", $1); print $1}'
+    }
+    four=$(ir 4); one=$(ir 1)
+    echo "$3 $size $shading: $(( (four - one) / 3 / 1000000 )) M instructions/frame"
+    ;;
+  *)
+    sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'
+    exit 2
+    ;;
+esac
