@@ -14,6 +14,14 @@ pub fn to_rgb8(c: Rgb) -> [u8; 3] {
     [q(c.x), q(c.y), q(c.z)]
 }
 
+/// [`to_rgb8`] for eight colours already in `[0, 1]`, as lanes of red, green and blue: the
+/// same `round(255 c)`, as 8-bit values in `i32` lanes.
+#[inline]
+pub(crate) fn to_rgb8_x8(c: [wide::f32x8; 3]) -> [[i32; 8]; 3] {
+    use wide::f32x8;
+    c.map(|c| (c * f32x8::splat(255.0) + f32x8::splat(0.5)).fast_trunc_int().to_array())
+}
+
 /// How linear colours become 8-bit values.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]

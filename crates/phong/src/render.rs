@@ -176,7 +176,7 @@ impl Renderer {
         let mut samples = std::mem::take(&mut self.samples);
         let done = render_with(self, scene, &big, &mut samples);
         if done.is_ok() {
-            *image = downsample(&samples, k, options.encoding);
+            downsample(&samples, k, options.encoding, image);
         }
         self.samples = samples;
         done
@@ -268,10 +268,8 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
 
     let shader = shader(transformed, setups, options, &light, options.encoding.encode(scene.background));
     let (w, h) = (width as usize, height as usize);
-    // Every byte is written below (each tile shades or fills all its pixels), so a buffer
-    // of the right size is reused as it is.
-    let mut data = std::mem::take(&mut image.data);
-    data.resize(w * h * 3, 0);
+    // Each tile shades or fills all its pixels.
+    let mut data = reuse_buffer(image, w * h * 3);
     // One band of tiles per task, a contiguous slice of the image; within a band each tile
     // is a task too (rayon steals), so a few heavy tiles do not hold a whole band back. Tiles
     // shade straight into the image, through their rows' slices of the band (a tile-sized
@@ -320,14 +318,22 @@ pub(crate) fn tile_rows(band: &mut [u8], w: usize, tiles_x: usize) -> Vec<Vec<&m
     tiles
 }
 
-/// Each `k x k` block of `samples` to one pixel: the mean of its linear 8-bit values, rounded
-/// (or, for sRGB, the mean encoded), rows in parallel.
-fn downsample(samples: &Image, k: u32, encoding: Encoding) -> Image {
+/// `image`'s buffer resized to `len` bytes, its old contents kept: for a caller that writes
+/// every byte, so a frame of the same size needs no fresh (or zeroed) memory.
+fn reuse_buffer(image: &mut Image, len: usize) -> Vec<u8> {
+    let mut data = std::mem::take(&mut image.data);
+    data.resize(len, 0);
+    data
+}
+
+/// Each `k x k` block of `samples` to one pixel of `out`: the mean of its linear 8-bit
+/// values, rounded (or, for sRGB, the mean encoded), rows in parallel.
+fn downsample(samples: &Image, k: u32, encoding: Encoding, out: &mut Image) {
     let (k, sw) = (k as usize, samples.width as usize);
     let (width, height) = (samples.width / k as u32, samples.height / k as u32);
     let w = width as usize;
     let n = (k * k) as u32;
-    let mut data = vec![0u8; w * height as usize * 3];
+    let mut data = reuse_buffer(out, w * height as usize * 3);
     data.par_chunks_mut(w * 3).enumerate().for_each(|(y, row)| {
         let mut sums = vec![0u32; w * 3];
         for sy in y * k..(y + 1) * k {
@@ -351,5 +357,5 @@ fn downsample(samples: &Image, k: u32, encoding: Encoding) -> Image {
             out.copy_from_slice(&rgb);
         }
     });
-    Image { width, height, data }
+    *out = Image { width, height, data };
 }

@@ -163,15 +163,10 @@ pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Tar
                 if c[0] & c[1] & c[2] != 0 {
                     continue; // wholly outside one plane
                 }
-                if c[0] | c[1] | c[2] == 0 {
-                    out.extend(setup_one(t.map(|v| screen[v as usize]), prim, u32::MAX, &target));
-                    continue;
-                }
-                let p = t.map(|v| clip[v as usize]);
-                match clip_triangle(p, c) {
-                    Clipped::Inside => {
-                        out.extend(setup_one(p.map(|p| Screen::of(p, &target)), prim, u32::MAX, &target))
-                    }
+                // Inside every plane (nearly all triangles): no clip-space positions needed.
+                let inside = c[0] | c[1] | c[2] == 0;
+                match if inside { Clipped::Inside } else { clip_triangle(t.map(|v| clip[v as usize]), c) } {
+                    Clipped::Inside => out.extend(setup_one(t.map(|v| screen[v as usize]), prim, u32::MAX, &target)),
                     Clipped::Outside => {}
                     Clipped::Polygon(poly) => {
                         for k in 1..poly.len() - 1 {

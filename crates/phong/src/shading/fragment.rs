@@ -7,7 +7,7 @@
 
 use super::illumination::{illuminate_x8, Vec3x8};
 use super::{ShadingModel, SpecularModel};
-use crate::color::{srgb_from_linear, Encoding};
+use crate::color::{srgb_from_linear, to_rgb8_x8, Encoding};
 use crate::light::Light;
 use crate::raster::{Plane, Setups, Visibility, EMPTY, TILE};
 use crate::shading::vertex::Transformed;
@@ -122,9 +122,9 @@ fn gouraud_run(out: &mut [u8], p: &RunPlanes, [c0, d1, d2]: [crate::color::Rgb; 
         let (b1, b2) = p.at_x8(i);
         let channel = |k: usize| {
             let c = splat(c0[k]) + splat(d1[k]) * b1 + splat(d2[k]) * b2;
-            (c.fast_max(f32x8::ZERO).fast_min(f32x8::ONE) * splat(255.0) + splat(0.5)).fast_trunc_int().to_array()
+            c.fast_max(f32x8::ZERO).fast_min(f32x8::ONE)
         };
-        let (r, g, b) = (channel(0), channel(1), channel(2));
+        let [r, g, b] = to_rgb8_x8([channel(0), channel(1), channel(2)]);
         for k in 0..(n - i).min(8) {
             out[3 * (i + k)..3 * (i + k) + 3].copy_from_slice(&[r[k] as u8, g[k] as u8, b[k] as u8]);
         }
@@ -166,11 +166,10 @@ const ROW_SHIFT: u32 = 8;
 
 impl Shader<'_> {
     /// Shades the tile at `(x0, y0)` whose rows are `rows` (each `w` RGB pixels, straight in
-    /// the image), from its visibility `vis`. An empty list of triangles (`vis` unused) gives
-    /// the background.
+    /// the image), from its visibility `vis`.
     pub(crate) fn shade_tile(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
         let t = self.transformed;
-        let background = self.background.repeat(TILE);
+        let background = self.background_row();
         batch.len = 0;
         for y in 0..rows.len() {
             let w = rows[y].len() / 3;
@@ -272,9 +271,14 @@ impl Shader<'_> {
         }
     }
 
+    /// A tile row of background pixels.
+    fn background_row(&self) -> [u8; 3 * TILE] {
+        std::array::from_fn(|i| self.background[i % 3])
+    }
+
     /// Fills a tile's rows with the background.
     pub(crate) fn fill_background(&self, rows: &mut [&mut [u8]]) {
-        let background = self.background.repeat(TILE);
+        let background = self.background_row();
         for row in rows {
             row.copy_from_slice(&background[..row.len()]);
         }
@@ -294,8 +298,7 @@ impl Shader<'_> {
         if self.encoding == Encoding::Srgb {
             c = c.map(|c| f32x8::from(c.to_array().map(srgb_from_linear)));
         }
-        // round(255 c), c already in [0, 1]: as color::to_rgb8, eight at a time.
-        let q = c.map(|c| (c * f32x8::splat(255.0) + f32x8::splat(0.5)).fast_trunc_int().to_array());
+        let q = to_rgb8_x8(c);
         for (i, &pixel) in b.pixel[..b.len.min(8)].iter().enumerate() {
             let (y, x) = ((pixel >> ROW_SHIFT) as usize, (pixel & ((1 << ROW_SHIFT) - 1)) as usize);
             rows[y][3 * x..3 * x + 3].copy_from_slice(&[q[0][i] as u8, q[1][i] as u8, q[2][i] as u8]);

@@ -80,9 +80,10 @@ pub(crate) fn illuminate_x8(p: Vec3x8, n: Vec3x8, light: &Light, m: &Material, s
         SpecularModel::Blinn => dot8(n, normalize8([l[0] + v[0], l[1] + v[1], l[2] + v[2]])),
     };
     let s = f32x8::splat(m.shininess);
-    let zero_pow = if m.shininess == 0.0 { f32x8::ONE } else { f32x8::ZERO }; // pow(0, 0) = 1
-                                                                              // The power only where some lane needs it: no lane lit with a positive cosine (away
-                                                                              // from the highlight, most of a surface) takes the blends' other sides, exactly.
+    // pow(0, 0) = 1
+    let zero_pow = if m.shininess == 0.0 { f32x8::ONE } else { f32x8::ZERO };
+    // The power only where some lane needs it: no lane lit with a positive cosine (away from
+    // the highlight, most of a surface) takes the blends' other sides, exactly.
     let positive = cos.cmp_gt(f32x8::ZERO);
     let highlight = if (positive & lit).any() { positive.blend(cos.pow_f32x8(s), zero_pow) } else { zero_pow };
     let highlight = lit.blend(highlight, f32x8::ZERO);

@@ -159,8 +159,7 @@ fn light_faces(mesh: &Mesh, view: &Mat4, nm: &Mat3, lit: &Lighting<'_>, into: &m
             let c = illuminate_x8(p, n, light, m, specular);
             // Branching once, outside the loop (see `Shader::shade_tile` on speculated powf).
             if encoding == Encoding::Linear {
-                // round(255 c), c already in [0, 1]: as color::to_rgb8, eight at a time.
-                let q = c.map(|c| (c * f32x8::splat(255.0) + f32x8::splat(0.5)).fast_trunc_int().to_array());
+                let q = crate::color::to_rgb8_x8(c);
                 for (k, o) in out.iter_mut().enumerate() {
                     *o = [q[0][k] as u8, q[1][k] as u8, q[2][k] as u8];
                 }
