@@ -98,23 +98,43 @@ impl RunPlanes {
         let inv = 1.0 / (self.den + self.dx[0] * fx);
         ((self.n1 + self.dx[1] * fx) * inv, (self.n2 + self.dx[2] * fx) * inv)
     }
+}
+
+/// [`RunPlanes`] in lanes, splatted once per run from values in registers. (Splatting from
+/// the struct in memory, LLVM loaded four of its 4-byte fields with one 16-byte load just
+/// after storing them one by one: a failed store forward on every run, 18% of the 1080p
+/// Gouraud sphere's shading time in `perf`.)
+struct WidePlanes {
+    fx0: f32x8,
+    den: f32x8,
+    n1: f32x8,
+    n2: f32x8,
+    dx: [f32x8; 3],
+}
+
+impl WidePlanes {
+    #[inline]
+    fn new(fx0: f32, den: f32, n1: f32, n2: f32, dx: [f32; 3]) -> Self {
+        let splat = f32x8::splat;
+        // fx0, k and i are whole numbers below 2^24, so (fx0 + k) + i is exactly fx0 + i + k.
+        let fx0 = splat(fx0) + f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+        Self { fx0, den: splat(den), n1: splat(n1), n2: splat(n2), dx: dx.map(splat) }
+    }
 
     /// [`RunPlanes::at`] for the pixels `i .. i + 8`: the same operations in the same order,
     /// so the same values.
     #[inline]
     fn at_x8(&self, i: usize) -> (f32x8, f32x8) {
-        let splat = f32x8::splat;
-        // fx0 and i are whole numbers, so (fx0 + i) + k is exactly fx0 + (i + k).
-        let fx = splat(self.fx0 + i as f32) + f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
-        let inv = f32x8::ONE / (splat(self.den) + splat(self.dx[0]) * fx);
-        ((splat(self.n1) + splat(self.dx[1]) * fx) * inv, (splat(self.n2) + splat(self.dx[2]) * fx) * inv)
+        let fx = self.fx0 + f32x8::splat(i as f32);
+        let inv = f32x8::ONE / (self.den + self.dx[0] * fx);
+        ((self.n1 + self.dx[1] * fx) * inv, (self.n2 + self.dx[2] * fx) * inv)
     }
 }
 
 /// Gouraud's colours along a run, eight pixels at a time: the same operations in the same
 /// order as `to_rgb8(c0 + d1 b1 + d2 b2)` per pixel, so the same bytes. (1080p sphere, one
 /// thread: the scalar loop was a third of the frame.)
-fn gouraud_run(out: &mut [u8], p: &RunPlanes, [c0, d1, d2]: [crate::color::Rgb; 3]) {
+fn gouraud_run(out: &mut [u8], p: &WidePlanes, [c0, d1, d2]: [crate::color::Rgb; 3]) {
     let n = out.len() / 3;
     let splat = f32x8::splat;
     let mut i = 0;
@@ -200,14 +220,16 @@ impl Shader<'_> {
                 let fx0 = (x0 + x as i32 - s.bounds[0]) as f32;
                 let tri = t.triangles[prim].map(|v| v as usize);
                 // b1 and b2 of the run's pixels, in the (possibly clipped) piece.
-                let planes = RunPlanes { fx0, den, n1, n2, dx: [s.den.dx, s.num[0].dx, s.num[1].dx] };
+                let dx = [s.den.dx, s.num[0].dx, s.num[1].dx];
+                let planes = RunPlanes { fx0, den, n1, n2, dx };
+                let wide = WidePlanes::new(fx0, den, n1, n2, dx);
                 let weights = (0..end - x).map(|i| planes.at(i));
                 if self.shading == ShadingModel::Gouraud {
                     let [c0, d1, d2] = self.setups.corners(id, s, tri.map(|v| t.vertex_color[v]));
                     // Two paths, not a match per pixel: LLVM would evaluate the sRGB branch's
                     // powf for every pixel and select (1080p Gouraud: 17 -> 26 ms).
                     if self.encoding == Encoding::Linear {
-                        gouraud_run(&mut rows[y][run], &planes, [c0, d1, d2]);
+                        gouraud_run(&mut rows[y][run], &wide, [c0, d1, d2]);
                     } else {
                         for ((b1, b2), rgb) in weights.zip(rows[y][run].chunks_exact_mut(3)) {
                             rgb.copy_from_slice(&self.encoding.encode(c0 + d1 * b1 + d2 * b2));
@@ -232,7 +254,7 @@ impl Shader<'_> {
                             }
                         }
                     } else {
-                        self.phong_run(batch, rows, &planes, end - x, pixel, [p0, p1, p2], [q0, q1, q2]);
+                        self.phong_run(batch, rows, &wide, end - x, pixel, [p0, p1, p2], [q0, q1, q2]);
                     }
                 }
                 x = end;
@@ -251,7 +273,7 @@ impl Shader<'_> {
         &self,
         batch: &mut Batch,
         rows: &mut [&mut [u8]],
-        planes: &RunPlanes,
+        planes: &WidePlanes,
         n: usize,
         pixel: u32,
         p: [glam::Vec3; 3],
