@@ -109,12 +109,11 @@ fn floor_div(n: i64, d: i64) -> i64 {
 /// edge when `A x + B >= 0`, with `B` growing by a fixed step per row. Kept as the exact
 /// quotient and remainder `B = q d + r` (`d = |A|`, `0 <= r < d`), so moving to the next row
 /// is two additions and a compare, and the span ends are exact with no division per row
-/// (three 64-bit divisions per row took half of this stage's instructions).
+/// (three 64-bit divisions per row took half of this stage's instructions). Only 64-bit
+/// fields: with an `i8` among them, LLVM copied the struct's padding in overlapping 4-byte
+/// moves that failed to forward (2.7% of the raster's `perf` samples on one `mov`).
 #[derive(Clone, Copy)]
 struct EdgeWalk {
-    /// `+1`: the edge bounds the span on the left (`x >= -q`); `-1`: on the right (`x <= q`);
-    /// `0`: horizontal (`q >= 0` keeps the whole row).
-    side: i8,
     d: i64,
     q: i64,
     r: i64,
@@ -133,7 +132,7 @@ impl EdgeWalk {
         let step = i64::from(s.b[k]) * ONE;
         let d = big_a.abs().max(1);
         let (q, step_q) = (floor_div(big_b, d), floor_div(step, d));
-        Self { side: big_a.signum() as i8, d, q, r: big_b - q * d, step_q, step_r: step - step_q * d }
+        Self { d, q, r: big_b - q * d, step_q, step_r: step - step_q * d }
     }
 
     #[inline]
@@ -248,8 +247,9 @@ pub(crate) fn rasterize_tile<'a>(
             continue;
         }
         let mut edges = [EdgeWalk::new(s, 0, by0), EdgeWalk::new(s, 1, by0), EdgeWalk::new(s, 2, by0)];
-        // Which edges bound the span on the left, which on the right, decided once.
-        let (left, right, flat) = (edges.map(|e| e.side == 1), edges.map(|e| e.side == -1), edges.map(|e| e.side == 0));
+        // Which edges bound the span on the left (`x >= -q`), which on the right (`x <= q`),
+        // and which are horizontal (`q >= 0` keeps the whole row), decided once.
+        let (left, right, flat) = (s.a.map(|a| a > 0), s.a.map(|a| a < 0), s.a.map(|a| a == 0));
         for py in by0..=by1 {
             let (mut lo, mut hi) = (i64::from(bx0), i64::from(bx1));
             let mut empty = false;
