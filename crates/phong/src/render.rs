@@ -267,6 +267,7 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     let (setups, bins) = (&*setups_out, &*bins_out);
 
     let shader = shader(transformed, setups, options, &light, options.encoding.encode(scene.background));
+    let label = shader.label();
     let (w, h) = (width as usize, height as usize);
     // Each tile shades or fills all its pixels.
     let mut data = reuse_buffer(image, w * h * 3);
@@ -284,7 +285,7 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
                 // centred mesh are empty).
                 if !bins.is_empty(t) {
                     let (x0, tw, th) = ((tx * TILE) as i32, rows[0].len() as i32 / 3, rows.len() as i32);
-                    rasterize_tile(vis, setups, bins.lists(t), x0, y0 as i32, tw, th);
+                    rasterize_tile(vis, setups, bins.lists(t), x0, y0 as i32, tw, th, &label);
                     shader.shade_tile(vis, batch, x0, y0 as i32, &mut rows);
                 } else {
                     shader.fill_background(&mut rows);

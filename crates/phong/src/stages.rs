@@ -77,9 +77,11 @@ impl<'a> Stages<'a> {
             self.tiles = (0..n).map(|_| Visibility::new()).collect();
         }
         let mut tiles = std::mem::take(&mut self.tiles);
+        let shader = shader(&self.transformed, &self.setups, &self.options, &self.inputs.light, self.background);
+        let label = shader.label();
         tiles.par_iter_mut().enumerate().for_each(|(t, vis)| {
             let (x0, y0, w, h) = self.tile(t);
-            rasterize_tile(vis, &self.setups, self.bins.lists(t), x0, y0, w, h);
+            rasterize_tile(vis, &self.setups, self.bins.lists(t), x0, y0, w, h, &label);
         });
         self.tiles = tiles;
     }

@@ -15,8 +15,10 @@ mod rasterize;
 mod setup;
 
 pub(crate) use bin::Bins;
+#[cfg(test)]
+pub(crate) use rasterize::by_id;
 pub(crate) use rasterize::{rasterize_tile, Visibility, EMPTY};
-pub(crate) use setup::{setup_triangles, Plane, Setups, Target, MAX_TRIANGLES, NO_WALK};
+pub(crate) use setup::{setup_triangles, Plane, Setup, Setups, Target, MAX_TRIANGLES, NO_WALK};
 
 /// Which faces to skip. A front face is counter-clockwise in normalised device coordinates.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Deserialize)]

@@ -15,7 +15,8 @@ use wide::{f32x8, CmpLt};
 pub(crate) const EMPTY: u32 = u32::MAX;
 
 /// A tile's visibility buffer, row-major with a stride of `TILE`: per pixel, the window
-/// depth of the nearest fragment so far and the index of its setup. The depth test is
+/// depth of the nearest fragment so far and a label of its setup (its index, or for flat
+/// shading its colour: see [`rasterize_tile`]). The depth test is
 /// `z < depth` (LESS): triangles arrive in draw order, so at equal depth the earlier one stays.
 /// Two arrays of 32-bit lanes, so a span tests eight pixels with one compare: SSE2 has no
 /// 64-bit integer minimum, which a packed `depth << 32 | id` word would need. (Alone, this
@@ -220,6 +221,9 @@ fn two_edges(vis: &mut Visibility, s: &Setup, index: u32, [bx0, by0, bx1, by1]: 
 
 /// Rasterises the setups in `lists` (ids into `setups`, in draw order, list after list) over
 /// the tile whose top-left pixel is `(x0, y0)` and whose size is `w x h` (at most `TILE`).
+/// Each pixel keeps `label(id, setup)` of its nearest setup: the id itself, or
+/// whatever else the shading needs of the triangle (never [`EMPTY`]).
+#[expect(clippy::too_many_arguments, reason = "a tile's place and size, its lists, and the label")]
 pub(crate) fn rasterize_tile<'a>(
     vis: &mut Visibility,
     setups: &Setups,
@@ -228,10 +232,12 @@ pub(crate) fn rasterize_tile<'a>(
     y0: i32,
     w: i32,
     h: i32,
+    label: impl Fn(u32, &Setup) -> u32,
 ) {
     vis.clear();
-    for &index in lists.into_iter().flatten() {
-        let s = setups.get(index);
+    for &id in lists.into_iter().flatten() {
+        let s = setups.get(id);
+        let index = label(id, s);
         let by0 = s.bounds[1].max(y0);
         let by1 = s.bounds[3].min(y0 + h - 1);
         let (bx0, bx1) = (s.bounds[0].max(x0), s.bounds[2].min(x0 + w - 1));
@@ -271,6 +277,12 @@ pub(crate) fn rasterize_tile<'a>(
             span(vis, start, (sx1 - sx0 + 1) as usize, z_row, s.z.dx, (sx0 - s.bounds[0]) as f32, index);
         }
     }
+}
+
+/// The label that keeps the setup's id (for tests; the renderer's is `Shader::label`).
+#[cfg(test)]
+pub(crate) fn by_id(id: u32, _: &Setup) -> u32 {
+    id
 }
 
 #[cfg(test)]

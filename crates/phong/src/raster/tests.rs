@@ -1,7 +1,7 @@
 //! Properties of the rasteriser, checked on the real stages (clip, setup, bin, rasterise):
 //! triangles that share edges cover every pixel exactly once, with or without clipping.
 
-use super::{rasterize_tile, setup_triangles, Bins, Cull, Setups, Target, Visibility, EMPTY, TILE};
+use super::{by_id, rasterize_tile, setup_triangles, Bins, Cull, Setups, Target, Visibility, EMPTY, TILE};
 
 fn setups_of(clip: &[Vec4], triangles: &[[u32; 3]], t: Target) -> Setups {
     let mut s = Setups::default();
@@ -37,7 +37,7 @@ fn coverage(clip: &[Vec4], triangles: &[[u32; 3]], w: u32, h: u32) -> Vec<u32> {
         let (x0, y0) = ((ti % bins.tiles_x * TILE) as i32, (ti / bins.tiles_x * TILE) as i32);
         let (tw, th) = ((w as i32 - x0).min(TILE as i32), (h as i32 - y0).min(TILE as i32));
         for &s in bins.lists(ti).flatten() {
-            rasterize_tile(&mut vis, &setups, [&[s][..]], x0, y0, tw, th);
+            rasterize_tile(&mut vis, &setups, [&[s][..]], x0, y0, tw, th, by_id);
             for y in 0..th {
                 for x in 0..tw {
                     if vis.id((y as usize) * TILE + x as usize) != EMPTY {

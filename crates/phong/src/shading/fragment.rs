@@ -9,7 +9,7 @@ use super::illumination::{illuminate_x8, Vec3x8};
 use super::{ShadingModel, SpecularModel};
 use crate::color::{srgb_from_linear, to_rgb8_x8, Encoding};
 use crate::light::Light;
-use crate::raster::{Plane, Setups, Visibility, EMPTY, TILE};
+use crate::raster::{Plane, Setup, Setups, Visibility, EMPTY, TILE};
 use crate::shading::vertex::Transformed;
 use wide::{f32x8, i32x8, CmpEq};
 
@@ -152,13 +152,6 @@ fn gouraud_run(out: &mut [u8], p: &WidePlanes, [c0, d1, d2]: [crate::color::Rgb;
     }
 }
 
-#[inline]
-fn fill(run: &mut [u8], rgb: [u8; 3]) {
-    for px in run.chunks_exact_mut(3) {
-        px.copy_from_slice(&rgb);
-    }
-}
-
 /// The end of the run of `id` that starts at `start`: the first `x` in `start + 1 ..= w` with
 /// `ids[x] != id` (or `w`), comparing eight ids at a time. `ids` reaches at least 8 past `w`.
 /// (Scanning one id at a time cost as much as shading the 1080p flat sphere.)
@@ -184,10 +177,31 @@ const SHORT_RUN: usize = 2;
 /// A batch pixel's place in the tile: row in the high bits, column (below `TILE`) in the low.
 const ROW_SHIFT: u32 = 8;
 
+/// An RGB colour as the rasteriser's label of a flat-shaded triangle: `0x00bbggrr`, never
+/// [`EMPTY`].
+#[inline]
+fn pack([r, g, b]: [u8; 3]) -> u32 {
+    u32::from_le_bytes([r, g, b, 0])
+}
+
 impl Shader<'_> {
+    /// What the rasteriser keeps per pixel for this shading (see `rasterize_tile`): the
+    /// setup's id, or for flat shading the face's colour, packed. Flat shading then needs
+    /// no runs or lookups, only a store per pixel. (1080p flat sphere, one thread, best of 5
+    /// alternating medians: 14.5 -> 12.6 ms, for only 86 -> 82 M instructions: the run ends
+    /// were mispredicted branches.)
+    pub(crate) fn label(&self) -> impl Fn(u32, &Setup) -> u32 + '_ {
+        let flat = self.shading == ShadingModel::Flat;
+        move |id, s| if flat { pack(self.transformed.face_rgb8[s.prim as usize]) } else { id }
+    }
+
     /// Shades the tile at `(x0, y0)` whose rows are `rows` (each `w` RGB pixels, straight in
-    /// the image), from its visibility `vis`.
+    /// the image), from its visibility `vis`, labelled by [`Shader::label`].
     pub(crate) fn shade_tile(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
+        if self.shading == ShadingModel::Flat {
+            self.shade_flat(vis, rows);
+            return;
+        }
         let t = self.transformed;
         let background = self.background_row();
         batch.len = 0;
@@ -209,11 +223,6 @@ impl Shader<'_> {
                 }
                 let s = self.setups.get(id);
                 let prim = s.prim as usize;
-                if self.shading == ShadingModel::Flat {
-                    fill(&mut rows[y][run], t.face_rgb8[prim]);
-                    x = end;
-                    continue;
-                }
                 let fy = (y0 + y as i32 - s.bounds[1]) as f32;
                 let row_of = |p: &Plane| p.at + p.dy * fy;
                 let (den, n1, n2) = (row_of(&s.den), row_of(&s.num[0]), row_of(&s.num[1]));
@@ -290,6 +299,23 @@ impl Shader<'_> {
                 self.light_batch(batch, rows);
             }
             i += 8;
+        }
+    }
+
+    /// Flat shading's tile: each pixel's label is its colour, packed, or [`EMPTY`].
+    fn shade_flat(&self, vis: &Visibility, rows: &mut [&mut [u8]]) {
+        let background = pack(self.background);
+        for (y, row) in rows.iter_mut().enumerate() {
+            let w = row.len() / 3;
+            let (last, labels) = vis.id[y * TILE..y * TILE + w].split_last().expect("a tile row has a pixel");
+            // Four bytes per pixel, left to right: a pixel's fourth byte is its right
+            // neighbour's first, written next. The last pixel writes three.
+            for (x, &c) in labels.iter().enumerate() {
+                let c = if c == EMPTY { background } else { c };
+                row[3 * x..3 * x + 4].copy_from_slice(&c.to_le_bytes());
+            }
+            let c = if *last == EMPTY { background } else { *last };
+            row[3 * (w - 1)..].copy_from_slice(&c.to_le_bytes()[..3]);
         }
     }
 
