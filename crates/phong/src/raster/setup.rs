@@ -231,6 +231,10 @@ fn round_to_i64(v: f32) -> i64 {
     (v + 0.5f32.copysign(v)) as i64
 }
 
+/// Always inlined: called, it took its vertices through memory, and a 16-byte load of them
+/// across two of the caller's 16-byte stores failed to forward (16% of its `perf` samples on
+/// the 100k torus; 20.1 -> 19.2 ms per frame at 512x512 on one thread).
+#[inline(always)]
 fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target) -> Option<Setup> {
     let Target { width, height, cull, barycentrics } = *target;
     let s = v.map(|v| (i64::from(v.x), i64::from(v.y)));
