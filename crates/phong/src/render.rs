@@ -277,21 +277,20 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     // buffer and its copy cost 5% of the 1080p flat sphere).
     data.par_chunks_mut(TILE * w * 3).enumerate().for_each(|(ty, band)| {
         let (y0, tiles) = (ty * TILE, tile_rows(band, w, bins.tiles_x));
-        tiles.into_par_iter().enumerate().for_each_init(
-            || (Visibility::new(), Batch::new()),
-            |(vis, batch), (tx, mut rows)| {
-                let t = ty * bins.tiles_x + tx;
-                // Nothing here: no clearing, rasterising or shading (at 1080p most tiles of a
-                // centred mesh are empty).
-                if !bins.is_empty(t) {
-                    let (x0, tw, th) = ((tx * TILE) as i32, rows[0].len() as i32 / 3, rows.len() as i32);
-                    rasterize_tile(vis, setups, bins.lists(t), x0, y0 as i32, tw, th, &label);
-                    shader.shade_tile(vis, batch, x0, y0 as i32, &mut rows);
-                } else {
-                    shader.fill_background(&mut rows);
-                }
-            },
-        );
+        tiles.into_par_iter().enumerate().for_each(|(tx, mut rows)| {
+            let t = ty * bins.tiles_x + tx;
+            // Nothing here: no clearing, rasterising or shading (at 1080p most tiles of a
+            // centred mesh are empty).
+            if bins.is_empty(t) {
+                shader.fill_background(&mut rows);
+                return;
+            }
+            TILE_BUFFERS.with_borrow_mut(|(vis, batch)| {
+                let (x0, tw, th) = ((tx * TILE) as i32, rows[0].len() as i32 / 3, rows.len() as i32);
+                rasterize_tile(vis, setups, bins.lists(t), x0, y0 as i32, tw, th, &label);
+                shader.shade_tile(vis, batch, x0, y0 as i32, &mut rows);
+            });
+        });
     });
     *stats = FrameStats {
         vertex: vertex_done - start,
@@ -302,6 +301,17 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     };
     *image = Image { width, height, data };
     Ok(())
+}
+
+thread_local! {
+    /// Each thread's tile buffers, kept from tile to tile and frame to frame. (Made per rayon
+    /// job with `for_each_init`, they were 34 to 86 fresh 32 KB buffers a frame, filled and
+    /// then cleared again, on the 1080p sphere with 2 threads. Frame times moved within
+    /// noise, -3% to +2%; a drawn frame now allocates only what its sizes need.)
+    /// Rasterising and shading a tile start no parallel work, so a thread never borrows its
+    /// buffers twice.
+    static TILE_BUFFERS: std::cell::RefCell<(Visibility, Batch)> =
+        std::cell::RefCell::new((Visibility::new(), Batch::new()));
 }
 
 /// A band of tile rows (`TILE` image rows of `w` RGB pixels, or fewer at the bottom) cut
