@@ -185,9 +185,9 @@ fn small_triangle(vis: &mut Visibility, s: &Setup, index: u32, [bx0, by0, bx1, b
     }
 }
 
-/// Writes `s` over the pixel candidates `[x0, y0, x1, y1]`, at most eight columns, testing
-/// every candidate of a row at once: the three edge values in `i32` lanes, one addition
-/// each per row, no divisions and no branches. Returns `false`, having written nothing,
+/// Writes `s` over the pixel candidates `[x0, y0, x1, y1]`, at most `8 G` columns, testing
+/// eight candidates of a row at once: the three edge values in `i32` lanes, one addition
+/// each per row, no divisions and no branches (`G`, fixed, unrolls a row's groups). Returns `false`, having written nothing,
 /// when an edge value over the block might not fit in an `i32` (a long edge far from the
 /// block); the caller then walks the edges.
 ///
@@ -195,46 +195,61 @@ fn small_triangle(vis: &mut Visibility, s: &Setup, index: u32, [bx0, by0, bx1, b
 /// 100k torus at 1080p 36.7 -> 32.0 ms, 20k sphere at 512x512 5.4 -> 4.7 ms (flat). Tried
 /// before the pixel-by-pixel path too, it runs more instructions than that path (torus at
 /// 512x512: 111 -> 127 M per frame) but mispredicts no branch: torus at 512x512 19.6 -> 18.0
-/// ms flat and 19.5 -> 17.3 ms Gouraud. Two groups of eight for up to 16 columns gained 6% on
-/// the 1080p flat sphere, lost 1% on the Gouraud one, and was left out.
+/// ms flat and 19.5 -> 17.3 ms Gouraud. Two groups of eight, for 9 to 16 columns, run more
+/// instructions than the walk (1080p Gouraud sphere: 108 -> 111 M) and still gain 1-7% on
+/// the 1080p sphere and torus (best of 9 alternating medians, 2 threads).
 #[inline]
-fn narrow(vis: &mut Visibility, s: &Setup, index: u32, [bx0, by0, bx1, by1]: [i32; 4], x0: i32, y0: i32) -> bool {
+fn narrow<const G: usize>(
+    vis: &mut Visibility,
+    s: &Setup,
+    index: u32,
+    [bx0, by0, bx1, by1]: [i32; 4],
+    x0: i32,
+    y0: i32,
+) -> bool {
     let (fx, fy) = (i64::from(bx0) * ONE + ONE / 2, i64::from(by0) * ONE + ONE / 2);
     let rows = i64::from(by1 - by0);
     let mut e = [0i32; 3];
-    let mut lanes = [i32x8::ZERO; 3];
+    let mut lanes = [[i32x8::ZERO; 3]; G];
     let mut down = [0i32; 3];
     for k in 0..3 {
         let first = i64::from(s.a[k]) * fx + i64::from(s.b[k]) * fy + s.c[k];
         // One pixel right, one row down.
         let (a, b) = (i64::from(s.a[k]) * ONE, i64::from(s.b[k]) * ONE);
         // The largest value over the block, with room for the last row's step.
-        if first.abs() + 7 * a.abs() + (rows + 1) * b.abs() >= i64::from(i32::MAX) {
+        if first.abs() + (8 * G as i64 - 1) * a.abs() + (rows + 1) * b.abs() >= i64::from(i32::MAX) {
             return false;
         }
         e[k] = first as i32;
         let a = a as i32;
-        lanes[k] = i32x8::from([0, a, 2 * a, 3 * a, 4 * a, 5 * a, 6 * a, 7 * a]);
+        for (g, lanes) in lanes.iter_mut().enumerate() {
+            let a0 = 8 * g as i32 * a;
+            lanes[k] = i32x8::from([0, a, 2 * a, 3 * a, 4 * a, 5 * a, 6 * a, 7 * a]) + i32x8::splat(a0);
+        }
         down[k] = b as i32;
     }
-    let columns = LANES_BELOW[(bx1 - bx0 + 1) as usize];
-    let dz_fx = f32x8::splat(s.z.dx)
-        * (f32x8::splat((bx0 - s.bounds[0]) as f32) + f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]));
+    let cols = (bx1 - bx0 + 1) as usize;
+    let columns: [f32x8; G] = std::array::from_fn(|g| LANES_BELOW[cols.saturating_sub(8 * g).min(8)]);
+    let fx = f32x8::splat((bx0 - s.bounds[0]) as f32) + f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+    let dz_fx: [f32x8; G] = std::array::from_fn(|g| f32x8::splat(s.z.dx) * (fx + f32x8::splat(8.0 * g as f32)));
     let id = f32x8::splat(f32::from_bits(index));
     for py in by0..=by1 {
-        let at = ((py - y0) as usize) * TILE + (bx0 - x0) as usize;
-        let [e0, e1, e2] = [0, 1, 2].map(|k| i32x8::splat(e[k]) + lanes[k]);
-        // All three non-negative: the sign bit of their OR is clear.
-        let inside = (e0 | e1 | e2).cmp_gt(i32x8::splat(-1)).to_array().map(|m| f32::from_bits(m as u32));
-        let z_row = s.z.at + s.z.dy * (py - s.bounds[1]) as f32;
-        let z = (f32x8::splat(z_row) + dz_fx).fast_max(f32x8::ZERO);
-        let depth: &mut [f32; 8] = (&mut vis.depth[at..at + 8]).try_into().unwrap();
-        let ids: &mut [u32; 8] = (&mut vis.id[at..at + 8]).try_into().unwrap();
-        let old = f32x8::from(*depth);
-        let nearer = z.cmp_lt(old) & f32x8::from(inside) & columns;
-        *depth = nearer.blend(z, old).to_array();
-        let old_ids = f32x8::from(ids.map(f32::from_bits));
-        *ids = nearer.blend(id, old_ids).to_array().map(f32::to_bits);
+        let row = ((py - y0) as usize) * TILE + (bx0 - x0) as usize;
+        let z_row = f32x8::splat(s.z.at + s.z.dy * (py - s.bounds[1]) as f32);
+        for g in 0..G {
+            let at = row + 8 * g;
+            let [e0, e1, e2] = [0, 1, 2].map(|k| i32x8::splat(e[k]) + lanes[g][k]);
+            // All three non-negative: the sign bit of their OR is clear.
+            let inside = (e0 | e1 | e2).cmp_gt(i32x8::splat(-1)).to_array().map(|m| f32::from_bits(m as u32));
+            let z = (z_row + dz_fx[g]).fast_max(f32x8::ZERO);
+            let depth: &mut [f32; 8] = (&mut vis.depth[at..at + 8]).try_into().unwrap();
+            let ids: &mut [u32; 8] = (&mut vis.id[at..at + 8]).try_into().unwrap();
+            let old = f32x8::from(*depth);
+            let nearer = z.cmp_lt(old) & f32x8::from(inside) & columns[g];
+            *depth = nearer.blend(z, old).to_array();
+            let old_ids = f32x8::from(ids.map(f32::from_bits));
+            *ids = nearer.blend(id, old_ids).to_array().map(f32::to_bits);
+        }
         for k in 0..3 {
             e[k] += down[k];
         }
@@ -302,7 +317,11 @@ pub(crate) fn rasterize_tile<'a>(
         if by0 > by1 || bx0 > bx1 {
             continue;
         }
-        if bx1 - bx0 < 8 && narrow(vis, s, index, [bx0, by0, bx1, by1], x0, y0) {
+        let block = [bx0, by0, bx1, by1];
+        if bx1 - bx0 < 8 && narrow::<1>(vis, s, index, block, x0, y0) {
+            continue;
+        }
+        if bx1 - bx0 < 16 && narrow::<2>(vis, s, index, block, x0, y0) {
             continue;
         }
         if (by1 - by0 + 1) * (bx1 - bx0 + 1) <= SMALL {
