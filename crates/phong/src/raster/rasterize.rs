@@ -146,45 +146,6 @@ impl EdgeWalk {
     }
 }
 
-/// Triangles covering at most this many pixel candidates in a tile, and too wide for
-/// [`narrow`], are tested pixel by pixel: walking edges costs six divisions per triangle up
-/// front, which dominated for the one- to four-pixel triangles of a 100k-triangle mesh at
-/// 512x512 (torus: 186 -> 155 M instructions per frame, with outcodes per vertex, before
-/// `narrow` took most of them).
-const SMALL: i32 = 12;
-
-/// Writes `s` over the pixel candidates `[x0, y0, x1, y1]` testing each centre directly:
-/// edge values at the first centre, then one addition per edge per step.
-#[inline]
-fn small_triangle(vis: &mut Visibility, s: &Setup, index: u32, [bx0, by0, bx1, by1]: [i32; 4], x0: i32, y0: i32) {
-    let (fx, fy) = (i64::from(bx0) * ONE + ONE / 2, i64::from(by0) * ONE + ONE / 2);
-    let a = s.a.map(|a| i64::from(a) * ONE);
-    let b = s.b.map(|b| i64::from(b) * ONE);
-    let mut row_e = [0, 1, 2].map(|k| i64::from(s.a[k]) * fx + i64::from(s.b[k]) * fy + s.c[k]);
-    let z_x0 = (bx0 - s.bounds[0]) as f32;
-    for py in by0..=by1 {
-        let row = ((py - y0) as usize) * TILE + (bx0 - x0) as usize;
-        let z_row = s.z.at + s.z.dy * (py - s.bounds[1]) as f32;
-        let mut e = row_e;
-        for i in 0..=(bx1 - bx0) as usize {
-            if (e[0] | e[1] | e[2]) >= 0 {
-                // All three non-negative: the sign bit of their OR is clear.
-                let z = (z_row + s.z.dx * (z_x0 + i as f32)).max(0.0);
-                if z < vis.depth[row + i] {
-                    vis.depth[row + i] = z;
-                    vis.id[row + i] = index;
-                }
-            }
-            for k in 0..3 {
-                e[k] += a[k];
-            }
-        }
-        for k in 0..3 {
-            row_e[k] += b[k];
-        }
-    }
-}
-
 /// Writes `s` over the pixel candidates `[x0, y0, x1, y1]`, at most `8 G` columns, testing
 /// eight candidates of a row at once: the three edge values in `i32` lanes, one addition
 /// each per row, no divisions and no branches (`G`, fixed, unrolls a row's groups). Returns `false`, having written nothing,
@@ -192,10 +153,10 @@ fn small_triangle(vis: &mut Visibility, s: &Setup, index: u32, [bx0, by0, bx1, b
 /// block); the caller then walks the edges.
 ///
 /// Measured on one thread, best of 5 alternating medians. Instead of walking these edges:
-/// 100k torus at 1080p 36.7 -> 32.0 ms, 20k sphere at 512x512 5.4 -> 4.7 ms (flat). Tried
-/// before the pixel-by-pixel path too, it runs more instructions than that path (torus at
-/// 512x512: 111 -> 127 M per frame) but mispredicts no branch: torus at 512x512 19.6 -> 18.0
-/// ms flat and 19.5 -> 17.3 ms Gouraud. Two groups of eight, for 9 to 16 columns, run more
+/// 100k torus at 1080p 36.7 -> 32.0 ms, 20k sphere at 512x512 5.4 -> 4.7 ms (flat). Instead
+/// of testing triangles of a dozen candidates or fewer pixel by pixel (the path it replaced),
+/// it runs more instructions (torus at 512x512: 111 -> 127 M per frame) but mispredicts no
+/// branch: torus at 512x512 19.6 -> 18.0 ms flat and 19.5 -> 17.3 ms Gouraud. Two groups of eight, for 9 to 16 columns, run more
 /// instructions than the walk (1080p Gouraud sphere: 108 -> 111 M) and still gain 1-7% on
 /// the 1080p sphere and torus (best of 9 alternating medians, 2 threads).
 #[inline]
@@ -322,10 +283,6 @@ pub(crate) fn rasterize_tile<'a>(
             continue;
         }
         if bx1 - bx0 < 16 && narrow::<2>(vis, s, index, block, x0, y0) {
-            continue;
-        }
-        if (by1 - by0 + 1) * (bx1 - bx0 + 1) <= SMALL {
-            small_triangle(vis, s, index, [bx0, by0, bx1, by1], x0, y0);
             continue;
         }
         if s.long != NO_WALK {

@@ -89,14 +89,23 @@ fn jittered_grid(rng: &mut Rng, n: usize, w: u32, h: u32) -> (Vec<Vec4>, Vec<[u3
 #[test]
 fn shared_edges_cover_every_pixel_exactly_once() {
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
-    // Coarse grids take the edge-walking path, fine ones (cells of a pixel or two) the
-    // pixel-by-pixel path for small triangles, narrow ones the 8-column blocks; the 8 x 16384
-    // image's triangles are narrow but so tall that their edge values overflow i32 and they
-    // are walked instead. (Jitter stays below half a cell, so no triangle folds over its
-    // neighbour, even with the snapping.)
-    for (w, h, n) in
-        [(64, 64, 7), (97, 61, 13), (200, 130, 40), (1, 1, 3), (5, 300, 9), (64, 64, 60), (90, 70, 64), (8, 16384, 3)]
-    {
+    // Coarse grids (cells of 16 pixels or more: 256 x 256 / 5, 300 x 200 / 3) take the
+    // edge-walking paths, the others the blocks of 8 or 16 columns; the 8 x 16384 image's
+    // triangles are narrow but so tall that their edge values overflow i32 and they are walked
+    // instead. (Jitter stays below half a cell, so no triangle folds over its neighbour, even
+    // with the snapping.)
+    for (w, h, n) in [
+        (64, 64, 7),
+        (97, 61, 13),
+        (200, 130, 40),
+        (1, 1, 3),
+        (5, 300, 9),
+        (64, 64, 60),
+        (90, 70, 64),
+        (8, 16384, 3),
+        (256, 256, 5),
+        (300, 200, 3),
+    ] {
         let (clip, tris) = jittered_grid(&mut rng, n, w, h);
         let count = coverage(&clip, &tris, w, h);
         let wrong: Vec<usize> = (0..count.len()).filter(|&i| count[i] != 1).collect();
