@@ -2,6 +2,7 @@
 """phong against OpenGL on Mesa's llvmpipe (shared/peers/gl_ref.py), side by side.
 
   python3 scripts/bench-vs-llvmpipe.py [--frames 30] [--reps 3] [--threads 2] [--quick]
+                                       [--phong BIN]
 
 The issue's matrix: {sphere:128x80, torus:256x196} x {512x512, 1920x1080} x
 {flat, gouraud, phong} x {phong, blinn specular}, on the exact meshes gl_ref.py writes
@@ -9,7 +10,8 @@ The issue's matrix: {sphere:128x80, torus:256x196} x {512x512, 1920x1080} x
 back to back, case by case (alternating, so load on this shared machine hits both alike);
 the table keeps each side's lowest median ms/frame over the reps and prints the ratio
 phong / llvmpipe. Needs the peers installed (bash ../shared/peers/setup.sh) and a release
-build (cargo build --release). --quick: phong specular only, 1 rep.
+build (cargo build --release). --quick: phong specular only, 1 rep. --phong: another phong
+binary (for example one built with RUSTFLAGS="-C target-cpu=native").
 """
 import argparse
 import json
@@ -33,6 +35,7 @@ def main():
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--threads", default="2")
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--phong", default=PHONG, help="the phong binary (default: target/release/phong)")
     a = ap.parse_args()
     reps = 1 if a.quick else a.reps
     speculars = ["phong"] if a.quick else ["phong", "blinn"]
@@ -53,7 +56,7 @@ def main():
             common = ["--size", s, "--shading", sh, "--specular", sp, "--frames", str(a.frames)]
             gl = last_json(subprocess.run([sys.executable, "gl_ref.py", "--mesh", meshes[m], *common],
                                           cwd=PEERS, env=env, check=True, capture_output=True, text=True).stdout)
-            ph = last_json(subprocess.run([PHONG, "bench", meshes[m], *common, "--threads", a.threads, "--json"],
+            ph = last_json(subprocess.run([a.phong, "bench", meshes[m], *common, "--threads", a.threads, "--json"],
                                           check=True, capture_output=True, text=True).stdout)
             g, p = best.get(case, (float("inf"), float("inf")))
             best[case] = (min(g, gl["ms_median"]), min(p, ph["ms_median"]))

@@ -15,6 +15,13 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 fn main() -> ExitCode {
+    if let Some(missing) = missing_cpu_features() {
+        eprintln!(
+            "phong: error: this phong was built for a CPU with {missing} (RUSTFLAGS=\"-C target-cpu=...\"), \
+             which this one lacks; build it here with `cargo build --release`"
+        );
+        return ExitCode::FAILURE;
+    }
     let cli = args::Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
@@ -23,6 +30,26 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// The instruction sets this binary was compiled to use that the CPU running it lacks. A
+/// build for its own machine's CPU (`-C target-cpu=native`, 20-25% faster frames; README,
+/// "Speed") copied to an older one would otherwise die of an illegal instruction mid-frame.
+fn missing_cpu_features() -> Option<String> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        macro_rules! missing {
+            ($($feature:tt),*) => {
+                [$((cfg!(target_feature = $feature) && !std::arch::is_x86_feature_detected!($feature)).then_some($feature)),*]
+            };
+        }
+        let missing: Vec<&str> =
+            missing!("sse4.1", "sse4.2", "avx", "avx2", "fma", "bmi2", "avx512f").into_iter().flatten().collect();
+        if !missing.is_empty() {
+            return Some(missing.join(", "));
+        }
+    }
+    None
 }
 
 fn set_threads(threads: Option<u16>) -> Result<()> {
