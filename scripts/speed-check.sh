@@ -3,7 +3,8 @@
 #   scripts/speed-check.sh same OLD NEW
 #       renders the benchmark matrix on the gl_ref.py meshes (2 meshes x 2 sizes x 3 shadings
 #       x 2 speculars), plus a teapot, a near-clipped torus, an odd-sized cube and an sRGB
-#       flat teapot, with both binaries, and says which images differ in any byte.
+#       flat teapot and a flat two-object scene, with both binaries, and says which images
+#       differ in any byte.
 #   scripts/speed-check.sh count BIN MESH SIZE SHADING
 #       instructions per frame (valgrind's callgrind, one thread): deterministic, so a 2%
 #       change shows where timings on this shared machine drift by 10-30%. The difference
@@ -35,6 +36,7 @@ snap() { # BIN DIR
   "$bin" render torus:48x24 --size 256x256 --material ruby --eye 0,0.2,0.6 -o "$out/nearclip.png" -q
   "$bin" render cube --shading gouraud --eye 2,2,3 --size 97x61 -o "$out/cube.png" -q
   "$bin" render teapot --shading flat --srgb -o "$out/srgb.png" -q
+  "$bin" render "$root/examples/two-teapots.toml" --shading flat -o "$out/two-teapots.png" -q
 }
 
 case "${1:-}" in
