@@ -65,27 +65,36 @@ const LANES_BELOW: [f32x8; 9] = {
     masks
 };
 
+/// Each lane's offset from the group's first pixel.
+const LANE: f32x8 = f32x8::new([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+
+/// The depth test of eight pixels from `at`, the lanes of `covered` only: where `z` is
+/// nearer, it and `id` (a label's bits in float lanes: blends move bits, they do no
+/// arithmetic) replace what the buffer held. Lanes outside `covered` are read and written
+/// back unchanged.
+#[inline]
+fn test8(vis: &mut Visibility, at: usize, z: f32x8, covered: f32x8, id: f32x8) {
+    let depth: &mut [f32; 8] = (&mut vis.depth[at..at + 8]).try_into().unwrap();
+    let ids: &mut [u32; 8] = (&mut vis.id[at..at + 8]).try_into().unwrap();
+    let old = f32x8::from(*depth);
+    let nearer = z.cmp_lt(old) & covered;
+    *depth = nearer.blend(z, old).to_array();
+    let old_ids = f32x8::from(ids.map(f32::from_bits));
+    *ids = nearer.blend(id, old_ids).to_array().map(f32::to_bits);
+}
+
 /// Depth-tests the pixels `start .. start + len` of `vis` against the plane `z_row + dz fx`,
 /// `fx = fx0, fx0 + 1, ...` (clamped at 0: depth never goes below the near plane), writing
 /// `index` where it is nearer: eight lanes at a time, the last group masked.
 #[inline]
 fn span(vis: &mut Visibility, start: usize, len: usize, z_row: f32, dz: f32, fx0: f32, index: u32) {
-    let lanes = f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
     let (z_row, dz) = (f32x8::splat(z_row), f32x8::splat(dz));
-    // The ids ride in float lanes as bit patterns: blends move bits, they do no arithmetic.
     let id = f32x8::splat(f32::from_bits(index));
     let mut i = 0;
     while i < len {
-        let at = start + i;
-        let depth: &mut [f32; 8] = (&mut vis.depth[at..at + 8]).try_into().unwrap();
-        let ids: &mut [u32; 8] = (&mut vis.id[at..at + 8]).try_into().unwrap();
-        let fx = f32x8::splat(fx0 + i as f32) + lanes;
+        let fx = f32x8::splat(fx0 + i as f32) + LANE;
         let z = (z_row + dz * fx).fast_max(f32x8::ZERO);
-        let old = f32x8::from(*depth);
-        let nearer = z.cmp_lt(old) & LANES_BELOW[(len - i).min(8)];
-        *depth = nearer.blend(z, old).to_array();
-        let old_ids = f32x8::from(ids.map(f32::from_bits));
-        *ids = nearer.blend(id, old_ids).to_array().map(f32::to_bits);
+        test8(vis, start + i, z, LANES_BELOW[(len - i).min(8)], id);
         i += 8;
     }
 }
@@ -148,17 +157,18 @@ impl EdgeWalk {
 
 /// Writes `s` over the pixel candidates `[x0, y0, x1, y1]`, at most `8 G` columns, testing
 /// eight candidates of a row at once: the three edge values in `i32` lanes, one addition
-/// each per row, no divisions and no branches (`G`, fixed, unrolls a row's groups). Returns `false`, having written nothing,
-/// when an edge value over the block might not fit in an `i32` (a long edge far from the
-/// block); the caller then walks the edges.
+/// each per row, no divisions and no branches (`G`, fixed, unrolls a row's groups). Returns
+/// `false`, having written nothing, when an edge value over the block might not fit in an
+/// `i32` (a long edge far from the block); the caller then walks the edges.
 ///
 /// Measured on one thread, best of 5 alternating medians. Instead of walking these edges:
 /// 100k torus at 1080p 36.7 -> 32.0 ms, 20k sphere at 512x512 5.4 -> 4.7 ms (flat). Instead
 /// of testing triangles of a dozen candidates or fewer pixel by pixel (the path it replaced),
 /// it runs more instructions (torus at 512x512: 111 -> 127 M per frame) but mispredicts no
-/// branch: torus at 512x512 19.6 -> 18.0 ms flat and 19.5 -> 17.3 ms Gouraud. Two groups of eight, for 9 to 16 columns, run more
-/// instructions than the walk (1080p Gouraud sphere: 108 -> 111 M) and still gain 1-7% on
-/// the 1080p sphere and torus (best of 9 alternating medians, 2 threads).
+/// branch: torus at 512x512 19.6 -> 18.0 ms flat and 19.5 -> 17.3 ms Gouraud. Two groups of
+/// eight, for 9 to 16 columns, run more instructions than the walk (1080p Gouraud sphere:
+/// 108 -> 111 M) and still gain 1-7% on the 1080p sphere and torus (best of 9 alternating
+/// medians, 2 threads); three, for up to 24, lost 2-3%.
 #[inline]
 fn narrow<const G: usize>(
     vis: &mut Visibility,
@@ -191,7 +201,7 @@ fn narrow<const G: usize>(
     }
     let cols = (bx1 - bx0 + 1) as usize;
     let columns: [f32x8; G] = std::array::from_fn(|g| LANES_BELOW[cols.saturating_sub(8 * g).min(8)]);
-    let fx = f32x8::splat((bx0 - s.bounds[0]) as f32) + f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+    let fx = f32x8::splat((bx0 - s.bounds[0]) as f32) + LANE;
     let dz_fx: [f32x8; G] = std::array::from_fn(|g| f32x8::splat(s.z.dx) * (fx + f32x8::splat(8.0 * g as f32)));
     let id = f32x8::splat(f32::from_bits(index));
     for py in by0..=by1 {
@@ -203,13 +213,7 @@ fn narrow<const G: usize>(
             // All three non-negative: the sign bit of their OR is clear.
             let inside = (e0 | e1 | e2).cmp_gt(i32x8::splat(-1)).to_array().map(|m| f32::from_bits(m as u32));
             let z = (z_row + dz_fx[g]).fast_max(f32x8::ZERO);
-            let depth: &mut [f32; 8] = (&mut vis.depth[at..at + 8]).try_into().unwrap();
-            let ids: &mut [u32; 8] = (&mut vis.id[at..at + 8]).try_into().unwrap();
-            let old = f32x8::from(*depth);
-            let nearer = z.cmp_lt(old) & f32x8::from(inside) & columns[g];
-            *depth = nearer.blend(z, old).to_array();
-            let old_ids = f32x8::from(ids.map(f32::from_bits));
-            *ids = nearer.blend(id, old_ids).to_array().map(f32::to_bits);
+            test8(vis, at, z, f32x8::from(inside) & columns[g], id);
         }
         for k in 0..3 {
             e[k] += down[k];
@@ -271,18 +275,20 @@ pub(crate) fn rasterize_tile<'a>(
     vis.clear();
     for &id in lists.into_iter().flatten() {
         let s = setups.get(id);
-        let index = label(id, s);
         let by0 = s.bounds[1].max(y0);
         let by1 = s.bounds[3].min(y0 + h - 1);
         let (bx0, bx1) = (s.bounds[0].max(x0), s.bounds[2].min(x0 + w - 1));
         if by0 > by1 || bx0 > bx1 {
             continue;
         }
+        let index = label(id, s);
         let block = [bx0, by0, bx1, by1];
-        if bx1 - bx0 < 8 && narrow::<1>(vis, s, index, block, x0, y0) {
-            continue;
-        }
-        if bx1 - bx0 < 16 && narrow::<2>(vis, s, index, block, x0, y0) {
+        let done = match bx1 - bx0 {
+            0..8 => narrow::<1>(vis, s, index, block, x0, y0),
+            8..16 => narrow::<2>(vis, s, index, block, x0, y0),
+            _ => false,
+        };
+        if done {
             continue;
         }
         if s.long != NO_WALK {

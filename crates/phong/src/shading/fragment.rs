@@ -305,17 +305,16 @@ impl Shader<'_> {
     /// Flat shading's tile: each pixel's label is its colour, packed, or [`EMPTY`].
     fn shade_flat(&self, vis: &Visibility, rows: &mut [&mut [u8]]) {
         let background = pack(self.background);
+        let color = |label: u32| (if label == EMPTY { background } else { label }).to_le_bytes();
         for (y, row) in rows.iter_mut().enumerate() {
             let w = row.len() / 3;
-            let (last, labels) = vis.id[y * TILE..y * TILE + w].split_last().expect("a tile row has a pixel");
+            let (&last, labels) = vis.id[y * TILE..y * TILE + w].split_last().expect("a tile row has a pixel");
             // Four bytes per pixel, left to right: a pixel's fourth byte is its right
             // neighbour's first, written next. The last pixel writes three.
-            for (x, &c) in labels.iter().enumerate() {
-                let c = if c == EMPTY { background } else { c };
-                row[3 * x..3 * x + 4].copy_from_slice(&c.to_le_bytes());
+            for (x, &label) in labels.iter().enumerate() {
+                row[3 * x..3 * x + 4].copy_from_slice(&color(label));
             }
-            let c = if *last == EMPTY { background } else { *last };
-            row[3 * (w - 1)..].copy_from_slice(&c.to_le_bytes()[..3]);
+            row[3 * (w - 1)..].copy_from_slice(&color(last)[..3]);
         }
     }
 
