@@ -33,7 +33,7 @@ fn main() -> ExitCode {
 }
 
 /// The instruction sets this binary was compiled to use that the CPU running it lacks. A
-/// build for its own machine's CPU (`-C target-cpu=native`, 20-25% faster frames; README,
+/// build for its own machine's CPU (`-C target-cpu=native`, 18-26% faster frames; README,
 /// "Speed") copied to an older one would otherwise die of an illegal instruction mid-frame.
 fn missing_cpu_features() -> Option<String> {
     #[cfg(target_arch = "x86_64")]
