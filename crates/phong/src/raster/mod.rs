@@ -17,7 +17,9 @@ mod setup;
 pub(crate) use bin::Bins;
 #[cfg(test)]
 pub(crate) use rasterize::by_id;
-pub(crate) use rasterize::{rasterize_tile, Visibility, EMPTY};
+#[cfg(test)]
+pub(crate) use rasterize::EMPTY;
+pub(crate) use rasterize::{rasterize_tile, Visibility};
 pub(crate) use setup::{setup_triangles, Plane, Setup, Setups, Target, MAX_TRIANGLES, NO_WALK};
 
 /// Which faces to skip. A front face is counter-clockwise in normalised device coordinates.

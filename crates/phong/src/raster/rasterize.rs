@@ -2,6 +2,12 @@
 //! test LESS, the first drawn wins ties). No shading here: shading runs once per visible
 //! pixel afterwards, however much overdraw the mesh has.
 //!
+//! Front faces are drawn first, then back faces, each in draw order. The result is the same
+//! as drawing them all in draw order, because a pixel keeps the least (depth, draw order) and
+//! the second pass breaks depth ties by draw order. Between the passes each 8 x 8 block
+//! records its farthest depth, and a back face nearer nowhere in its blocks is skipped: on a
+//! closed mesh seen from outside, nearly all of them.
+//!
 //! Each row of a triangle is one span: the three edge functions are solved for the first and
 //! last covered pixel centre with exact integer division, so the per-pixel loop is only the
 //! depth test. (Measured on the 20k-triangle sphere at 1920x1080: per-pixel edge tests over
@@ -9,22 +15,27 @@
 
 use super::setup::{Setup, Setups};
 use super::{NO_WALK, ONE, TILE};
-use wide::{f32x8, i32x8, CmpGt, CmpLt};
+use wide::{f32x8, i32x8, CmpEq, CmpGt, CmpLt};
 
 /// Marks a pixel no triangle covers.
 pub(crate) const EMPTY: u32 = u32::MAX;
 
 /// A tile's visibility buffer, row-major with a stride of `TILE`: per pixel, the window
-/// depth of the nearest fragment so far and a label of its setup (its index, or for flat
-/// shading its colour: see [`rasterize_tile`]). The depth test is
-/// `z < depth` (LESS): triangles arrive in draw order, so at equal depth the earlier one stays.
+/// depth of the nearest fragment so far and its triangle's slot, the place of the triangle
+/// among those that touch the tile, in draw order. Per slot, `labels` keeps what the
+/// shading wants of the triangle (its setup's id, or for flat shading its colour: see
+/// [`rasterize_tile`]). The depth test is `z < depth` (LESS), and at equal depth the smaller
+/// slot, drawn earlier, stays.
 /// Two arrays of 32-bit lanes, so a span tests eight pixels with one compare: SSE2 has no
-/// 64-bit integer minimum, which a packed `depth << 32 | id` word would need. (Alone, this
+/// 64-bit integer minimum, which a packed `depth << 32 | slot` word would need. (Alone, this
 /// gained little, 24.6 -> 23.9 ms of tiles for the 1080p Gouraud sphere on one thread: rows,
 /// not pixels, were the cost; see `two_edges`.)
 pub(crate) struct Visibility {
     pub depth: Vec<f32>,
-    pub id: Vec<u32>,
+    pub slot: Vec<u32>,
+    pub labels: Vec<u32>,
+    /// Back faces held for the second pass: their slot and setup id.
+    backs: Vec<(u32, u32)>,
 }
 
 /// Lanes of slack after the last row: a span's last group of eight may reach past its row's
@@ -33,18 +44,25 @@ const SLACK: usize = 8;
 
 impl Visibility {
     pub(crate) fn new() -> Self {
-        Self { depth: vec![1.0; TILE * TILE + SLACK], id: vec![EMPTY; TILE * TILE + SLACK] }
+        Self {
+            depth: vec![1.0; TILE * TILE + SLACK],
+            slot: vec![EMPTY; TILE * TILE + SLACK],
+            labels: Vec::new(),
+            backs: Vec::new(),
+        }
     }
 
     fn clear(&mut self) {
         self.depth.fill(1.0); // the far plane
-        self.id.fill(EMPTY);
+        self.slot.fill(EMPTY);
+        self.labels.clear();
+        self.backs.clear();
     }
 
-    /// The index of the setup visible at `at`, or [`EMPTY`].
+    /// The label of the triangle visible at `at`, or [`EMPTY`].
     #[cfg(test)]
-    pub(crate) fn id(&self, at: usize) -> u32 {
-        self.id[at]
+    pub(crate) fn label(&self, at: usize) -> u32 {
+        self.labels.get(self.slot[at] as usize).copied().unwrap_or(EMPTY)
     }
 }
 
@@ -69,32 +87,41 @@ const LANES_BELOW: [f32x8; 9] = {
 const LANE: f32x8 = f32x8::new([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
 
 /// The depth test of eight pixels from `at`, the lanes of `covered` only: where `z` is
-/// nearer, it and `id` (a label's bits in float lanes: blends move bits, they do no
-/// arithmetic) replace what the buffer held. Lanes outside `covered` are read and written
-/// back unchanged.
+/// nearer, it and `slot` replace what the buffer held. Lanes outside `covered` are read and
+/// written back unchanged. With `TIE` (the back faces' pass, drawn after front faces that may
+/// come later in draw order), `z` also wins at equal depth where `slot` is smaller.
 #[inline]
-fn test8(vis: &mut Visibility, at: usize, z: f32x8, covered: f32x8, id: f32x8) {
+fn test8<const TIE: bool>(vis: &mut Visibility, at: usize, z: f32x8, covered: f32x8, slot: u32) {
     let depth: &mut [f32; 8] = (&mut vis.depth[at..at + 8]).try_into().unwrap();
-    let ids: &mut [u32; 8] = (&mut vis.id[at..at + 8]).try_into().unwrap();
+    let slots: &mut [u32; 8] = (&mut vis.slot[at..at + 8]).try_into().unwrap();
     let old = f32x8::from(*depth);
-    let nearer = z.cmp_lt(old) & covered;
+    let mut nearer = z.cmp_lt(old);
+    if TIE {
+        // Unsigned order through signed compares: flip the sign bits. A pixel at depth 1
+        // (the far plane) is still empty: an [`EMPTY`] slot is no triangle to beat.
+        let flip = |v: u32| (v ^ 0x8000_0000) as i32;
+        let earlier = i32x8::splat(flip(slot)).cmp_lt(i32x8::from(slots.map(flip)));
+        let earlier = f32x8::from(earlier.to_array().map(|m| f32::from_bits(m as u32)));
+        nearer |= z.cmp_eq(old) & old.cmp_lt(f32x8::ONE) & earlier;
+    }
+    let nearer = nearer & covered;
     *depth = nearer.blend(z, old).to_array();
-    let old_ids = f32x8::from(ids.map(f32::from_bits));
-    *ids = nearer.blend(id, old_ids).to_array().map(f32::to_bits);
+    // Slots as float lanes' bits: blends move bits, they do no arithmetic.
+    let old_slots = f32x8::from(slots.map(f32::from_bits));
+    *slots = nearer.blend(f32x8::splat(f32::from_bits(slot)), old_slots).to_array().map(f32::to_bits);
 }
 
 /// Depth-tests the pixels `start .. start + len` of `vis` against the plane `z_row + dz fx`,
 /// `fx = fx0, fx0 + 1, ...` (clamped at 0: depth never goes below the near plane), writing
-/// `index` where it is nearer: eight lanes at a time, the last group masked.
+/// `slot` where it is nearer: eight lanes at a time, the last group masked.
 #[inline]
-fn span(vis: &mut Visibility, start: usize, len: usize, z_row: f32, dz: f32, fx0: f32, index: u32) {
+fn span<const TIE: bool>(vis: &mut Visibility, start: usize, len: usize, z_row: f32, dz: f32, fx0: f32, slot: u32) {
     let (z_row, dz) = (f32x8::splat(z_row), f32x8::splat(dz));
-    let id = f32x8::splat(f32::from_bits(index));
     let mut i = 0;
     while i < len {
         let fx = f32x8::splat(fx0 + i as f32) + LANE;
         let z = (z_row + dz * fx).fast_max(f32x8::ZERO);
-        test8(vis, start + i, z, LANES_BELOW[(len - i).min(8)], id);
+        test8::<TIE>(vis, start + i, z, LANES_BELOW[(len - i).min(8)], slot);
         i += 8;
     }
 }
@@ -170,10 +197,10 @@ impl EdgeWalk {
 /// 108 -> 111 M) and still gain 1-7% on the 1080p sphere and torus (best of 9 alternating
 /// medians, 2 threads); three, for up to 24, lost 2-3%.
 #[inline]
-fn narrow<const G: usize>(
+fn narrow<const G: usize, const TIE: bool>(
     vis: &mut Visibility,
     s: &Setup,
-    index: u32,
+    slot: u32,
     [bx0, by0, bx1, by1]: [i32; 4],
     x0: i32,
     y0: i32,
@@ -203,7 +230,6 @@ fn narrow<const G: usize>(
     let columns: [f32x8; G] = std::array::from_fn(|g| LANES_BELOW[cols.saturating_sub(8 * g).min(8)]);
     let fx = f32x8::splat((bx0 - s.bounds[0]) as f32) + LANE;
     let dz_fx: [f32x8; G] = std::array::from_fn(|g| f32x8::splat(s.z.dx) * (fx + f32x8::splat(8.0 * g as f32)));
-    let id = f32x8::splat(f32::from_bits(index));
     for py in by0..=by1 {
         let row = ((py - y0) as usize) * TILE + (bx0 - x0) as usize;
         let z_row = f32x8::splat(s.z.at + s.z.dy * (py - s.bounds[1]) as f32);
@@ -213,7 +239,7 @@ fn narrow<const G: usize>(
             // All three non-negative: the sign bit of their OR is clear.
             let inside = (e0 | e1 | e2).cmp_gt(i32x8::splat(-1)).to_array().map(|m| f32::from_bits(m as u32));
             let z = (z_row + dz_fx[g]).fast_max(f32x8::ZERO);
-            test8(vis, at, z, f32x8::from(inside) & columns[g], id);
+            test8::<TIE>(vis, at, z, f32x8::from(inside) & columns[g], slot);
         }
         for k in 0..3 {
             e[k] += down[k];
@@ -228,7 +254,14 @@ fn narrow<const G: usize>(
 /// the bounding edges row by row. 1080p flat sphere, one thread, with the 8-wide spans: tiles
 /// 16.4 -> 13.7 ms, median of 5 alternating runs.)
 #[inline]
-fn two_edges(vis: &mut Visibility, s: &Setup, index: u32, [bx0, by0, bx1, by1]: [i32; 4], x0: i32, y0: i32) {
+fn two_edges<const TIE: bool>(
+    vis: &mut Visibility,
+    s: &Setup,
+    slot: u32,
+    [bx0, by0, bx1, by1]: [i32; 4],
+    x0: i32,
+    y0: i32,
+) {
     let mut long = EdgeWalk::new(s, usize::from(s.long), by0);
     let halves = [(s.short[0], by0, by1.min(s.split - 1)), (s.short[1], by0.max(s.split), by1)];
     for (short, first, last) in halves {
@@ -251,7 +284,15 @@ fn two_edges(vis: &mut Visibility, s: &Setup, index: u32, [bx0, by0, bx1, by1]: 
             let row = ((py - y0) as usize) * TILE;
             let z_row = s.z.at + s.z.dy * (py - s.bounds[1]) as f32;
             let len = (hi - lo + 1) as usize;
-            span(vis, row + (lo as i32 - x0) as usize, len, z_row, s.z.dx, (lo as i32 - s.bounds[0]) as f32, index);
+            span::<TIE>(
+                vis,
+                row + (lo as i32 - x0) as usize,
+                len,
+                z_row,
+                s.z.dx,
+                (lo as i32 - s.bounds[0]) as f32,
+                slot,
+            );
         }
         long = if s.long_left { left } else { right };
     }
@@ -259,8 +300,8 @@ fn two_edges(vis: &mut Visibility, s: &Setup, index: u32, [bx0, by0, bx1, by1]: 
 
 /// Rasterises the setups in `lists` (ids into `setups`, in draw order, list after list) over
 /// the tile whose top-left pixel is `(x0, y0)` and whose size is `w x h` (at most `TILE`).
-/// Each pixel keeps `label(id, setup)` of its nearest setup: the id itself, or
-/// whatever else the shading needs of the triangle (never [`EMPTY`]).
+/// Each pixel keeps the slot of its nearest setup, and each slot `label(id, setup)`: the id
+/// itself, or whatever else the shading needs of the triangle (never [`EMPTY`]).
 #[expect(clippy::too_many_arguments, reason = "a tile's place and size, its lists, and the label")]
 pub(crate) fn rasterize_tile<'a>(
     vis: &mut Visibility,
@@ -273,53 +314,139 @@ pub(crate) fn rasterize_tile<'a>(
     label: impl Fn(u32, &Setup) -> u32,
 ) {
     vis.clear();
+    let tile = [x0, y0, x0 + w - 1, y0 + h - 1];
+    let mut drawn = false;
     for &id in lists.into_iter().flatten() {
         let s = setups.get(id);
-        let by0 = s.bounds[1].max(y0);
-        let by1 = s.bounds[3].min(y0 + h - 1);
-        let (bx0, bx1) = (s.bounds[0].max(x0), s.bounds[2].min(x0 + w - 1));
-        if by0 > by1 || bx0 > bx1 {
-            continue;
-        }
-        let index = label(id, s);
-        let block = [bx0, by0, bx1, by1];
-        let done = match bx1 - bx0 {
-            0..8 => narrow::<1>(vis, s, index, block, x0, y0),
-            8..16 => narrow::<2>(vis, s, index, block, x0, y0),
-            _ => false,
-        };
-        if done {
-            continue;
-        }
-        if s.long != NO_WALK {
-            two_edges(vis, s, index, [bx0, by0, bx1, by1], x0, y0);
-            continue;
-        }
-        let mut edges = [EdgeWalk::new(s, 0, by0), EdgeWalk::new(s, 1, by0), EdgeWalk::new(s, 2, by0)];
-        // Which edges bound the span on the left (`x >= -q`), which on the right (`x <= q`),
-        // and which are horizontal (`q >= 0` keeps the whole row), decided once.
-        let (left, right, flat) = (s.a.map(|a| a > 0), s.a.map(|a| a < 0), s.a.map(|a| a == 0));
-        for py in by0..=by1 {
-            let (mut lo, mut hi) = (i64::from(bx0), i64::from(bx1));
-            let mut empty = false;
-            for k in 0..3 {
-                let q = edges[k].q;
-                lo = if left[k] { lo.max(-q) } else { lo };
-                hi = if right[k] { hi.min(q) } else { hi };
-                empty |= flat[k] && q < 0;
-                edges[k].next_row();
-            }
-            if empty || lo > hi {
-                continue;
-            }
-            let (sx0, sx1) = (lo as i32, hi as i32);
-            let row = ((py - y0) as usize) * TILE;
-            let fy = (py - s.bounds[1]) as f32;
-            let z_row = s.z.at + s.z.dy * fy;
-            let start = row + (sx0 - x0) as usize;
-            span(vis, start, (sx1 - sx0 + 1) as usize, z_row, s.z.dx, (sx0 - s.bounds[0]) as f32, index);
+        let Some(block) = candidates(s, tile) else { continue };
+        let slot = vis.labels.len() as u32;
+        vis.labels.push(label(id, s));
+        if !s.front {
+            vis.backs.push((slot, id));
+        } else {
+            drawn = true;
+            draw::<false>(vis, s, slot, block, x0, y0);
         }
     }
+    let backs = std::mem::take(&mut vis.backs);
+    if !drawn {
+        // Nothing drawn yet: the back faces in draw order are the whole tile.
+        for &(slot, id) in &backs {
+            let s = setups.get(id);
+            draw::<false>(vis, s, slot, candidates(s, tile).expect("it touched the tile"), x0, y0);
+        }
+    } else if !backs.is_empty() {
+        let farthest = block_max(&vis.depth);
+        for &(slot, id) in &backs {
+            let s = setups.get(id);
+            let block = candidates(s, tile).expect("it touched the tile");
+            if nearest(s, block) > farthest_over(&farthest, block, x0, y0) {
+                continue; // behind everything drawn wherever it could be
+            }
+            draw::<true>(vis, s, slot, block, x0, y0);
+        }
+    }
+    vis.backs = backs;
+}
+
+/// The pixel candidates of `s` in `tile` (both `[x0, y0, x1, y1]`, inclusive), if any.
+#[inline]
+fn candidates(s: &Setup, tile: [i32; 4]) -> Option<[i32; 4]> {
+    let (bx0, by0) = (s.bounds[0].max(tile[0]), s.bounds[1].max(tile[1]));
+    let (bx1, by1) = (s.bounds[2].min(tile[2]), s.bounds[3].min(tile[3]));
+    (bx0 <= bx1 && by0 <= by1).then_some([bx0, by0, bx1, by1])
+}
+
+/// Writes `s` over its pixel candidates `block` (see [`test8`] for `TIE`).
+#[inline]
+fn draw<const TIE: bool>(vis: &mut Visibility, s: &Setup, slot: u32, block: [i32; 4], x0: i32, y0: i32) {
+    let [bx0, by0, bx1, by1] = block;
+    let done = match bx1 - bx0 {
+        0..8 => narrow::<1, TIE>(vis, s, slot, block, x0, y0),
+        8..16 => narrow::<2, TIE>(vis, s, slot, block, x0, y0),
+        _ => false,
+    };
+    if done {
+        return;
+    }
+    if s.long != NO_WALK {
+        two_edges::<TIE>(vis, s, slot, block, x0, y0);
+        return;
+    }
+    let mut edges = [EdgeWalk::new(s, 0, by0), EdgeWalk::new(s, 1, by0), EdgeWalk::new(s, 2, by0)];
+    // Which edges bound the span on the left (`x >= -q`), which on the right (`x <= q`),
+    // and which are horizontal (`q >= 0` keeps the whole row), decided once.
+    let (left, right, flat) = (s.a.map(|a| a > 0), s.a.map(|a| a < 0), s.a.map(|a| a == 0));
+    for py in by0..=by1 {
+        let (mut lo, mut hi) = (i64::from(bx0), i64::from(bx1));
+        let mut empty = false;
+        for k in 0..3 {
+            let q = edges[k].q;
+            lo = if left[k] { lo.max(-q) } else { lo };
+            hi = if right[k] { hi.min(q) } else { hi };
+            empty |= flat[k] && q < 0;
+            edges[k].next_row();
+        }
+        if empty || lo > hi {
+            continue;
+        }
+        let (sx0, sx1) = (lo as i32, hi as i32);
+        let row = ((py - y0) as usize) * TILE;
+        let fy = (py - s.bounds[1]) as f32;
+        let z_row = s.z.at + s.z.dy * fy;
+        let start = row + (sx0 - x0) as usize;
+        span::<TIE>(vis, start, (sx1 - sx0 + 1) as usize, z_row, s.z.dx, (sx0 - s.bounds[0]) as f32, slot);
+    }
+}
+
+/// Blocks of `HIZ x HIZ` pixels keep their farthest depth between the two passes.
+const HIZ: usize = 8;
+const HIZ_BLOCKS: usize = TILE / HIZ;
+
+/// The farthest depth in each `HIZ x HIZ` block of a tile's depths (row-major blocks). Pixels
+/// past the image's edge keep the cleared 1.
+fn block_max(depth: &[f32]) -> [f32; HIZ_BLOCKS * HIZ_BLOCKS] {
+    let mut out = [0.0; HIZ_BLOCKS * HIZ_BLOCKS];
+    for (by, out) in out.chunks_exact_mut(HIZ_BLOCKS).enumerate() {
+        let mut m = [f32x8::ZERO; HIZ_BLOCKS];
+        for y in by * HIZ..(by + 1) * HIZ {
+            for (bx, m) in m.iter_mut().enumerate() {
+                let at = y * TILE + bx * HIZ;
+                let lanes: [f32; 8] = depth[at..at + 8].try_into().unwrap();
+                *m = m.fast_max(f32x8::from(lanes));
+            }
+        }
+        for (o, m) in out.iter_mut().zip(m) {
+            *o = m.to_array().into_iter().fold(0.0, f32::max);
+        }
+    }
+    out
+}
+
+/// The farthest depth over the blocks that `block` (pixels, in the tile at `(x0, y0)`)
+/// touches.
+#[inline]
+fn farthest_over(farthest: &[f32; HIZ_BLOCKS * HIZ_BLOCKS], [bx0, by0, bx1, by1]: [i32; 4], x0: i32, y0: i32) -> f32 {
+    let cols = (bx0 - x0) as usize / HIZ..=(bx1 - x0) as usize / HIZ;
+    let mut m = 0.0f32;
+    for by in (by0 - y0) as usize / HIZ..=(by1 - y0) as usize / HIZ {
+        for &f in &farthest[by * HIZ_BLOCKS..][cols.clone()] {
+            m = m.max(f);
+        }
+    }
+    m
+}
+
+/// A lower bound of the depths `s` writes over `block`, exact: the rasteriser's
+/// `max(at + dy fy + dx fx, 0)` with the same float operations, at the block's corner where
+/// it is least. (Rounding is monotonic, so each operation keeps its operands' order: the
+/// least over whole numbers fx, fy of a rectangle is at the corner the signs of dx, dy pick.)
+#[inline]
+fn nearest(s: &Setup, [bx0, by0, bx1, by1]: [i32; 4]) -> f32 {
+    let fx = (if s.z.dx >= 0.0 { bx0 } else { bx1 } - s.bounds[0]) as f32;
+    let fy = (if s.z.dy >= 0.0 { by0 } else { by1 } - s.bounds[1]) as f32;
+    let z_row = s.z.at + s.z.dy * fy;
+    (z_row + s.z.dx * fx).max(0.0)
 }
 
 /// The label that keeps the setup's id (for tests; the renderer's is `Shader::label`).

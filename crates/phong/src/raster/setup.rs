@@ -50,6 +50,8 @@ pub(crate) struct Setup {
     pub long: u8,
     pub short: [u8; 2],
     pub long_left: bool,
+    /// Counter-clockwise in NDC (a front face). The rasteriser draws front faces first.
+    pub front: bool,
     pub split: i32,
     /// Index of the source triangle.
     pub prim: u32,
@@ -331,6 +333,7 @@ fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target) -> Option
         long,
         short,
         long_left,
+        front,
         split,
         a: a.map(|v| v as i32),
         b: b.map(|v| v as i32),

@@ -40,7 +40,7 @@ fn coverage(clip: &[Vec4], triangles: &[[u32; 3]], w: u32, h: u32) -> Vec<u32> {
             rasterize_tile(&mut vis, &setups, [&[s][..]], x0, y0, tw, th, by_id);
             for y in 0..th {
                 for x in 0..tw {
-                    if vis.id((y as usize) * TILE + x as usize) != EMPTY {
+                    if vis.label((y as usize) * TILE + x as usize) != EMPTY {
                         count[((y0 + y) as u32 * w + (x0 + x) as u32) as usize] += 1;
                     }
                 }
@@ -180,4 +180,54 @@ fn culling_keeps_exactly_one_side() {
     assert_eq!(front + back, all);
     // The grid is counter-clockwise in NDC, so every triangle is a front face.
     assert_eq!(back, 0);
+}
+
+#[test]
+fn at_equal_depth_the_first_drawn_wins_whichever_way_it_faces() {
+    // The same triangle twice at one depth, clockwise and counter-clockwise (a back and a
+    // front face). Back faces are rasterised after front faces, so when the back face comes
+    // first in draw order only the tie-break keeps it. Three sizes: a block of 8 columns, 16,
+    // and a walked triangle that covers whole 8 x 8 blocks (which the back faces' depth check
+    // must not skip at a tie).
+    let (w, h) = (64u32, 64u32);
+    for s in [0.1f32, 0.4, 1.5] {
+        let clip = [Vec4::new(-s, -s, 0.2, 1.0), Vec4::new(s, -0.8 * s, 0.2, 1.0), Vec4::new(0.1 * s, s, 0.2, 1.0)];
+        let (front, back) = ([0, 1, 2], [0, 2, 1]);
+        for order in [[back, front], [front, back]] {
+            let setups = setups_of(&clip, &order, target(w, h, Cull::None));
+            let ids: Vec<u32> = setups.chunks().flat_map(|(first, c)| (first..).take(c.len())).collect();
+            assert_eq!(ids.len(), 2);
+            let mut vis = Visibility::new();
+            rasterize_tile(&mut vis, &setups, [&ids[..]], 0, 0, w as i32, h as i32, by_id);
+            let labels: Vec<u32> = (0..TILE * TILE).map(|at| vis.label(at)).filter(|&l| l != EMPTY).collect();
+            assert!(!labels.is_empty(), "size {s}: nothing drawn");
+            assert!(labels.iter().all(|&l| l == ids[0]), "size {s}, order {order:?}: a later triangle won a tie");
+        }
+    }
+}
+
+#[test]
+fn a_back_face_level_with_the_front_faces_over_it_is_not_skipped() {
+    // A back face inside 8 x 8 blocks that front faces drawn later in draw order cover
+    // wholly, at the same depth: the depth check between the passes finds it no farther
+    // than the blocks, so it is drawn, and it wins the tie as the first drawn.
+    let (w, h) = (64u32, 64u32);
+    let p = |x: f32, y: f32| Vec4::new(x, y, 0.2, 1.0);
+    let clip = [p(-1.5, -1.5), p(1.5, -1.5), p(1.5, 1.5), p(-1.5, 1.5), p(-0.3, -0.3), p(0.3, 0.3), p(0.3, -0.2)];
+    let small_back = [4, 5, 6]; // clockwise in NDC
+    for (order, small_wins) in [([small_back, [0, 1, 2], [0, 2, 3]], true), ([[0, 1, 2], [0, 2, 3], small_back], false)]
+    {
+        let setups = setups_of(&clip, &order, target(w, h, Cull::None));
+        let ids: Vec<u32> = setups.chunks().flat_map(|(first, c)| (first..).take(c.len())).collect();
+        let small = ids[if small_wins { 0 } else { 2 }];
+        let mut vis = Visibility::new();
+        rasterize_tile(&mut vis, &setups, [&ids[..]], 0, 0, w as i32, h as i32, by_id);
+        let shown = (0..TILE * TILE).filter(|&at| vis.label(at) == small).count();
+        assert!((0..TILE * TILE).all(|at| vis.label(at) != EMPTY), "the quad covers the tile");
+        if small_wins {
+            assert!(shown > 50, "the back face drawn first shows at {shown} pixels");
+        } else {
+            assert_eq!(shown, 0, "the back face drawn last won a tie");
+        }
+    }
 }

@@ -9,7 +9,7 @@ use super::illumination::{illuminate_x8, Vec3x8};
 use super::{ShadingModel, SpecularModel};
 use crate::color::{srgb_from_linear, to_rgb8_x8, Encoding};
 use crate::light::Light;
-use crate::raster::{Plane, Setup, Setups, Visibility, EMPTY, TILE};
+use crate::raster::{Plane, Setup, Setups, Visibility, TILE};
 use crate::shading::vertex::Transformed;
 use wide::{f32x8, i32x8, CmpEq};
 
@@ -153,7 +153,7 @@ fn gouraud_run(out: &mut [u8], p: &WidePlanes, [c0, d1, d2]: [crate::color::Rgb;
 }
 
 /// The end of the run of `id` that starts at `start`: the first `x` in `start + 1 ..= w` with
-/// `ids[x] != id` (or `w`), comparing eight ids at a time. `ids` reaches at least 8 past `w`.
+/// `ids[x] != id` (or `w`), comparing eight slots at a time. `ids` reaches at least 8 past `w`.
 /// (Scanning one id at a time cost as much as shading the 1080p flat sphere.)
 #[inline]
 fn run_end(ids: &[u32], start: usize, w: usize, id: u32) -> usize {
@@ -178,7 +178,7 @@ const SHORT_RUN: usize = 2;
 const ROW_SHIFT: u32 = 8;
 
 /// An RGB colour as the rasteriser's label of a flat-shaded triangle: `0x00bbggrr`, never
-/// [`EMPTY`].
+/// `EMPTY`.
 #[inline]
 fn pack([r, g, b]: [u8; 3]) -> u32 {
     u32::from_le_bytes([r, g, b, 0])
@@ -207,20 +207,21 @@ impl Shader<'_> {
         batch.len = 0;
         for y in 0..rows.len() {
             let w = rows[y].len() / 3;
-            let ids = &vis.id[y * TILE..y * TILE + TILE + 8];
+            let slots = &vis.slot[y * TILE..y * TILE + TILE + 8];
             // Runs of pixels showing the same triangle: its data is fetched once per run, and
             // along the run only the planes' x terms change. (Per pixel, fetching and mapping
             // the triangle's vertices cost more than the interpolation itself.)
             let mut x = 0;
             while x < w {
-                let id = ids[x];
-                let end = run_end(ids, x, w, id);
+                let slot = slots[x];
+                let end = run_end(slots, x, w, slot);
                 let run = 3 * x..3 * end;
-                if id == EMPTY {
+                let Some(&id) = vis.labels.get(slot as usize) else {
+                    // An EMPTY slot: no triangle here.
                     rows[y][run.clone()].copy_from_slice(&background[run]);
                     x = end;
                     continue;
-                }
+                };
                 let s = self.setups.get(id);
                 let prim = s.prim as usize;
                 let fy = (y0 + y as i32 - s.bounds[1]) as f32;
@@ -302,17 +303,18 @@ impl Shader<'_> {
         }
     }
 
-    /// Flat shading's tile: each pixel's label is its colour, packed, or [`EMPTY`].
+    /// Flat shading's tile: each slot's label is its triangle's colour, packed; an
+    /// `EMPTY` slot has none, and shows the background.
     fn shade_flat(&self, vis: &Visibility, rows: &mut [&mut [u8]]) {
         let background = pack(self.background);
-        let color = |label: u32| (if label == EMPTY { background } else { label }).to_le_bytes();
+        let color = |slot: u32| vis.labels.get(slot as usize).copied().unwrap_or(background).to_le_bytes();
         for (y, row) in rows.iter_mut().enumerate() {
             let w = row.len() / 3;
-            let (&last, labels) = vis.id[y * TILE..y * TILE + w].split_last().expect("a tile row has a pixel");
+            let (&last, slots) = vis.slot[y * TILE..y * TILE + w].split_last().expect("a tile row has a pixel");
             // Four bytes per pixel, left to right: a pixel's fourth byte is its right
             // neighbour's first, written next. The last pixel writes three.
-            for (x, &label) in labels.iter().enumerate() {
-                row[3 * x..3 * x + 4].copy_from_slice(&color(label));
+            for (x, &slot) in slots.iter().enumerate() {
+                row[3 * x..3 * x + 4].copy_from_slice(&color(slot));
             }
             row[3 * (w - 1)..].copy_from_slice(&color(last)[..3]);
         }
