@@ -8,7 +8,10 @@
 #   scripts/speed-check.sh count BIN MESH SIZE SHADING
 #       instructions per frame (valgrind's callgrind, one thread): deterministic, so a 2%
 #       change shows where timings on this shared machine drift by 10-30%. The difference
-#       between a 4-frame and a 1-frame run, over 3, so loading does not count.
+#       between a 4-frame and a 1-frame run, over 3, so loading does not count. Valgrind
+#       3.19 cannot run AVX-512 code, and the default build is for this CPU
+#       (.cargo/config.toml): count a portable build,
+#         RUSTFLAGS= cargo build --release --target-dir target/portable
 # Binaries: copy target/release/phong aside before the change (cp target/release/phong
 # /tmp/phong.old). Needs the peers for the meshes (../shared/peers) and, for count, valgrind.
 set -euo pipefail
@@ -64,6 +67,10 @@ case "${1:-}" in
       callgrind_annotate "$out" 2>/dev/null | awk '/PROGRAM TOTALS/ && !n++ {gsub(",", "", $1); print $1}'
     }
     four=$(ir 4); one=$(ir 1)
+    if [ -z "$four" ] || [ -z "$one" ] || [ "$four" -le "$one" ]; then
+      echo "valgrind could not run $bin (a build for this CPU? see the usage above)" >&2
+      exit 1
+    fi
     echo "$3 $size $shading: $(( (four - one) / 3 / 1000000 )) M instructions/frame"
     ;;
   *)

@@ -95,17 +95,18 @@ fn run_bench(b: args::BenchArgs) -> Result<()> {
     let (min, max) = (ms[0], ms[ms.len() - 1]);
     let [vertex, setup, bin, tiles] = stages.map(|mut v| median_of(&mut v));
     let triangles: usize = job.scene.objects.iter().map(|o| o.mesh.triangles.len()).sum();
+    let set_up = renderer.last_frame().triangles_set_up;
     let name = job.scene.objects.iter().map(|o| o.mesh.name.as_str()).collect::<Vec<_>>().join("+");
     let (o, threads) = (&job.options, rayon::current_num_threads());
     let size = format!("{}x{}", o.width, o.height);
     if b.json {
         println!(
-            "{{\"mesh\": \"{name}\", \"triangles\": {triangles}, \"size\": \"{size}\", \"shading\": \"{:?}\", \"specular\": \"{:?}\", \"threads\": {threads}, \"frames\": {}, \"ms_median\": {median:.3}, \"ms_min\": {min:.3}, \"ms_max\": {max:.3}, \"ms_vertex\": {vertex:.3}, \"ms_setup\": {setup:.3}, \"ms_bin\": {bin:.3}, \"ms_tiles\": {tiles:.3}}}",
+            "{{\"mesh\": \"{name}\", \"triangles\": {triangles}, \"size\": \"{size}\", \"shading\": \"{:?}\", \"specular\": \"{:?}\", \"threads\": {threads}, \"frames\": {}, \"ms_median\": {median:.3}, \"ms_min\": {min:.3}, \"ms_max\": {max:.3}, \"ms_vertex\": {vertex:.3}, \"ms_setup\": {setup:.3}, \"ms_bin\": {bin:.3}, \"ms_tiles\": {tiles:.3}, \"set_up\": {set_up}}}",
             o.shading, o.specular, b.frames
         );
     } else {
         println!(
-            "{name} ({triangles} tris) {size} {:?}/{:?}, {threads} threads: {median:.2} ms/frame median over {} (min {min:.2}, max {max:.2})\n  stages (medians): vertex {vertex:.2} ms, setup {setup:.2} ms, bin {bin:.2} ms, raster+shade {tiles:.2} ms",
+            "{name} ({triangles} tris) {size} {:?}/{:?}, {threads} threads: {median:.2} ms/frame median over {} (min {min:.2}, max {max:.2})\n  stages (medians): vertex {vertex:.2} ms, setup {setup:.2} ms, bin {bin:.2} ms, raster+shade {tiles:.2} ms; {set_up} triangles set up",
             o.shading, o.specular, b.frames
         );
     }
