@@ -34,8 +34,8 @@ pub(crate) struct Visibility {
     pub depth: Vec<f32>,
     pub slot: Vec<u32>,
     pub labels: Vec<u32>,
-    /// Back faces held for the second pass: their slot and setup id.
-    backs: Vec<(u32, u32)>,
+    /// Back faces held for the second pass: their slot, setup id and pixel candidates.
+    backs: Vec<(u32, u32, [i32; 4])>,
 }
 
 /// Lanes of slack after the last row: a span's last group of eight may reach past its row's
@@ -322,28 +322,23 @@ pub(crate) fn rasterize_tile<'a>(
         let slot = vis.labels.len() as u32;
         vis.labels.push(label(id, s));
         if !s.front {
-            vis.backs.push((slot, id));
+            vis.backs.push((slot, id, block));
         } else {
             drawn = true;
             draw::<false>(vis, s, slot, block, x0, y0);
         }
     }
     let backs = std::mem::take(&mut vis.backs);
-    if !drawn {
-        // Nothing drawn yet: the back faces in draw order are the whole tile.
-        for &(slot, id) in &backs {
-            let s = setups.get(id);
-            draw::<false>(vis, s, slot, candidates(s, tile).expect("it touched the tile"), x0, y0);
-        }
-    } else if !backs.is_empty() {
-        let farthest = block_max(&vis.depth);
-        for &(slot, id) in &backs {
-            let s = setups.get(id);
-            let block = candidates(s, tile).expect("it touched the tile");
-            if nearest(s, block) > farthest_over(&farthest, block, x0, y0) {
-                continue; // behind everything drawn wherever it could be
-            }
-            draw::<true>(vis, s, slot, block, x0, y0);
+    // With nothing drawn yet, the back faces in draw order are the whole tile: no blocks to
+    // check, no ties to break.
+    let farthest = (drawn && !backs.is_empty()).then(|| block_max(&vis.depth));
+    for &(slot, id, block) in &backs {
+        let s = setups.get(id);
+        match &farthest {
+            None => draw::<false>(vis, s, slot, block, x0, y0),
+            // Behind everything drawn wherever it could be.
+            Some(f) if nearest(s, block) > farthest_over(f, block, x0, y0) => {}
+            Some(_) => draw::<true>(vis, s, slot, block, x0, y0),
         }
     }
     vis.backs = backs;

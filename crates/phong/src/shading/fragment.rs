@@ -152,15 +152,16 @@ fn gouraud_run(out: &mut [u8], p: &WidePlanes, [c0, d1, d2]: [crate::color::Rgb;
     }
 }
 
-/// The end of the run of `id` that starts at `start`: the first `x` in `start + 1 ..= w` with
-/// `ids[x] != id` (or `w`), comparing eight slots at a time. `ids` reaches at least 8 past `w`.
+/// The end of the run of `slot` that starts at `start`: the first `x` in `start + 1 ..= w`
+/// with `slots[x] != slot` (or `w`), comparing eight at a time. `slots` reaches at least 8
+/// past `w`.
 /// (Scanning one id at a time cost as much as shading the 1080p flat sphere.)
 #[inline]
-fn run_end(ids: &[u32], start: usize, w: usize, id: u32) -> usize {
-    let want = i32x8::splat(id as i32);
+fn run_end(slots: &[u32], start: usize, w: usize, slot: u32) -> usize {
+    let want = i32x8::splat(slot as i32);
     let mut end = start + 1;
     while end < w {
-        let lanes: [u32; 8] = ids[end..end + 8].try_into().unwrap();
+        let lanes: [u32; 8] = slots[end..end + 8].try_into().unwrap();
         let same = i32x8::from(lanes.map(|v| v as i32)).cmp_eq(want).move_mask() as u32;
         let n = (!same).trailing_zeros() as usize;
         end += n;
