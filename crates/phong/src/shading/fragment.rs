@@ -131,11 +131,16 @@ impl WidePlanes {
     }
 }
 
-/// Gouraud's colours along a run, eight pixels at a time: the same operations in the same
-/// order as `to_rgb8(c0 + d1 b1 + d2 b2)` per pixel, so the same bytes. (1080p sphere, one
-/// thread: the scalar loop was a third of the frame.)
-fn gouraud_run(out: &mut [u8], p: &WidePlanes, [c0, d1, d2]: [crate::color::Rgb; 3]) {
-    let n = out.len() / 3;
+/// Room past a Gouraud row for the last group's spill: a group of eight pixels is 24 bytes,
+/// stored as 32.
+const GROUP_ROOM: usize = 32;
+
+/// Gouraud's colours along a run of `n` pixels at the start of `out`, eight pixels at a time:
+/// the same operations in the same order as `to_rgb8(c0 + d1 b1 + d2 b2)` per pixel, so the
+/// same bytes. (1080p sphere, one thread: the scalar loop was a third of the frame.) Each
+/// group of eight is stored whole, up to [`GROUP_ROOM`] bytes from its start, also past the
+/// run: `out` must have that room.
+fn gouraud_run(out: &mut [u8], n: usize, p: &WidePlanes, [c0, d1, d2]: [crate::color::Rgb; 3]) {
     let splat = f32x8::splat;
     let mut i = 0;
     while i < n {
@@ -144,12 +149,43 @@ fn gouraud_run(out: &mut [u8], p: &WidePlanes, [c0, d1, d2]: [crate::color::Rgb;
             let c = splat(c0[k]) + splat(d1[k]) * b1 + splat(d2[k]) * b2;
             c.fast_max(f32x8::ZERO).fast_min(f32x8::ONE)
         };
-        let [r, g, b] = to_rgb8_x8([channel(0), channel(1), channel(2)]);
-        for k in 0..(n - i).min(8) {
-            out[3 * (i + k)..3 * (i + k) + 3].copy_from_slice(&[r[k] as u8, g[k] as u8, b[k] as u8]);
-        }
+        let group: &mut [u8; GROUP_ROOM] = (&mut out[3 * i..3 * i + GROUP_ROOM]).try_into().unwrap();
+        store_rgb8_x8(group, to_rgb8_x8([channel(0), channel(1), channel(2)]));
         i += 8;
     }
+}
+
+/// Stores eight RGB pixels (channels 0 to 255, in lanes) as 24 bytes at the start of `out`;
+/// its last 8 bytes are left undefined.
+#[inline]
+fn store_rgb8_x8(out: &mut [u8; GROUP_ROOM], [r, g, b]: [[i32; 8]; 3]) {
+    let mut bytes = [0u8; GROUP_ROOM];
+    for k in 0..8 {
+        bytes[3 * k] = r[k] as u8;
+        bytes[3 * k + 1] = g[k] as u8;
+        bytes[3 * k + 2] = b[k] as u8;
+    }
+    *out = bytes;
+}
+
+/// The runs of tile row `y` (`w` pixels): `(x, end, id)` for the pixels `x .. end` that
+/// show the same slot, whose label is `id` (`None`: no triangle, the background).
+#[inline]
+fn runs(vis: &Visibility, y: usize, w: usize) -> impl Iterator<Item = (usize, usize, Option<u32>)> + '_ {
+    // Runs of pixels showing the same triangle: its data is fetched once per run, and along
+    // the run only the planes' x terms change. (Per pixel, fetching and mapping the
+    // triangle's vertices cost more than the interpolation itself.)
+    let slots = &vis.slot[y * TILE..y * TILE + TILE + 8];
+    let mut x = 0;
+    std::iter::from_fn(move || {
+        (x < w).then(|| {
+            let slot = slots[x];
+            let end = run_end(slots, x, w, slot);
+            let run = (x, end, vis.labels.get(slot as usize).copied());
+            x = end;
+            run
+        })
+    })
 }
 
 /// The end of the run of `slot` that starts at `start`: the first `x` in `start + 1 ..= w`
@@ -199,76 +235,96 @@ impl Shader<'_> {
     /// Shades the tile at `(x0, y0)` whose rows are `rows` (each `w` RGB pixels, straight in
     /// the image), from its visibility `vis`, labelled by [`Shader::label`].
     pub(crate) fn shade_tile(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
-        if self.shading == ShadingModel::Flat {
-            self.shade_flat(vis, rows);
-            return;
+        match self.shading {
+            ShadingModel::Flat => self.shade_flat(vis, rows),
+            ShadingModel::Gouraud => self.shade_gouraud(vis, x0, y0, rows),
+            ShadingModel::Phong => self.shade_phong(vis, batch, x0, y0, rows),
         }
+    }
+
+    /// The planes of the run that starts at the tile's `(x, y)` in the piece `s`.
+    #[inline]
+    fn run_planes(s: &Setup, x0: i32, y0: i32, x: usize, y: usize) -> (RunPlanes, WidePlanes) {
+        let fy = (y0 + y as i32 - s.bounds[1]) as f32;
+        let row_of = |p: &Plane| p.at + p.dy * fy;
+        let (den, n1, n2) = (row_of(&s.den), row_of(&s.num[0]), row_of(&s.num[1]));
+        let fx0 = (x0 + x as i32 - s.bounds[0]) as f32;
+        // b1 and b2 of the run's pixels, in the (possibly clipped) piece.
+        let dx = [s.den.dx, s.num[0].dx, s.num[1].dx];
+        (RunPlanes { fx0, den, n1, n2, dx }, WidePlanes::new(fx0, den, n1, n2, dx))
+    }
+
+    /// Gouraud's tile. Each row is shaded into a buffer with room past its end, so that eight
+    /// pixels are stored as one 24-byte group even at a run's end: what spills over is
+    /// written again by the next run, or lands in the room. The row is then copied out.
+    fn shade_gouraud(&self, vis: &Visibility, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
+        let t = self.transformed;
+        let background = self.background_row();
+        let mut line = [0u8; 3 * TILE + GROUP_ROOM];
+        for (y, row) in rows.iter_mut().enumerate() {
+            let w = row.len() / 3;
+            for (x, end, id) in runs(vis, y, w) {
+                let Some(id) = id else {
+                    line[3 * x..3 * end].copy_from_slice(&background[3 * x..3 * end]);
+                    continue;
+                };
+                let s = self.setups.get(id);
+                let tri = t.triangles[s.prim as usize].map(|v| v as usize);
+                let colors = self.setups.corners(id, s, tri.map(|v| t.vertex_color[v]));
+                let (planes, wide) = Self::run_planes(s, x0, y0, x, y);
+                // Two paths, not a match per pixel: LLVM would evaluate the sRGB branch's
+                // powf for every pixel and select (1080p Gouraud: 17 -> 26 ms).
+                if self.encoding == Encoding::Linear {
+                    gouraud_run(&mut line[3 * x..], end - x, &wide, colors);
+                } else {
+                    let [c0, d1, d2] = colors;
+                    for (i, rgb) in line[3 * x..3 * end].chunks_exact_mut(3).enumerate() {
+                        let (b1, b2) = planes.at(i);
+                        rgb.copy_from_slice(&self.encoding.encode(c0 + d1 * b1 + d2 * b2));
+                    }
+                }
+            }
+            row.copy_from_slice(&line[..3 * w]);
+        }
+    }
+
+    /// Phong's tile: runs are interpolated into the batch, which lights them as it fills.
+    fn shade_phong(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
         let t = self.transformed;
         let background = self.background_row();
         batch.len = 0;
         for y in 0..rows.len() {
             let w = rows[y].len() / 3;
-            let slots = &vis.slot[y * TILE..y * TILE + TILE + 8];
-            // Runs of pixels showing the same triangle: its data is fetched once per run, and
-            // along the run only the planes' x terms change. (Per pixel, fetching and mapping
-            // the triangle's vertices cost more than the interpolation itself.)
-            let mut x = 0;
-            while x < w {
-                let slot = slots[x];
-                let end = run_end(slots, x, w, slot);
-                let run = 3 * x..3 * end;
-                let Some(&id) = vis.labels.get(slot as usize) else {
-                    // An EMPTY slot: no triangle here.
-                    rows[y][run.clone()].copy_from_slice(&background[run]);
-                    x = end;
+            for (x, end, id) in runs(vis, y, w) {
+                let Some(id) = id else {
+                    rows[y][3 * x..3 * end].copy_from_slice(&background[3 * x..3 * end]);
                     continue;
                 };
                 let s = self.setups.get(id);
                 let prim = s.prim as usize;
-                let fy = (y0 + y as i32 - s.bounds[1]) as f32;
-                let row_of = |p: &Plane| p.at + p.dy * fy;
-                let (den, n1, n2) = (row_of(&s.den), row_of(&s.num[0]), row_of(&s.num[1]));
-                let fx0 = (x0 + x as i32 - s.bounds[0]) as f32;
                 let tri = t.triangles[prim].map(|v| v as usize);
-                // b1 and b2 of the run's pixels, in the (possibly clipped) piece.
-                let dx = [s.den.dx, s.num[0].dx, s.num[1].dx];
-                let planes = RunPlanes { fx0, den, n1, n2, dx };
-                let wide = WidePlanes::new(fx0, den, n1, n2, dx);
-                let weights = (0..end - x).map(|i| planes.at(i));
-                if self.shading == ShadingModel::Gouraud {
-                    let [c0, d1, d2] = self.setups.corners(id, s, tri.map(|v| t.vertex_color[v]));
-                    // Two paths, not a match per pixel: LLVM would evaluate the sRGB branch's
-                    // powf for every pixel and select (1080p Gouraud: 17 -> 26 ms).
-                    if self.encoding == Encoding::Linear {
-                        gouraud_run(&mut rows[y][run], &wide, [c0, d1, d2]);
-                    } else {
-                        for ((b1, b2), rgb) in weights.zip(rows[y][run].chunks_exact_mut(3)) {
-                            rgb.copy_from_slice(&self.encoding.encode(c0 + d1 * b1 + d2 * b2));
+                let (planes, wide) = Self::run_planes(s, x0, y0, x, y);
+                let [p0, p1, p2] = self.setups.corners(id, s, tri.map(|v| t.eye_pos[v]));
+                let [q0, q1, q2] = self.setups.corners(id, s, tri.map(|v| t.eye_normal[v]));
+                let material = t.material[prim];
+                if material != batch.material {
+                    self.light_batch(batch, rows);
+                    batch.material = material;
+                }
+                let pixel = ((y as u32) << ROW_SHIFT) | x as u32;
+                if end - x <= SHORT_RUN {
+                    // Pixel by pixel: eight lanes for one or two pixels cost more.
+                    for i in 0..end - x {
+                        let (b1, b2) = planes.at(i);
+                        let (p, n) = (p0 + p1 * b1 + p2 * b2, q0 + q1 * b1 + q2 * b2);
+                        batch.push_one(p, n, pixel + i as u32);
+                        if batch.len == 8 {
+                            self.light_batch(batch, rows);
                         }
                     }
                 } else {
-                    let [p0, p1, p2] = self.setups.corners(id, s, tri.map(|v| t.eye_pos[v]));
-                    let [q0, q1, q2] = self.setups.corners(id, s, tri.map(|v| t.eye_normal[v]));
-                    let material = t.material[prim];
-                    if material != batch.material {
-                        self.light_batch(batch, rows);
-                        batch.material = material;
-                    }
-                    let pixel = ((y as u32) << ROW_SHIFT) | x as u32;
-                    if end - x <= SHORT_RUN {
-                        // Pixel by pixel: eight lanes for one or two pixels cost more.
-                        for (i, (b1, b2)) in weights.enumerate() {
-                            let (p, n) = (p0 + p1 * b1 + p2 * b2, q0 + q1 * b1 + q2 * b2);
-                            batch.push_one(p, n, pixel + i as u32);
-                            if batch.len == 8 {
-                                self.light_batch(batch, rows);
-                            }
-                        }
-                    } else {
-                        self.phong_run(batch, rows, &wide, end - x, pixel, [p0, p1, p2], [q0, q1, q2]);
-                    }
+                    self.phong_run(batch, rows, &wide, end - x, pixel, [p0, p1, p2], [q0, q1, q2]);
                 }
-                x = end;
             }
         }
         self.light_batch(batch, rows);
