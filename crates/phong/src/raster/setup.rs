@@ -14,6 +14,7 @@ use super::clip::{clip_triangle, outcode, Clipped};
 use super::{Cull, ONE};
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
+use wide::f64x4;
 
 /// An affine function of the pixel position, `at + dx (x - x0) + dy (y - y0)`, where
 /// `(x0, y0)` is the top-left pixel of the triangle's bounds (so values stay small and f32
@@ -156,34 +157,51 @@ pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Tar
     }
     setups.used = chunks;
     setups.parts[..chunks].par_iter_mut().zip(triangles.par_chunks(CHUNK)).enumerate().for_each(
-        |(chunk, (Part { tris: out, clipped }, tris))| {
-            out.clear();
-            clipped.clear();
-            for (i, t) in tris.iter().enumerate() {
-                let prim = (chunk * CHUNK + i) as u32;
-                let c = t.map(|v| codes[v as usize]);
-                if c[0] & c[1] & c[2] != 0 {
-                    continue; // wholly outside one plane
-                }
-                // Inside every plane (nearly all triangles): no clip-space positions needed.
-                let inside = c[0] | c[1] | c[2] == 0;
-                match if inside { Clipped::Inside } else { clip_triangle(t.map(|v| clip[v as usize]), c) } {
-                    Clipped::Inside => out.extend(setup_one(t.map(|v| screen[v as usize]), prim, u32::MAX, &target)),
-                    Clipped::Outside => {}
-                    Clipped::Polygon(poly) => {
-                        for k in 1..poly.len() - 1 {
-                            let v = [poly[0], poly[k], poly[k + 1]];
-                            let index = clipped.len() as u32;
-                            if let Some(s) = setup_one(v.map(|v| Screen::of(v.pos, &target)), prim, index, &target) {
-                                clipped.push(v.map(|v| v.bary));
-                                out.push(s);
-                            }
-                        }
-                    }
+        |(chunk, (part, tris))| setup_chunk(part, (chunk * CHUNK) as u32, tris, clip, codes, screen, &target),
+    );
+}
+
+/// Sets up the triangles `tris`, the first of which is triangle `first`, into `part`. (Not
+/// inlined into its parallel loop, so that profiles name it.)
+#[inline(never)]
+fn setup_chunk(
+    part: &mut Part,
+    first: u32,
+    tris: &[[u32; 3]],
+    clip: &[Vec4],
+    codes: &[u8],
+    screen: &[Screen],
+    target: &Target,
+) {
+    let Part { tris: out, clipped } = part;
+    out.clear();
+    out.reserve(tris.len());
+    clipped.clear();
+    for (i, &[i0, i1, i2]) in tris.iter().enumerate() {
+        let prim = first + i as u32;
+        let (i0, i1, i2) = (i0 as usize, i1 as usize, i2 as usize);
+        let c = [codes[i0], codes[i1], codes[i2]];
+        if c[0] & c[1] & c[2] != 0 {
+            continue; // wholly outside one plane
+        }
+        // Inside every plane (nearly all triangles): no clip-space positions needed.
+        if c[0] | c[1] | c[2] == 0 {
+            if let Some(s) = setup_one([screen[i0], screen[i1], screen[i2]], prim, u32::MAX, target) {
+                out.push(s);
+            }
+            continue;
+        }
+        if let Clipped::Polygon(poly) = clip_triangle([clip[i0], clip[i1], clip[i2]], c) {
+            for k in 1..poly.len() - 1 {
+                let v = [poly[0], poly[k], poly[k + 1]];
+                let index = clipped.len() as u32;
+                if let Some(s) = setup_one(v.map(|v| Screen::of(v.pos, target)), prim, index, target) {
+                    clipped.push(v.map(|v| v.bary));
+                    out.push(s);
                 }
             }
-        },
-    );
+        }
+    }
 }
 
 /// [`Setup::long`] of a triangle with a horizontal edge.
@@ -238,33 +256,33 @@ fn round_to_i64(v: f32) -> i64 {
 /// the 100k torus; 20.1 -> 19.2 ms per frame at 512x512 on one thread).
 #[inline(always)]
 fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target) -> Option<Setup> {
+    // Written out index by index: with `[_; 3].map` and loops over k, LLVM called
+    // `array::map` out of line through the stack and spilled most of the rest (the 100k
+    // torus at 512x512, one thread: setup 8.2 -> 5.5 ms, best of 200).
     let Target { width, height, cull, barycentrics } = *target;
-    let s = v.map(|v| (i64::from(v.x), i64::from(v.y)));
+    let (x0v, x1v, x2v) = (i64::from(v[0].x), i64::from(v[1].x), i64::from(v[2].x));
+    let (y0v, y1v, y2v) = (i64::from(v[0].y), i64::from(v[1].y), i64::from(v[2].y));
     // Bounds first: most triangles of a dense mesh cover no pixel centre at all and stop here.
     // Pixel x is a candidate when its centre x * ONE + ONE / 2 lies within the snapped bounds.
     let half = ONE / 2;
     let lo = |m: i64| (m - half + ONE - 1).div_euclid(ONE);
     let hi = |m: i64| (m - half).div_euclid(ONE);
-    let (xs, ys) = (s.map(|p| p.0), s.map(|p| p.1));
-    let x0 = lo(*xs.iter().min().unwrap()).max(0);
-    let y0 = lo(*ys.iter().min().unwrap()).max(0);
-    let x1 = hi(*xs.iter().max().unwrap()).min(i64::from(width) - 1);
-    let y1 = hi(*ys.iter().max().unwrap()).min(i64::from(height) - 1);
+    let x0 = lo(x0v.min(x1v).min(x2v)).max(0);
+    let y0 = lo(y0v.min(y1v).min(y2v)).max(0);
+    let x1 = hi(x0v.max(x1v).max(x2v)).min(i64::from(width) - 1);
+    let y1 = hi(y0v.max(y1v).max(y2v)).min(i64::from(height) - 1);
     if x0 > x1 || y0 > y1 {
         return None;
     }
-    let mut a = [0i64; 3];
-    let mut b = [0i64; 3];
-    let mut c = [0i64; 3];
-    for k in 0..3 {
-        // The edge from vertex i to vertex j, opposite vertex k.
-        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-        let (dx, dy) = (s[j].0 - s[i].0, s[j].1 - s[i].1);
-        a[k] = -dy;
-        b[k] = dx;
-        c[k] = dy * s[i].0 - dx * s[i].1;
-    }
-    let area2 = a[0] * s[0].0 + b[0] * s[0].1 + c[0];
+    // Edge k runs from vertex k + 1 to vertex k + 2 (mod 3), opposite vertex k.
+    let mut a = [y1v - y2v, y2v - y0v, y0v - y1v];
+    let mut b = [x2v - x1v, x0v - x2v, x1v - x0v];
+    let mut c = [
+        (y2v - y1v) * x1v - (x2v - x1v) * y1v,
+        (y0v - y2v) * x2v - (x0v - x2v) * y2v,
+        (y1v - y0v) * x0v - (x1v - x0v) * y0v,
+    ];
+    let area2 = a[0] * x0v + b[0] * y0v + c[0];
     if area2 == 0 {
         return None;
     }
@@ -275,58 +293,79 @@ fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target) -> Option
         Cull::Front if front => return None,
         _ => {}
     }
-    let sign = area2.signum();
-    let area2 = area2 * sign;
-    for k in 0..3 {
-        a[k] *= sign;
-        b[k] *= sign;
-        c[k] *= sign;
+    if front {
+        a = [-a[0], -a[1], -a[2]];
+        b = [-b[0], -b[1], -b[2]];
+        c = [-c[0], -c[1], -c[2]];
     }
+    let area2 = area2.abs();
     // Screen-space barycentric k at the centre of pixel (x0 + x, y0 + y) is
     // E_k / area2 = (a_k ONE x + b_k ONE y + E_k(corner)) / area2: an affine function, and so
     // is any sum of the l_k weighted by per-vertex values.
     let (cx, cy) = (x0 * ONE + half, y0 * ONE + half);
     let inv_area = 1.0 / area2 as f64;
-    let l_at = [0, 1, 2].map(|k| (a[k] * cx + b[k] * cy + c[k]) as f64 * inv_area);
-    let l_dx = a.map(|a| (a * ONE) as f64 * inv_area);
-    let l_dy = b.map(|b| (b * ONE) as f64 * inv_area);
-    let weighted = |w: [f64; 3]| Plane {
-        at: (l_at[0] * w[0] + l_at[1] * w[1] + l_at[2] * w[2]) as f32,
-        dx: (l_dx[0] * w[0] + l_dx[1] * w[1] + l_dx[2] * w[2]) as f32,
-        dy: (l_dy[0] * w[0] + l_dy[1] * w[1] + l_dy[2] * w[2]) as f32,
+    // l_k's plane in lanes (at, dx, dy, 0): each plane below is then a few lane-wise f64
+    // operations, the same as the scalar ones in the same order, so the same values.
+    let inv_area = f64x4::splat(inv_area);
+    let l = |k: usize| {
+        f64x4::from([(a[k] * cx + b[k] * cy + c[k]) as f64, (a[k] * ONE) as f64, (b[k] * ONE) as f64, 0.0]) * inv_area
     };
-    let z = weighted(v.map(|v| f64::from(v.z)));
-    let iw = v.map(|v| f64::from(v.inv_w));
+    let l = [l(0), l(1), l(2)];
+    let plane = |p: f64x4| {
+        let [at, dx, dy, _] = p.to_array();
+        Plane { at: at as f32, dx: dx as f32, dy: dy as f32 }
+    };
+    let weighted = |w: [f32; 3]| {
+        let w = w.map(|w| f64x4::splat(f64::from(w)));
+        plane(l[0] * w[0] + l[1] * w[1] + l[2] * w[2])
+    };
+    let z = weighted([v[0].z, v[1].z, v[2].z]);
     // Perspective-correct barycentrics (only the Gouraud and Phong fragment stages need them).
     let (num, den) = if barycentrics {
+        let iw = [v[0].inv_w, v[1].inv_w, v[2].inv_w];
         // b_k's numerator is l_k / w_k alone: one product per term, not a weighted sum of zeros.
-        let one = |k: usize| Plane {
-            at: (l_at[k] * iw[k]) as f32,
-            dx: (l_dx[k] * iw[k]) as f32,
-            dy: (l_dy[k] * iw[k]) as f32,
-        };
+        let one = |k: usize| plane(l[k] * f64x4::splat(f64::from(iw[k])));
         ([one(1), one(2)], weighted(iw))
     } else {
         ([Plane::default(); 2], Plane::default())
     };
     // The fill rule, folded into c: a pixel on an edge that is neither top nor left is out.
-    for k in 0..3 {
-        if !is_top_left(a[k], b[k]) {
-            c[k] -= 1;
-        }
-    }
+    c[0] -= i64::from(!is_top_left(a[0], b[0]));
+    c[1] -= i64::from(!is_top_left(a[1], b[1]));
+    c[2] -= i64::from(!is_top_left(a[2], b[2]));
     // The long edge is the one opposite the middle vertex in y; with all three y distinct no
     // edge is horizontal (a horizontal edge has a = 0).
-    let (long, short, long_left, split) = if a.contains(&0) {
+    let (long, short, long_left, split) = if a[0] == 0 || a[1] == 0 || a[2] == 0 {
         (NO_WALK, [NO_WALK; 2], false, 0)
     } else {
-        let mut order = [0usize, 1, 2];
-        order.sort_by_key(|&k| s[k].1);
-        let [top, mid, bottom] = order;
+        let ys = [y0v, y1v, y2v];
+        let top = if y0v < y1v {
+            if y0v < y2v {
+                0
+            } else {
+                2
+            }
+        } else if y1v < y2v {
+            1
+        } else {
+            2
+        };
+        let bottom = if y0v > y1v {
+            if y0v > y2v {
+                0
+            } else {
+                2
+            }
+        } else if y1v > y2v {
+            1
+        } else {
+            2
+        };
+        let mid = 3 - top - bottom;
         // Edge k is opposite vertex k: top-mid is opposite the bottom vertex, mid-bottom
         // opposite the top one. Rows whose centre is at or below the middle vertex are the
         // lower half (at its exact height both halves give the same span).
-        let split = (s[mid].1 - half + ONE - 1).div_euclid(ONE);
+        let split = (ys[mid] - half + ONE - 1).div_euclid(ONE);
         (mid as u8, [bottom as u8, top as u8], a[mid] > 0, split as i32)
     };
     Some(Setup {
@@ -335,8 +374,8 @@ fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target) -> Option
         long_left,
         front,
         split,
-        a: a.map(|v| v as i32),
-        b: b.map(|v| v as i32),
+        a: [a[0] as i32, a[1] as i32, a[2] as i32],
+        b: [b[0] as i32, b[1] as i32, b[2] as i32],
         c,
         bounds: [x0 as i32, y0 as i32, x1 as i32, y1 as i32],
         z,
