@@ -346,12 +346,18 @@ impl Shader<'_> {
         p: [glam::Vec3; 3],
         q: [glam::Vec3; 3],
     ) {
+        // Not `p.map(splat3)`: LLVM called that closure out of line, six times a run, through
+        // memory (3.6% of the 1080p Phong sphere's samples, besides the calls).
         let splat3 = |v: glam::Vec3| [f32x8::splat(v.x), f32x8::splat(v.y), f32x8::splat(v.z)];
-        let (p, q) = (p.map(splat3), q.map(splat3));
+        let p = [splat3(p[0]), splat3(p[1]), splat3(p[2])];
+        let q = [splat3(q[0]), splat3(q[1]), splat3(q[2])];
         let mut i = 0;
         while i < n {
             let (b1, b2) = planes.at_x8(i);
-            let at = |v: &[Vec3x8; 3]| [0, 1, 2].map(|c| v[0][c] + v[1][c] * b1 + v[2][c] * b2);
+            let at = |v: &[Vec3x8; 3]| {
+                let c = |c: usize| v[0][c] + v[1][c] * b1 + v[2][c] * b2;
+                [c(0), c(1), c(2)]
+            };
             batch.push(at(&p), at(&q), pixel + i as u32, (n - i).min(8));
             if batch.len >= 8 {
                 self.light_batch(batch, rows);
