@@ -11,6 +11,7 @@ use crate::material::Material;
 use crate::mesh::Mesh;
 use glam::{DMat3, DMat4, Mat3, Mat4, Vec3, Vec4};
 use rayon::prelude::*;
+use wide::{f32x8, f64x4, CmpGt, CmpLt};
 
 /// One object as the vertex stage sees it.
 pub(crate) struct DrawObject<'a> {
@@ -123,6 +124,52 @@ fn flat_point(mesh: &Mesh, t: &[u32; 3], view: &Mat4, nm: &Mat3) -> (Vec3, Vec3)
     (view.transform_point3(centroid), *nm * face)
 }
 
+/// [`flat_point`] for eight triangles, in lanes: the f64 part four triangles at a time in
+/// `f64x4`, the f32 transforms eight at a time, each with glam's operations in glam's order,
+/// so the same values. (100k torus at 512x512, flat, 2 threads, best of 7 alternating
+/// medians: frame 7.65 -> 6.05 ms, vertex stage 2.9 -> 1.9 ms. Vectorising one triangle's x,
+/// y and z instead was slower than scalar.)
+fn flat_points_x8(mesh: &Mesh, tris: &[[u32; 3]; 8], view: &Mat4, nm: &Mat3) -> ([f32x8; 3], [f32x8; 3]) {
+    let p = &mesh.positions;
+    let mut centroid = [[0.0f32; 8]; 3];
+    let mut face = [[0.0f32; 8]; 3];
+    for half in 0..2 {
+        let t = &tris[4 * half..4 * half + 4];
+        let (a, b, c) = (corner(p, t, 0), corner(p, t, 1), corner(p, t, 2));
+        let third = f64x4::splat(3.0);
+        let sum = [(a[0] + b[0]) + c[0], (a[1] + b[1]) + c[1], (a[2] + b[2]) + c[2]];
+        let (e, f) = ([b[0] - a[0], b[1] - a[1], b[2] - a[2]], [c[0] - a[0], c[1] - a[1], c[2] - a[2]]);
+        // DVec3::cross, then normalize_or_zero: `1 / length`, kept where finite and positive.
+        let cross = [e[1] * f[2] - f[1] * e[2], e[2] * f[0] - f[2] * e[0], e[0] * f[1] - f[0] * e[1]];
+        let rcp = f64x4::ONE / ((cross[0] * cross[0] + cross[1] * cross[1]) + cross[2] * cross[2]).sqrt();
+        let ok = rcp.cmp_gt(f64x4::ZERO) & rcp.cmp_lt(f64x4::splat(f64::INFINITY));
+        for k in 0..3 {
+            let cen = (sum[k] / third).to_array();
+            let n = ok.blend(cross[k] * rcp, f64x4::ZERO).to_array();
+            for l in 0..4 {
+                centroid[k][4 * half + l] = cen[l] as f32;
+                face[k][4 * half + l] = n[l] as f32;
+            }
+        }
+    }
+    let (c, f) = (centroid.map(f32x8::from), face.map(f32x8::from));
+    let splat = f32x8::splat;
+    // Mat4::transform_point3 and Mat3 * Vec3, lane-wise.
+    let (x, y, z, w) = (view.x_axis, view.y_axis, view.z_axis, view.w_axis);
+    let point = |i: usize| ((splat(x[i]) * c[0] + splat(y[i]) * c[1]) + splat(z[i]) * c[2]) + splat(w[i]);
+    let normal = |i: usize| (splat(nm.x_axis[i]) * f[0] + splat(nm.y_axis[i]) * f[1]) + splat(nm.z_axis[i]) * f[2];
+    ([point(0), point(1), point(2)], [normal(0), normal(1), normal(2)])
+}
+
+/// Corner `v` of the four triangles `t`, coordinate by coordinate, in f64 lanes. (Always
+/// inlined: as a closure LLVM called it, six times a group.)
+#[inline(always)]
+fn corner(p: &[Vec3], t: &[[u32; 3]], v: usize) -> [f64x4; 3] {
+    let (q0, q1, q2, q3) = (p[t[0][v] as usize], p[t[1][v] as usize], p[t[2][v] as usize], p[t[3][v] as usize]);
+    let lanes = |a: f32, b: f32, c: f32, d: f32| f64x4::from([f64::from(a), f64::from(b), f64::from(c), f64::from(d)]);
+    [lanes(q0.x, q1.x, q2.x, q3.x), lanes(q0.y, q1.y, q2.y, q3.y), lanes(q0.z, q1.z, q2.z, q3.z)]
+}
+
 /// What lights a face: the light, the material, the specular term, the output encoding.
 struct Lighting<'a> {
     light: &'a Light,
@@ -138,7 +185,6 @@ struct Lighting<'a> {
 /// a pass of its own took 9.2 ms of the 100k torus's frame at 512x512 on one thread; 6.5 ms
 /// once the points came straight from the triangles.)
 fn light_faces(mesh: &Mesh, view: &Mat4, nm: &Mat3, lit: &Lighting<'_>, into: &mut Vec<[u8; 3]>) {
-    use wide::f32x8;
     const CHUNK: usize = 8 * 512;
     let Lighting { light, material: m, specular, encoding } = *lit;
     let start = into.len();
@@ -152,10 +198,8 @@ fn light_faces(mesh: &Mesh, view: &Mat4, nm: &Mat3, lit: &Lighting<'_>, into: &m
                 }
                 continue;
             }
-            let points: [(Vec3, Vec3); 8] = std::array::from_fn(|k| flat_point(mesh, &tris[k], view, nm));
-            let lane = |f: fn(&(Vec3, Vec3)) -> f32| f32x8::from(points.each_ref().map(f));
-            let p = [lane(|q| q.0.x), lane(|q| q.0.y), lane(|q| q.0.z)];
-            let n = [lane(|q| q.1.x), lane(|q| q.1.y), lane(|q| q.1.z)];
+            let tris: &[[u32; 3]; 8] = tris.try_into().expect("a group of eight");
+            let (p, n) = flat_points_x8(mesh, tris, view, nm);
             let c = illuminate_x8(p, n, light, m, specular);
             // Branching once, outside the loop (see `Shader::shade_tile` on speculated powf).
             if encoding == Encoding::Linear {
@@ -192,6 +236,47 @@ mod tests {
         assert_eq!(n.dot(tangent), 0.0);
         // The naive choice, the 3x3 itself, would give (4, 1, 0): not perpendicular.
         assert!((Mat3::from_mat4(m.as_mat4()) * Vec3::new(1.0, 1.0, 0.0)).dot(tangent) > 1.0);
+    }
+
+    /// The eight-lane flat points are the scalar ones, bit for bit: 256 random triangles, a
+    /// degenerate one (zero normal) and a tiny one, under a non-uniform, mirroring transform
+    /// with no zero in its 3x3 (so a change in the f32 transforms' order shows; a last-bit
+    /// change in the f64 part rarely survives the rounding to f32, and the speed check's
+    /// byte-identical images guard that).
+    #[test]
+    fn flat_points_in_lanes_are_the_scalar_flat_points() {
+        let mut seed = 12345u32;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 8) as f32 / (1 << 24) as f32 * 4.0 - 2.0
+        };
+        let mut positions: Vec<Vec3> = (0..3 * 256).map(|_| Vec3::new(rnd(), rnd(), rnd())).collect();
+        // Triangle 2 is degenerate (two equal corners); triangle 5 is tiny.
+        positions[7] = positions[6];
+        positions[16] = positions[15] + Vec3::splat(1e-30);
+        positions[17] = positions[15] + Vec3::new(1e-30, 0.0, 1e-30);
+        let mesh = Mesh {
+            name: "random".into(),
+            normals: vec![Vec3::Z; positions.len()],
+            triangles: (0..256).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect(),
+            positions,
+            warnings: Vec::new(),
+        };
+        let axis = Vec3::new(1.0, 2.0, 3.0).normalize();
+        let view = Mat4::from_scale(Vec3::new(-1.5, 0.5, 2.0))
+            * Mat4::from_axis_angle(axis, 0.7)
+            * Mat4::from_translation(Vec3::new(0.1, 0.2, -3.0));
+        let nm = normal_matrix(&view.as_dmat4());
+        for tris in mesh.triangles.chunks(8) {
+            let (p, n) = flat_points_x8(&mesh, tris.try_into().unwrap(), &view, &nm);
+            for (k, t) in tris.iter().enumerate() {
+                let (ps, ns) = flat_point(&mesh, t, &view, &nm);
+                let lane = |v: &[f32x8; 3]| Vec3::new(v[0].to_array()[k], v[1].to_array()[k], v[2].to_array()[k]);
+                assert_eq!(lane(&p).to_array().map(f32::to_bits), ps.to_array().map(f32::to_bits), "point of {t:?}");
+                assert_eq!(lane(&n).to_array().map(f32::to_bits), ns.to_array().map(f32::to_bits), "normal of {t:?}");
+            }
+        }
+        assert_eq!(flat_point(&mesh, &mesh.triangles[2], &view, &nm).1, Vec3::ZERO, "the degenerate one has no normal");
     }
 
     #[test]
