@@ -37,11 +37,18 @@ pub(crate) struct Batch {
     material: u32,
     /// Pixels waiting, below 8 between appends.
     len: usize,
+    /// Gouraud's planes per slot, made on the slot's first run in a tile: valid for the tile
+    /// whose number they carry (so that no tile clears them: the 100k torus's tiles have
+    /// a thousand slots, most of one run).
+    gouraud: Vec<(u32, GouraudPlanes)>,
+    /// This tile's number, never 0.
+    tile: u32,
 }
 
 impl Batch {
     pub(crate) fn new() -> Self {
-        Self { p: [[0.0; 16]; 3], n: [[0.0; 16]; 3], pixel: [0; 16], material: 0, len: 0 }
+        let (gouraud, tile) = (Vec::new(), 0);
+        Self { p: [[0.0; 16]; 3], n: [[0.0; 16]; 3], pixel: [0; 16], material: 0, len: 0, gouraud, tile }
     }
 
     /// Appends the first `count` (1 to 8) of eight pixels whose first lies at `pixel`.
@@ -131,26 +138,49 @@ impl WidePlanes {
     }
 }
 
+/// A Gouraud triangle's colour as planes: colour is `c0 + d1 b1 + d2 b2` with `b_k = n_k /
+/// den`, so `255 c + 1/2` is `N / den` for `N = (255 c0 + 1/2) den + 255 d1 n1 + 255 d2 n2`,
+/// per channel a plane like `den`. Lanes (r, g, b, den) of the planes' values at the
+/// triangle's `origin` (its bounds' top-left pixel) and their steps per pixel in x and y.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct GouraudPlanes {
+    at: [f32; 4],
+    dx: [f32; 4],
+    dy: [f32; 4],
+    origin: [i32; 2],
+}
+
 /// Room past a Gouraud row for the last group's spill: a group of eight pixels is 24 bytes,
 /// stored as 32.
 const GROUP_ROOM: usize = 32;
 
-/// Gouraud's colours along a run of `n` pixels at the start of `out`, eight pixels at a time:
-/// the same operations in the same order as `to_rgb8(c0 + d1 b1 + d2 b2)` per pixel, so the
-/// same bytes. (1080p sphere, one thread: the scalar loop was a third of the frame.) Each
+/// Gouraud's colours along a run of `n` pixels at the start of `out`, whose first pixel is at
+/// `(fx0, fy)` from the triangle's origin, eight pixels at a time, from its planes `g`. A
+/// pixel costs one division for all three channels and a multiply-add per channel (the
+/// barycentrics and then `255 (c0 + d1 b1 + d2 b2) + 1/2` took twice the operations; with the
+/// planes made once per slot, not per run, 1080p sphere: 92 -> 80 M instructions per frame,
+/// 5.87 -> 5.41 ms on 2 threads, best of 11 alternating medians). The rounding differs from the per-pixel formula's in the last bits, so
+/// a channel can differ by one where `255 c + 1/2` lies that close to a whole number (12
+/// pixels of the 1080p sphere, 3 of the 1080p torus); the value depends only on the
+/// triangle and the pixel, never on the tile or the run. Each
 /// group of eight is stored whole, up to [`GROUP_ROOM`] bytes from its start, also past the
 /// run: `out` must have that room.
-fn gouraud_run(out: &mut [u8], n: usize, p: &WidePlanes, [c0, d1, d2]: [crate::color::Rgb; 3]) {
+fn gouraud_run(out: &mut [u8], n: usize, g: &GouraudPlanes, fx0: f32, fy: f32) {
     let splat = f32x8::splat;
+    let row = |k: usize| splat(g.at[k] + g.dy[k] * fy);
+    let (at, dx) = ([row(0), row(1), row(2)], [splat(g.dx[0]), splat(g.dx[1]), splat(g.dx[2])]);
+    let (den, dden) = (row(3), splat(g.dx[3]));
+    // fx0, k and i are whole numbers below 2^24, so (fx0 + k) + i is exactly fx0 + i + k.
+    let fx0 = splat(fx0) + f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+    // clamp(c, 0, 1) * 255 + 1/2, truncated: round(255 c) within 0 ..= 255.
+    let (lo, hi) = (splat(0.5), splat(255.5));
     let mut i = 0;
     while i < n {
-        let (b1, b2) = p.at_x8(i);
-        let channel = |k: usize| {
-            let c = splat(c0[k]) + splat(d1[k]) * b1 + splat(d2[k]) * b2;
-            c.fast_max(f32x8::ZERO).fast_min(f32x8::ONE)
-        };
+        let fx = fx0 + splat(i as f32);
+        let inv = f32x8::ONE / (den + dden * fx);
+        let channel = |k: usize| ((at[k] + dx[k] * fx) * inv).fast_max(lo).fast_min(hi).fast_trunc_int().to_array();
         let group: &mut [u8; GROUP_ROOM] = (&mut out[3 * i..3 * i + GROUP_ROOM]).try_into().unwrap();
-        store_rgb8_x8(group, to_rgb8_x8([channel(0), channel(1), channel(2)]));
+        store_rgb8_x8(group, [channel(0), channel(1), channel(2)]);
         i += 8;
     }
 }
@@ -168,10 +198,10 @@ fn store_rgb8_x8(out: &mut [u8; GROUP_ROOM], [r, g, b]: [[i32; 8]; 3]) {
     *out = bytes;
 }
 
-/// The runs of tile row `y` (`w` pixels): `(x, end, id)` for the pixels `x .. end` that
-/// show the same slot, whose label is `id` (`None`: no triangle, the background).
+/// The runs of tile row `y` (`w` pixels): `(x, end, slot)` for the pixels `x .. end` that
+/// show the same slot (`EMPTY`, with no label: no triangle, the background).
 #[inline]
-fn runs(vis: &Visibility, y: usize, w: usize) -> impl Iterator<Item = (usize, usize, Option<u32>)> + '_ {
+fn runs(vis: &Visibility, y: usize, w: usize) -> impl Iterator<Item = (usize, usize, u32)> + '_ {
     // Runs of pixels showing the same triangle: its data is fetched once per run, and along
     // the run only the planes' x terms change. (Per pixel, fetching and mapping the
     // triangle's vertices cost more than the interpolation itself.)
@@ -181,7 +211,7 @@ fn runs(vis: &Visibility, y: usize, w: usize) -> impl Iterator<Item = (usize, us
         (x < w).then(|| {
             let slot = slots[x];
             let end = run_end(slots, x, w, slot);
-            let run = (x, end, vis.labels.get(slot as usize).copied());
+            let run = (x, end, slot);
             x = end;
             run
         })
@@ -237,7 +267,7 @@ impl Shader<'_> {
     pub(crate) fn shade_tile(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
         match self.shading {
             ShadingModel::Flat => self.shade_flat(vis, rows),
-            ShadingModel::Gouraud => self.shade_gouraud(vis, x0, y0, rows),
+            ShadingModel::Gouraud => self.shade_gouraud(vis, batch, x0, y0, rows),
             ShadingModel::Phong => self.shade_phong(vis, batch, x0, y0, rows),
         }
     }
@@ -257,27 +287,43 @@ impl Shader<'_> {
     /// Gouraud's tile. Each row is shaded into a buffer with room past its end, so that eight
     /// pixels are stored as one 24-byte group even at a run's end: what spills over is
     /// written again by the next run, or lands in the room. The row is then copied out.
-    fn shade_gouraud(&self, vis: &Visibility, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
+    /// A slot's planes are made on its first run in the tile and kept in the batch for the
+    /// others (a triangle's runs are its rows; the 1080p sphere's triangles span about seven).
+    fn shade_gouraud(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
         let t = self.transformed;
         let background = self.background_row();
         let mut line = [0u8; 3 * TILE + GROUP_ROOM];
+        batch.tile = batch.tile.wrapping_add(1);
+        if batch.tile == 0 {
+            batch.gouraud.clear();
+            batch.tile = 1;
+        }
+        let tile = batch.tile;
+        let unset = GouraudPlanes { at: [0.0; 4], dx: [0.0; 4], dy: [0.0; 4], origin: [0; 2] };
+        if batch.gouraud.len() < vis.labels.len() {
+            batch.gouraud.resize(vis.labels.len(), (0, unset));
+        }
         for (y, row) in rows.iter_mut().enumerate() {
             let w = row.len() / 3;
-            for (x, end, id) in runs(vis, y, w) {
-                let Some(id) = id else {
+            for (x, end, slot) in runs(vis, y, w) {
+                let Some(&id) = vis.labels.get(slot as usize) else {
                     line[3 * x..3 * end].copy_from_slice(&background[3 * x..3 * end]);
                     continue;
                 };
-                let s = self.setups.get(id);
-                let tri = t.triangles[s.prim as usize].map(|v| v as usize);
-                let colors = self.setups.corners(id, s, tri.map(|v| t.vertex_color[v]));
-                let (planes, wide) = Self::run_planes(s, x0, y0, x, y);
                 // Two paths, not a match per pixel: LLVM would evaluate the sRGB branch's
                 // powf for every pixel and select (1080p Gouraud: 17 -> 26 ms).
                 if self.encoding == Encoding::Linear {
-                    gouraud_run(&mut line[3 * x..], end - x, &wide, colors);
+                    let (made, g) = &mut batch.gouraud[slot as usize];
+                    if *made != tile {
+                        (*made, *g) = (tile, self.gouraud_planes(id));
+                    }
+                    let (fx0, fy) = ((x0 + x as i32 - g.origin[0]) as f32, (y0 + y as i32 - g.origin[1]) as f32);
+                    gouraud_run(&mut line[3 * x..], end - x, g, fx0, fy);
                 } else {
-                    let [c0, d1, d2] = colors;
+                    let s = self.setups.get(id);
+                    let tri = t.triangles[s.prim as usize].map(|v| v as usize);
+                    let [c0, d1, d2] = self.setups.corners(id, s, tri.map(|v| t.vertex_color[v]));
+                    let (planes, _) = Self::run_planes(s, x0, y0, x, y);
                     for (i, rgb) in line[3 * x..3 * end].chunks_exact_mut(3).enumerate() {
                         let (b1, b2) = planes.at(i);
                         rgb.copy_from_slice(&self.encoding.encode(c0 + d1 * b1 + d2 * b2));
@@ -288,6 +334,27 @@ impl Shader<'_> {
         }
     }
 
+    /// [`GouraudPlanes`] of the setup `id`.
+    fn gouraud_planes(&self, id: u32) -> GouraudPlanes {
+        let t = self.transformed;
+        let s = self.setups.get(id);
+        let tri = t.triangles[s.prim as usize];
+        let v = |k: usize| t.vertex_color[tri[k] as usize];
+        let [c0, d1, d2] = self.setups.corners(id, s, [v(0), v(1), v(2)]);
+        let (e, f, g) = (c0 * 255.0 + glam::Vec3::splat(0.5), d1 * 255.0, d2 * 255.0);
+        let [n1, n2] = &s.num;
+        let n = |den: f32, n1: f32, n2: f32| {
+            let v = e * den + f * n1 + g * n2;
+            [v.x, v.y, v.z, den]
+        };
+        GouraudPlanes {
+            at: n(s.den.at, n1.at, n2.at),
+            dx: n(s.den.dx, n1.dx, n2.dx),
+            dy: n(s.den.dy, n1.dy, n2.dy),
+            origin: [s.bounds[0], s.bounds[1]],
+        }
+    }
+
     /// Phong's tile: runs are interpolated into the batch, which lights them as it fills.
     fn shade_phong(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
         let t = self.transformed;
@@ -295,8 +362,8 @@ impl Shader<'_> {
         batch.len = 0;
         for y in 0..rows.len() {
             let w = rows[y].len() / 3;
-            for (x, end, id) in runs(vis, y, w) {
-                let Some(id) = id else {
+            for (x, end, slot) in runs(vis, y, w) {
+                let Some(&id) = vis.labels.get(slot as usize) else {
                     rows[y][3 * x..3 * end].copy_from_slice(&background[3 * x..3 * end]);
                     continue;
                 };
