@@ -41,14 +41,34 @@ pub(crate) struct Batch {
     /// whose number they carry (so that no tile clears them: the 100k torus's tiles have
     /// a thousand slots, most of one run).
     gouraud: Vec<(u32, GouraudPlanes)>,
+    /// Phong's planes per slot, likewise.
+    phong: Vec<(u32, PhongPlanes)>,
     /// This tile's number, never 0.
     tile: u32,
 }
 
 impl Batch {
     pub(crate) fn new() -> Self {
-        let (gouraud, tile) = (Vec::new(), 0);
-        Self { p: [[0.0; 16]; 3], n: [[0.0; 16]; 3], pixel: [0; 16], material: 0, len: 0, gouraud, tile }
+        let (gouraud, phong, tile) = (Vec::new(), Vec::new(), 0);
+        Self { p: [[0.0; 16]; 3], n: [[0.0; 16]; 3], pixel: [0; 16], material: 0, len: 0, gouraud, phong, tile }
+    }
+
+    /// Starts a tile of `slots` slots: a new tile number, room for every slot's planes.
+    fn next_tile(&mut self, slots: usize) -> u32 {
+        self.tile = self.tile.wrapping_add(1);
+        if self.tile == 0 {
+            self.gouraud.clear();
+            self.phong.clear();
+            self.tile = 1;
+        }
+        if self.gouraud.len() < slots {
+            self.gouraud.resize(slots, (0, GouraudPlanes { at: [0.0; 4], dx: [0.0; 4], dy: [0.0; 4], origin: [0; 2] }));
+            self.phong.resize(
+                slots,
+                (0, PhongPlanes { at: [0.0; 8], dx: [0.0; 8], dy: [0.0; 8], origin: [0; 2], material: 0 }),
+            );
+        }
+        self.tile
     }
 
     /// Appends the first `count` (1 to 8) of eight pixels whose first lies at `pixel`.
@@ -107,37 +127,6 @@ impl RunPlanes {
     }
 }
 
-/// [`RunPlanes`] in lanes, splatted once per run from values in registers. (Splatting from
-/// the struct in memory, LLVM loaded four of its 4-byte fields with one 16-byte load just
-/// after storing them one by one: a failed store forward on every run, 18% of the 1080p
-/// Gouraud sphere's shading time in `perf`.)
-struct WidePlanes {
-    fx0: f32x8,
-    den: f32x8,
-    n1: f32x8,
-    n2: f32x8,
-    dx: [f32x8; 3],
-}
-
-impl WidePlanes {
-    #[inline]
-    fn new(fx0: f32, den: f32, n1: f32, n2: f32, dx: [f32; 3]) -> Self {
-        let splat = f32x8::splat;
-        // fx0, k and i are whole numbers below 2^24, so (fx0 + k) + i is exactly fx0 + i + k.
-        let fx0 = splat(fx0) + f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
-        Self { fx0, den: splat(den), n1: splat(n1), n2: splat(n2), dx: dx.map(splat) }
-    }
-
-    /// [`RunPlanes::at`] for the pixels `i .. i + 8`: the same operations in the same order,
-    /// so the same values.
-    #[inline]
-    fn at_x8(&self, i: usize) -> (f32x8, f32x8) {
-        let fx = self.fx0 + f32x8::splat(i as f32);
-        let inv = f32x8::ONE / (self.den + self.dx[0] * fx);
-        ((self.n1 + self.dx[1] * fx) * inv, (self.n2 + self.dx[2] * fx) * inv)
-    }
-}
-
 /// A Gouraud triangle's colour as planes: colour is `c0 + d1 b1 + d2 b2` with `b_k = n_k /
 /// den`, so `255 c + 1/2` is `N / den` for `N = (255 c0 + 1/2) den + 255 d1 n1 + 255 d2 n2`,
 /// per channel a plane like `den`. Lanes (r, g, b, den) of the planes' values at the
@@ -148,6 +137,21 @@ pub(crate) struct GouraudPlanes {
     dx: [f32; 4],
     dy: [f32; 4],
     origin: [i32; 2],
+}
+
+/// A Phong triangle's eye-space position and normal as planes, like [`GouraudPlanes`]: the
+/// position is `N_p / den` for `N_p = p0 den + p1 n1 + p2 n2`, and the normal is `N_q`, the
+/// same for the normal's corners, not divided by `den`: lighting normalises it, and `den`
+/// is positive. Lanes (p.x, p.y, p.z, n.x, n.y, n.z, den, unused); a pixel costs one division
+/// and nine multiply-adds, not the two barycentrics and two weighted sums of three corners
+/// (1080p sphere: 160 -> 143 M instructions per frame). Its material too.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PhongPlanes {
+    at: [f32; 8],
+    dx: [f32; 8],
+    dy: [f32; 8],
+    origin: [i32; 2],
+    material: u32,
 }
 
 /// Room past a Gouraud row for the last group's spill: a group of eight pixels is 24 bytes,
@@ -274,14 +278,14 @@ impl Shader<'_> {
 
     /// The planes of the run that starts at the tile's `(x, y)` in the piece `s`.
     #[inline]
-    fn run_planes(s: &Setup, x0: i32, y0: i32, x: usize, y: usize) -> (RunPlanes, WidePlanes) {
+    fn run_planes(s: &Setup, x0: i32, y0: i32, x: usize, y: usize) -> RunPlanes {
         let fy = (y0 + y as i32 - s.bounds[1]) as f32;
         let row_of = |p: &Plane| p.at + p.dy * fy;
         let (den, n1, n2) = (row_of(&s.den), row_of(&s.num[0]), row_of(&s.num[1]));
         let fx0 = (x0 + x as i32 - s.bounds[0]) as f32;
         // b1 and b2 of the run's pixels, in the (possibly clipped) piece.
         let dx = [s.den.dx, s.num[0].dx, s.num[1].dx];
-        (RunPlanes { fx0, den, n1, n2, dx }, WidePlanes::new(fx0, den, n1, n2, dx))
+        RunPlanes { fx0, den, n1, n2, dx }
     }
 
     /// Gouraud's tile. Each row is shaded into a buffer with room past its end, so that eight
@@ -293,16 +297,7 @@ impl Shader<'_> {
         let t = self.transformed;
         let background = self.background_row();
         let mut line = [0u8; 3 * TILE + GROUP_ROOM];
-        batch.tile = batch.tile.wrapping_add(1);
-        if batch.tile == 0 {
-            batch.gouraud.clear();
-            batch.tile = 1;
-        }
-        let tile = batch.tile;
-        let unset = GouraudPlanes { at: [0.0; 4], dx: [0.0; 4], dy: [0.0; 4], origin: [0; 2] };
-        if batch.gouraud.len() < vis.labels.len() {
-            batch.gouraud.resize(vis.labels.len(), (0, unset));
-        }
+        let tile = batch.next_tile(vis.labels.len());
         for (y, row) in rows.iter_mut().enumerate() {
             let w = row.len() / 3;
             for (x, end, slot) in runs(vis, y, w) {
@@ -323,7 +318,7 @@ impl Shader<'_> {
                     let s = self.setups.get(id);
                     let tri = t.triangles[s.prim as usize].map(|v| v as usize);
                     let [c0, d1, d2] = self.setups.corners(id, s, tri.map(|v| t.vertex_color[v]));
-                    let (planes, _) = Self::run_planes(s, x0, y0, x, y);
+                    let planes = Self::run_planes(s, x0, y0, x, y);
                     for (i, rgb) in line[3 * x..3 * end].chunks_exact_mut(3).enumerate() {
                         let (b1, b2) = planes.at(i);
                         rgb.copy_from_slice(&self.encoding.encode(c0 + d1 * b1 + d2 * b2));
@@ -355,10 +350,11 @@ impl Shader<'_> {
         }
     }
 
-    /// Phong's tile: runs are interpolated into the batch, which lights them as it fills.
+    /// Phong's tile: runs are interpolated into the batch, which lights them as it fills. A
+    /// slot's planes are made on its first run in the tile and kept, as Gouraud's.
     fn shade_phong(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
-        let t = self.transformed;
         let background = self.background_row();
+        let tile = batch.next_tile(vis.labels.len());
         batch.len = 0;
         for y in 0..rows.len() {
             let w = rows[y].len() / 3;
@@ -367,65 +363,92 @@ impl Shader<'_> {
                     rows[y][3 * x..3 * end].copy_from_slice(&background[3 * x..3 * end]);
                     continue;
                 };
-                let s = self.setups.get(id);
-                let prim = s.prim as usize;
-                let tri = t.triangles[prim].map(|v| v as usize);
-                let (planes, wide) = Self::run_planes(s, x0, y0, x, y);
-                let [p0, p1, p2] = self.setups.corners(id, s, tri.map(|v| t.eye_pos[v]));
-                let [q0, q1, q2] = self.setups.corners(id, s, tri.map(|v| t.eye_normal[v]));
-                let material = t.material[prim];
-                if material != batch.material {
-                    self.light_batch(batch, rows);
-                    batch.material = material;
+                let (made, g) = &mut batch.phong[slot as usize];
+                if *made != tile {
+                    (*made, *g) = (tile, self.phong_planes(id));
                 }
+                let g = *g;
+                if g.material != batch.material {
+                    self.light_batch(batch, rows);
+                    batch.material = g.material;
+                }
+                let (fx0, fy) = ((x0 + x as i32 - g.origin[0]) as f32, (y0 + y as i32 - g.origin[1]) as f32);
+                let row = (f32x8::from(g.at) + f32x8::from(g.dy) * f32x8::splat(fy)).to_array();
                 let pixel = ((y as u32) << ROW_SHIFT) | x as u32;
                 if end - x <= SHORT_RUN {
-                    // Pixel by pixel: eight lanes for one or two pixels cost more.
+                    // Pixel by pixel: eight lanes for one or two pixels cost more. The same
+                    // operations as `phong_run`'s lanes, so the same values.
+                    let d = &g.dx;
                     for i in 0..end - x {
-                        let (b1, b2) = planes.at(i);
-                        let (p, n) = (p0 + p1 * b1 + p2 * b2, q0 + q1 * b1 + q2 * b2);
-                        batch.push_one(p, n, pixel + i as u32);
+                        let fx = fx0 + i as f32;
+                        let inv = 1.0 / (row[6] + d[6] * fx);
+                        let at = |k: usize| row[k] + d[k] * fx;
+                        let p = glam::Vec3::new(at(0) * inv, at(1) * inv, at(2) * inv);
+                        batch.push_one(p, glam::Vec3::new(at(3), at(4), at(5)), pixel + i as u32);
                         if batch.len == 8 {
                             self.light_batch(batch, rows);
                         }
                     }
                 } else {
-                    self.phong_run(batch, rows, &wide, end - x, pixel, [p0, p1, p2], [q0, q1, q2]);
+                    self.phong_run(batch, rows, &row, &g.dx, fx0, end - x, pixel);
                 }
             }
         }
         self.light_batch(batch, rows);
     }
 
-    /// Appends a run of `n` Phong pixels, the first at `pixel`, to the batch eight at a time,
-    /// with the scalar `p0 + p1 b1 + p2 b2`'s operations in its order, lighting as batches
-    /// fill. (Per pixel, glam's scalar Vec3 arithmetic and a division were half the Phong
-    /// frame's instructions: 1080p sphere, 209 -> 188 M per frame.)
-    #[expect(clippy::too_many_arguments, reason = "a run's planes, extent and corners")]
+    /// [`PhongPlanes`] of the setup `id`.
+    fn phong_planes(&self, id: u32) -> PhongPlanes {
+        let t = self.transformed;
+        let s = self.setups.get(id);
+        let prim = s.prim as usize;
+        let tri = t.triangles[prim];
+        let v = |a: &[glam::Vec3], k: usize| a[tri[k] as usize];
+        let [p0, p1, p2] = self.setups.corners(id, s, [v(&t.eye_pos, 0), v(&t.eye_pos, 1), v(&t.eye_pos, 2)]);
+        let [q0, q1, q2] = self.setups.corners(id, s, [v(&t.eye_normal, 0), v(&t.eye_normal, 1), v(&t.eye_normal, 2)]);
+        let [n1, n2] = &s.num;
+        let lanes = |den: f32, n1: f32, n2: f32| {
+            let (p, q) = (p0 * den + p1 * n1 + p2 * n2, q0 * den + q1 * n1 + q2 * n2);
+            [p.x, p.y, p.z, q.x, q.y, q.z, den, 0.0]
+        };
+        PhongPlanes {
+            at: lanes(s.den.at, n1.at, n2.at),
+            dx: lanes(s.den.dx, n1.dx, n2.dx),
+            dy: lanes(s.den.dy, n1.dy, n2.dy),
+            origin: [s.bounds[0], s.bounds[1]],
+            material: t.material[prim],
+        }
+    }
+
+    /// Appends a run of `n` Phong pixels, the first at `pixel` and `fx0` from its triangle's
+    /// origin, to the batch eight at a time, from its planes' values on this row `row` and
+    /// their steps `dx` (see [`PhongPlanes`]), lighting as batches fill.
+    #[expect(clippy::too_many_arguments, reason = "a run's planes, place and extent")]
     #[inline]
     fn phong_run(
         &self,
         batch: &mut Batch,
         rows: &mut [&mut [u8]],
-        planes: &WidePlanes,
+        row: &[f32; 8],
+        dx: &[f32; 8],
+        fx0: f32,
         n: usize,
         pixel: u32,
-        p: [glam::Vec3; 3],
-        q: [glam::Vec3; 3],
     ) {
-        // Not `p.map(splat3)`: LLVM called that closure out of line, six times a run, through
-        // memory (3.6% of the 1080p Phong sphere's samples, besides the calls).
-        let splat3 = |v: glam::Vec3| [f32x8::splat(v.x), f32x8::splat(v.y), f32x8::splat(v.z)];
-        let p = [splat3(p[0]), splat3(p[1]), splat3(p[2])];
-        let q = [splat3(q[0]), splat3(q[1]), splat3(q[2])];
+        let splat = f32x8::splat;
+        let (r, d) = (|k: usize| splat(row[k]), |k: usize| splat(dx[k]));
+        let (rp, dp) = ([r(0), r(1), r(2)], [d(0), d(1), d(2)]);
+        let (rq, dq) = ([r(3), r(4), r(5)], [d(3), d(4), d(5)]);
+        let (den, dden) = (r(6), d(6));
+        // fx0, k and i are whole numbers below 2^24, so (fx0 + k) + i is exactly fx0 + i + k.
+        let fx0 = splat(fx0) + f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
         let mut i = 0;
         while i < n {
-            let (b1, b2) = planes.at_x8(i);
-            let at = |v: &[Vec3x8; 3]| {
-                let c = |c: usize| v[0][c] + v[1][c] * b1 + v[2][c] * b2;
-                [c(0), c(1), c(2)]
-            };
-            batch.push(at(&p), at(&q), pixel + i as u32, (n - i).min(8));
+            let fx = fx0 + splat(i as f32);
+            let inv = f32x8::ONE / (den + dden * fx);
+            let p = [(rp[0] + dp[0] * fx) * inv, (rp[1] + dp[1] * fx) * inv, (rp[2] + dp[2] * fx) * inv];
+            let q = [rq[0] + dq[0] * fx, rq[1] + dq[1] * fx, rq[2] + dq[2] * fx];
+            batch.push(p, q, pixel + i as u32, (n - i).min(8));
             if batch.len >= 8 {
                 self.light_batch(batch, rows);
             }
