@@ -19,7 +19,7 @@ pub(crate) use bin::Bins;
 pub(crate) use rasterize::by_id;
 #[cfg(test)]
 pub(crate) use rasterize::EMPTY;
-pub(crate) use rasterize::{rasterize_tile, Visibility};
+pub(crate) use rasterize::{rasterize_tile, Visibility, LANE};
 pub(crate) use setup::{setup_triangles, Plane, Setup, Setups, Target, MAX_TRIANGLES, NO_WALK};
 
 /// Which faces to skip. A front face is counter-clockwise in normalised device coordinates.

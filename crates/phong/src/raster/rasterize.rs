@@ -84,7 +84,7 @@ const LANES_BELOW: [f32x8; 9] = {
 };
 
 /// Each lane's offset from the group's first pixel.
-const LANE: f32x8 = f32x8::new([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+pub(crate) const LANE: f32x8 = f32x8::new([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
 
 /// The depth test of eight pixels from `at`, the lanes of `covered` only: where `z` is
 /// nearer, it and `slot` replace what the buffer held. Lanes outside `covered` are read and

@@ -338,24 +338,17 @@ fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target) -> Option
     let (long, short, long_left, split) = if a[0] == 0 || a[1] == 0 || a[2] == 0 {
         (NO_WALK, [NO_WALK; 2], false, 0)
     } else {
+        // All three y are distinct here.
         let ys = [y0v, y1v, y2v];
-        let top = if y0v < y1v {
-            if y0v < y2v {
-                0
-            } else {
-                2
-            }
+        let top = if y0v < y1v && y0v < y2v {
+            0
         } else if y1v < y2v {
             1
         } else {
             2
         };
-        let bottom = if y0v > y1v {
-            if y0v > y2v {
-                0
-            } else {
-                2
-            }
+        let bottom = if y0v > y1v && y0v > y2v {
+            0
         } else if y1v > y2v {
             1
         } else {

@@ -9,7 +9,7 @@ use super::illumination::{illuminate_x8, Vec3x8};
 use super::{ShadingModel, SpecularModel};
 use crate::color::{srgb_from_linear, to_rgb8_x8, Encoding};
 use crate::light::Light;
-use crate::raster::{Plane, Setup, Setups, Visibility, TILE};
+use crate::raster::{Plane, Setup, Setups, Visibility, LANE, TILE};
 use crate::shading::vertex::Transformed;
 use wide::{f32x8, i32x8, CmpEq};
 
@@ -37,38 +37,15 @@ pub(crate) struct Batch {
     material: u32,
     /// Pixels waiting, below 8 between appends.
     len: usize,
-    /// Gouraud's planes per slot, made on the slot's first run in a tile: valid for the tile
-    /// whose number they carry (so that no tile clears them: the 100k torus's tiles have
-    /// a thousand slots, most of one run).
-    gouraud: Vec<(u32, GouraudPlanes)>,
-    /// Phong's planes per slot, likewise.
-    phong: Vec<(u32, PhongPlanes)>,
-    /// This tile's number, never 0.
-    tile: u32,
+    /// Gouraud's and Phong's planes per slot.
+    gouraud: SlotPlanes<GouraudPlanes>,
+    phong: SlotPlanes<PhongPlanes>,
 }
 
 impl Batch {
     pub(crate) fn new() -> Self {
-        let (gouraud, phong, tile) = (Vec::new(), Vec::new(), 0);
-        Self { p: [[0.0; 16]; 3], n: [[0.0; 16]; 3], pixel: [0; 16], material: 0, len: 0, gouraud, phong, tile }
-    }
-
-    /// Starts a tile of `slots` slots: a new tile number, room for every slot's planes.
-    fn next_tile(&mut self, slots: usize) -> u32 {
-        self.tile = self.tile.wrapping_add(1);
-        if self.tile == 0 {
-            self.gouraud.clear();
-            self.phong.clear();
-            self.tile = 1;
-        }
-        if self.gouraud.len() < slots {
-            self.gouraud.resize(slots, (0, GouraudPlanes { at: [0.0; 4], dx: [0.0; 4], dy: [0.0; 4], origin: [0; 2] }));
-            self.phong.resize(
-                slots,
-                (0, PhongPlanes { at: [0.0; 8], dx: [0.0; 8], dy: [0.0; 8], origin: [0; 2], material: 0 }),
-            );
-        }
-        self.tile
+        let (gouraud, phong) = (SlotPlanes::default(), SlotPlanes::default());
+        Self { p: [[0.0; 16]; 3], n: [[0.0; 16]; 3], pixel: [0; 16], material: 0, len: 0, gouraud, phong }
     }
 
     /// Appends the first `count` (1 to 8) of eight pixels whose first lies at `pixel`.
@@ -107,6 +84,48 @@ impl Batch {
     }
 }
 
+/// A shading's planes per slot of a tile, made on the slot's first run and kept for its
+/// other runs (a triangle's runs are its rows). Each carries the number of the tile it was
+/// made in, so that no tile clears them (the 100k torus's tiles have a thousand slots, most
+/// of one run).
+#[derive(Default)]
+struct SlotPlanes<T> {
+    planes: Vec<(u32, T)>,
+    /// This tile's number, never 0 once a tile has started.
+    tile: u32,
+}
+
+impl<T: Copy + Default> SlotPlanes<T> {
+    /// Starts a tile of `slots` slots.
+    fn start(&mut self, slots: usize) {
+        self.tile = self.tile.wrapping_add(1);
+        if self.tile == 0 {
+            self.planes.clear();
+            self.tile = 1;
+        }
+        if self.planes.len() < slots {
+            self.planes.resize(slots, (0, T::default()));
+        }
+    }
+
+    /// The planes of `slot`, made by `make` on its first call in this tile.
+    #[inline]
+    fn get(&mut self, slot: u32, make: impl FnOnce() -> T) -> &T {
+        let (made, planes) = &mut self.planes[slot as usize];
+        if *made != self.tile {
+            (*made, *planes) = (self.tile, make());
+        }
+        planes
+    }
+}
+
+/// Where the run that starts at the tile's `(x, y)` lies from its triangle's `origin`, the
+/// top-left pixel of its bounds: `(fx, fy)` of the run's first pixel.
+#[inline]
+fn from_origin(origin: [i32; 2], x0: i32, y0: i32, x: usize, y: usize) -> (f32, f32) {
+    ((x0 + x as i32 - origin[0]) as f32, (y0 + y as i32 - origin[1]) as f32)
+}
+
 /// A run's perspective-correct barycentric planes along x: `b_k = (n_k + dx_k fx) / (den +
 /// dx_0 fx)` at `fx = fx0 + i` for the run's pixel `i`.
 struct RunPlanes {
@@ -131,7 +150,7 @@ impl RunPlanes {
 /// den`, so `255 c + 1/2` is `N / den` for `N = (255 c0 + 1/2) den + 255 d1 n1 + 255 d2 n2`,
 /// per channel a plane like `den`. Lanes (r, g, b, den) of the planes' values at the
 /// triangle's `origin` (its bounds' top-left pixel) and their steps per pixel in x and y.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct GouraudPlanes {
     at: [f32; 4],
     dx: [f32; 4],
@@ -145,7 +164,7 @@ pub(crate) struct GouraudPlanes {
 /// is positive. Lanes (p.x, p.y, p.z, n.x, n.y, n.z, den, unused); a pixel costs one division
 /// and nine multiply-adds, not the two barycentrics and two weighted sums of three corners
 /// (1080p sphere: 160 -> 143 M instructions per frame). Its material too.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct PhongPlanes {
     at: [f32; 8],
     dx: [f32; 8],
@@ -163,19 +182,19 @@ const GROUP_ROOM: usize = 32;
 /// pixel costs one division for all three channels and a multiply-add per channel (the
 /// barycentrics and then `255 (c0 + d1 b1 + d2 b2) + 1/2` took twice the operations; with the
 /// planes made once per slot, not per run, 1080p sphere: 92 -> 80 M instructions per frame,
-/// 5.87 -> 5.41 ms on 2 threads, best of 11 alternating medians). The rounding differs from the per-pixel formula's in the last bits, so
-/// a channel can differ by one where `255 c + 1/2` lies that close to a whole number (12
-/// pixels of the 1080p sphere, 3 of the 1080p torus); the value depends only on the
-/// triangle and the pixel, never on the tile or the run. Each
-/// group of eight is stored whole, up to [`GROUP_ROOM`] bytes from its start, also past the
-/// run: `out` must have that room.
+/// 5.87 -> 5.41 ms on 2 threads, best of 11 alternating medians). The rounding differs from
+/// the per-pixel formula's in the last bits, so a channel can differ by one where `255 c +
+/// 1/2` lies that close to a whole number (12 pixels of the 1080p sphere, 3 of the 1080p
+/// torus); the value depends only on the triangle and the pixel, never on the tile or the
+/// run. Each group of eight is stored whole, up to [`GROUP_ROOM`] bytes from its start, also
+/// past the run: `out` must have that room.
 fn gouraud_run(out: &mut [u8], n: usize, g: &GouraudPlanes, fx0: f32, fy: f32) {
     let splat = f32x8::splat;
     let row = |k: usize| splat(g.at[k] + g.dy[k] * fy);
     let (at, dx) = ([row(0), row(1), row(2)], [splat(g.dx[0]), splat(g.dx[1]), splat(g.dx[2])]);
     let (den, dden) = (row(3), splat(g.dx[3]));
     // fx0, k and i are whole numbers below 2^24, so (fx0 + k) + i is exactly fx0 + i + k.
-    let fx0 = splat(fx0) + f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+    let fx0 = splat(fx0) + LANE;
     // clamp(c, 0, 1) * 255 + 1/2, truncated: round(255 c) within 0 ..= 255.
     let (lo, hi) = (splat(0.5), splat(255.5));
     let mut i = 0;
@@ -279,10 +298,9 @@ impl Shader<'_> {
     /// The planes of the run that starts at the tile's `(x, y)` in the piece `s`.
     #[inline]
     fn run_planes(s: &Setup, x0: i32, y0: i32, x: usize, y: usize) -> RunPlanes {
-        let fy = (y0 + y as i32 - s.bounds[1]) as f32;
+        let (fx0, fy) = from_origin([s.bounds[0], s.bounds[1]], x0, y0, x, y);
         let row_of = |p: &Plane| p.at + p.dy * fy;
         let (den, n1, n2) = (row_of(&s.den), row_of(&s.num[0]), row_of(&s.num[1]));
-        let fx0 = (x0 + x as i32 - s.bounds[0]) as f32;
         // b1 and b2 of the run's pixels, in the (possibly clipped) piece.
         let dx = [s.den.dx, s.num[0].dx, s.num[1].dx];
         RunPlanes { fx0, den, n1, n2, dx }
@@ -291,13 +309,13 @@ impl Shader<'_> {
     /// Gouraud's tile. Each row is shaded into a buffer with room past its end, so that eight
     /// pixels are stored as one 24-byte group even at a run's end: what spills over is
     /// written again by the next run, or lands in the room. The row is then copied out.
-    /// A slot's planes are made on its first run in the tile and kept in the batch for the
-    /// others (a triangle's runs are its rows; the 1080p sphere's triangles span about seven).
+    /// A slot's planes are made on its first run in the tile and kept ([`SlotPlanes`]: the
+    /// 1080p sphere's triangles span about seven rows).
     fn shade_gouraud(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
         let t = self.transformed;
         let background = self.background_row();
         let mut line = [0u8; 3 * TILE + GROUP_ROOM];
-        let tile = batch.next_tile(vis.labels.len());
+        batch.gouraud.start(vis.labels.len());
         for (y, row) in rows.iter_mut().enumerate() {
             let w = row.len() / 3;
             for (x, end, slot) in runs(vis, y, w) {
@@ -308,11 +326,8 @@ impl Shader<'_> {
                 // Two paths, not a match per pixel: LLVM would evaluate the sRGB branch's
                 // powf for every pixel and select (1080p Gouraud: 17 -> 26 ms).
                 if self.encoding == Encoding::Linear {
-                    let (made, g) = &mut batch.gouraud[slot as usize];
-                    if *made != tile {
-                        (*made, *g) = (tile, self.gouraud_planes(id));
-                    }
-                    let (fx0, fy) = ((x0 + x as i32 - g.origin[0]) as f32, (y0 + y as i32 - g.origin[1]) as f32);
+                    let g = batch.gouraud.get(slot, || self.gouraud_planes(id));
+                    let (fx0, fy) = from_origin(g.origin, x0, y0, x, y);
                     gouraud_run(&mut line[3 * x..], end - x, g, fx0, fy);
                 } else {
                     let s = self.setups.get(id);
@@ -354,7 +369,7 @@ impl Shader<'_> {
     /// slot's planes are made on its first run in the tile and kept, as Gouraud's.
     fn shade_phong(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
         let background = self.background_row();
-        let tile = batch.next_tile(vis.labels.len());
+        batch.phong.start(vis.labels.len());
         batch.len = 0;
         for y in 0..rows.len() {
             let w = rows[y].len() / 3;
@@ -363,16 +378,12 @@ impl Shader<'_> {
                     rows[y][3 * x..3 * end].copy_from_slice(&background[3 * x..3 * end]);
                     continue;
                 };
-                let (made, g) = &mut batch.phong[slot as usize];
-                if *made != tile {
-                    (*made, *g) = (tile, self.phong_planes(id));
-                }
-                let g = *g;
+                let g = *batch.phong.get(slot, || self.phong_planes(id));
                 if g.material != batch.material {
                     self.light_batch(batch, rows);
                     batch.material = g.material;
                 }
-                let (fx0, fy) = ((x0 + x as i32 - g.origin[0]) as f32, (y0 + y as i32 - g.origin[1]) as f32);
+                let (fx0, fy) = from_origin(g.origin, x0, y0, x, y);
                 let row = (f32x8::from(g.at) + f32x8::from(g.dy) * f32x8::splat(fy)).to_array();
                 let pixel = ((y as u32) << ROW_SHIFT) | x as u32;
                 if end - x <= SHORT_RUN {
@@ -441,7 +452,7 @@ impl Shader<'_> {
         let (rq, dq) = ([r(3), r(4), r(5)], [d(3), d(4), d(5)]);
         let (den, dden) = (r(6), d(6));
         // fx0, k and i are whole numbers below 2^24, so (fx0 + k) + i is exactly fx0 + i + k.
-        let fx0 = splat(fx0) + f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+        let fx0 = splat(fx0) + LANE;
         let mut i = 0;
         while i < n {
             let fx = fx0 + splat(i as f32);
