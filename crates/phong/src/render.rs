@@ -231,7 +231,6 @@ pub(crate) fn shader<'a>(
     transformed: &'a Transformed,
     setups: &'a Setups,
     options: &RenderOptions,
-    light: &'a crate::light::Light,
     background: [u8; 3],
 ) -> Shader<'a> {
     Shader {
@@ -239,7 +238,6 @@ pub(crate) fn shader<'a>(
         setups,
         shading: options.shading,
         specular: options.specular,
-        light,
         background,
         encoding: options.encoding,
     }
@@ -266,7 +264,7 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     let bin_done = std::time::Instant::now();
     let (setups, bins) = (&*setups_out, &*bins_out);
 
-    let shader = shader(transformed, setups, options, &light, options.encoding.encode(scene.background));
+    let shader = shader(transformed, setups, options, options.encoding.encode(scene.background));
     let label = shader.label();
     let (w, h) = (width as usize, height as usize);
     // Each tile shades or fills all its pixels.

@@ -77,7 +77,7 @@ impl<'a> Stages<'a> {
             self.tiles = (0..n).map(|_| Visibility::new()).collect();
         }
         let mut tiles = std::mem::take(&mut self.tiles);
-        let shader = shader(&self.transformed, &self.setups, &self.options, &self.inputs.light, self.background);
+        let shader = shader(&self.transformed, &self.setups, &self.options, self.background);
         let label = shader.label();
         tiles.par_iter_mut().enumerate().for_each(|(t, vis)| {
             let (x0, y0, w, h) = self.tile(t);
@@ -89,7 +89,7 @@ impl<'a> Stages<'a> {
     /// Shades every tile from its visibility, in parallel; returns a byte of the result so
     /// the work cannot be optimised away.
     pub fn shade(&mut self) -> u8 {
-        let shader = shader(&self.transformed, &self.setups, &self.options, &self.inputs.light, self.background);
+        let shader = shader(&self.transformed, &self.setups, &self.options, self.background);
         self.tiles
             .par_iter()
             .enumerate()

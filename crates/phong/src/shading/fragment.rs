@@ -8,7 +8,6 @@
 use super::illumination::{illuminate_x8, Vec3x8};
 use super::{ShadingModel, SpecularModel};
 use crate::color::{srgb_from_linear, to_rgb8_x8, Encoding};
-use crate::light::Light;
 use crate::raster::{Plane, Setup, Setups, Visibility, LANE, TILE};
 use crate::shading::vertex::Transformed;
 use wide::{f32x8, i32x8, CmpEq};
@@ -19,7 +18,6 @@ pub(crate) struct Shader<'a> {
     pub setups: &'a Setups,
     pub shading: ShadingModel,
     pub specular: SpecularModel,
-    pub light: &'a Light,
     pub background: [u8; 3],
     pub encoding: Encoding,
 }
@@ -506,8 +504,8 @@ impl Shader<'_> {
         let lane = |v: &[f32; 16]| f32x8::from(<[f32; 8]>::try_from(&v[..8]).unwrap());
         let p = [lane(&b.p[0]), lane(&b.p[1]), lane(&b.p[2])];
         let n = [lane(&b.n[0]), lane(&b.n[1]), lane(&b.n[2])];
-        let m = &self.transformed.materials[b.material as usize];
-        let mut c = illuminate_x8(p, n, self.light, m, self.specular);
+        let lit = &self.transformed.lit[b.material as usize];
+        let mut c = illuminate_x8(p, n, lit, self.specular);
         if self.encoding == Encoding::Srgb {
             c = c.map(|c| f32x8::from(c.to_array().map(srgb_from_linear)));
         }

@@ -59,19 +59,88 @@ fn normalize8(v: Vec3x8) -> Vec3x8 {
     [v[0] * inv, v[1] * inv, v[2] * inv]
 }
 
+/// A material under a light, as [`illuminate_x8`] takes them: the products it needs, and
+/// the cosine below which a highlight cannot change a colour, computed once per material
+/// and frame.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Lit {
+    position: Vec3,
+    ambient: Vec3,
+    kd_ld: Vec3,
+    ks_ls: Vec3,
+    shininess: f32,
+    /// No lane at or below this cosine needs the power: see [`Lit::new`].
+    cutoff: f32,
+}
+
+impl Lit {
+    /// `m` under `light`.
+    ///
+    /// The cutoff: a channel is `(La Ka + Kd Ld d) + Ks Ls h`, each step rounded to f32, and
+    /// the first sum is at least `a = La Ka`, so its ulp is at least `a`'s. Where `|Ks Ls h|`
+    /// is below half an ulp of `a`, adding it changes nothing, exactly, so the power need
+    /// not be computed. That holds
+    /// for `cos^s <= h_max`, a quarter of that bound (room for the power's and the
+    /// product's few ulp); the cutoff is `h_max^(1/s)`, rounded down. Emerald under the
+    /// default light: 0.754, where the highlight stops showing (below 1/255) at 0.93. On the
+    /// 1080p sphere the power now runs for 18% of the batches of eight, not 51% (41%, not
+    /// 60%, with the half vector), and a frame takes 12.0 -> 10.6 ms (2 threads, best of 9
+    /// alternating medians, a slow phase of the machine), with every image byte-identical.
+    /// Where some `a` is not positive (plastic's is 0), or `s` is 0 (`pow(x, 0) = 1`), the
+    /// cutoff is 0: the power is skipped only where no lane's cosine is positive.
+    pub(crate) fn new(light: &Light, m: &Material) -> Self {
+        let (ambient, ks_ls) = (light.la * m.ka, m.ks * light.ls);
+        let mut h_max = f64::INFINITY;
+        for (a, ks) in ambient.to_array().into_iter().zip(ks_ls.to_array()) {
+            let ks = f64::from(ks.abs());
+            if ks == 0.0 {
+                continue; // no highlight in this channel: Ks Ls h is 0
+            }
+            if !(a > 0.0 && a < f32::MAX) {
+                h_max = 0.0;
+                break;
+            }
+            let half_ulp = f64::from(f32::from_bits(a.to_bits() + 1) - a) / 2.0;
+            h_max = h_max.min(half_ulp / ks / 4.0);
+        }
+        // Rounded down, so that cutoff^s stays at or below h_max.
+        let exact = cutoff_exact(h_max, f64::from(m.shininess));
+        let mut cutoff = exact as f32;
+        if f64::from(cutoff) > exact {
+            cutoff = f32::from_bits(cutoff.to_bits() - 1); // positive: the next below
+        }
+        Self { position: light.position, ambient, kd_ld: m.kd * light.ld, ks_ls, shininess: m.shininess, cutoff }
+    }
+
+    /// As [`Lit::new`], with the power computed wherever some lane's cosine is positive.
+    #[cfg(test)]
+    fn without_cutoff(self) -> Self {
+        Self { cutoff: 0.0, ..self }
+    }
+}
+
+/// `h_max^(1/s)` in f64, or 0 where there is none.
+fn cutoff_exact(h_max: f64, s: f64) -> f64 {
+    if s > 0.0 && h_max > 0.0 {
+        h_max.powf(1.0 / s).min(1.0)
+    } else {
+        0.0
+    }
+}
+
 /// [`illuminate`] for eight points sharing one material: the same formulas, line for line,
 /// on 8-wide lanes (the per-pixel kernel of Phong shading). `pow` is `wide`'s polynomial
 /// `exp(s ln x)`, within a few ulp of libm's; `tests::simd_matches_scalar` holds the two
 /// together.
 #[inline]
-pub(crate) fn illuminate_x8(p: Vec3x8, n: Vec3x8, light: &Light, m: &Material, specular: SpecularModel) -> Vec3x8 {
+pub(crate) fn illuminate_x8(p: Vec3x8, n: Vec3x8, lit: &Lit, specular: SpecularModel) -> Vec3x8 {
     let splat3 = |v: Vec3| [f32x8::splat(v.x), f32x8::splat(v.y), f32x8::splat(v.z)];
     let n = normalize8(n);
-    let lp = splat3(light.position);
+    let lp = splat3(lit.position);
     let l = normalize8([lp[0] - p[0], lp[1] - p[1], lp[2] - p[2]]);
     let v = normalize8([-p[0], -p[1], -p[2]]);
     let n_dot_l = dot8(n, l);
-    let lit = n_dot_l.cmp_gt(f32x8::ZERO);
+    let lit_lanes = n_dot_l.cmp_gt(f32x8::ZERO);
     let cos = match specular {
         SpecularModel::Phong => {
             let two_nl = n_dot_l + n_dot_l;
@@ -79,18 +148,20 @@ pub(crate) fn illuminate_x8(p: Vec3x8, n: Vec3x8, light: &Light, m: &Material, s
         }
         SpecularModel::Blinn => dot8(n, normalize8([l[0] + v[0], l[1] + v[1], l[2] + v[2]])),
     };
-    let s = f32x8::splat(m.shininess);
+    let s = f32x8::splat(lit.shininess);
     // pow(0, 0) = 1
-    let zero_pow = if m.shininess == 0.0 { f32x8::ONE } else { f32x8::ZERO };
-    // The power only where some lane needs it: no lane lit with a positive cosine (away from
-    // the highlight, most of a surface) takes the blends' other sides, exactly.
+    let zero_pow = if lit.shininess == 0.0 { f32x8::ONE } else { f32x8::ZERO };
+    // The power only where some lit lane's cosine is above the cutoff; otherwise every
+    // lane's colour is what it would be with the power (see `Lit::new`), exactly.
     let positive = cos.cmp_gt(f32x8::ZERO);
-    let highlight = if (positive & lit).any() { positive.blend(cos.pow_f32x8(s), zero_pow) } else { zero_pow };
-    let highlight = lit.blend(highlight, f32x8::ZERO);
+    let needed = (cos.cmp_gt(f32x8::splat(lit.cutoff)) & lit_lanes).any();
+    let highlight = if needed { positive.blend(cos.pow_f32x8(s), zero_pow) } else { zero_pow };
+    let highlight = lit_lanes.blend(highlight, f32x8::ZERO);
     let diffuse = n_dot_l.fast_max(f32x8::ZERO);
-    let (ambient, kd_ld, ks_ls) = (light.la * m.ka, m.kd * light.ld, m.ks * light.ls);
     let channel = |i: usize| {
-        let c = f32x8::splat(ambient[i]) + f32x8::splat(kd_ld[i]) * diffuse + f32x8::splat(ks_ls[i]) * highlight;
+        let c = f32x8::splat(lit.ambient[i])
+            + f32x8::splat(lit.kd_ld[i]) * diffuse
+            + f32x8::splat(lit.ks_ls[i]) * highlight;
         c.fast_max(f32x8::ZERO).fast_min(f32x8::ONE)
     };
     [channel(0), channel(1), channel(2)]
@@ -107,6 +178,7 @@ pub(crate) fn illuminate_many(
     into: &mut Vec<Rgb>,
 ) {
     use rayon::prelude::*;
+    let lit = Lit::new(light, m);
     let start = into.len();
     into.resize(start + points.len(), Vec3::ZERO);
     into[start..].par_chunks_mut(8 * 512).zip(points.par_chunks(8 * 512)).zip(normals.par_chunks(8 * 512)).for_each(
@@ -116,7 +188,7 @@ pub(crate) fn illuminate_many(
                 let lane = |f: &dyn Fn(usize) -> f32| f32x8::from(std::array::from_fn::<f32, 8, _>(|k| f(i + k)));
                 let p = [lane(&|k| points[k].x), lane(&|k| points[k].y), lane(&|k| points[k].z)];
                 let n = [lane(&|k| normals[k].x), lane(&|k| normals[k].y), lane(&|k| normals[k].z)];
-                let c = illuminate_x8(p, n, light, m, specular).map(|c| c.to_array());
+                let c = illuminate_x8(p, n, &lit, specular).map(|c| c.to_array());
                 for k in 0..8 {
                     out[i + k] = Vec3::new(c[0][k], c[1][k], c[2][k]);
                 }
@@ -240,7 +312,7 @@ mod tests {
             let lane = |f: &dyn Fn(&(Vec3, Vec3)) -> f32| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&pts[i])));
             let p = [lane(&|q| q.0.x), lane(&|q| q.0.y), lane(&|q| q.0.z)];
             let n = [lane(&|q| q.1.x), lane(&|q| q.1.y), lane(&|q| q.1.z)];
-            let out = illuminate_x8(p, n, &light, &m, spec).map(|c| c.to_array());
+            let out = illuminate_x8(p, n, &Lit::new(&light, &m), spec).map(|c| c.to_array());
             for (i, (pi, ni)) in pts.iter().enumerate() {
                 let want = illuminate(*pi, *ni, &light, &m, spec);
                 let got = Vec3::new(out[0][i], out[1][i], out[2][i]);
@@ -248,6 +320,87 @@ mod tests {
             }
         }
         assert!(worst < 1e-4, "worst difference {worst}");
+    }
+
+    #[test]
+    fn cutoff_is_where_a_highlight_falls_below_half_an_ulp_of_the_ambient() {
+        // Emerald under the default light: the smallest ambient channels, 0.022 and 0.02, lie
+        // in [2^-6, 2^-5), so half an ulp is 2^-30; over Ks = 0.63 and the margin of 4,
+        // h_max = 3.6957e-10, and h_max^(1 / 76.8) = exp(-21.7187 / 76.8) = 0.75366.
+        let emerald = Material::named("emerald").unwrap();
+        let cutoff = Lit::new(&Light::default(), &emerald).cutoff;
+        assert!((cutoff - 0.75366).abs() < 2e-4, "{cutoff}");
+        // No ambient (plastic), or a zero exponent: no cutoff.
+        assert_eq!(Lit::new(&Light::default(), &Material::named("plastic").unwrap()).cutoff, 0.0);
+        assert_eq!(Lit::new(&Light::default(), &Material { shininess: 0.0, ..emerald }).cutoff, 0.0);
+    }
+
+    #[test]
+    fn skipping_the_power_below_the_cutoff_changes_no_bit() {
+        // Eight lanes at P = (0, 0, -3), so V = +z, lit from the direction at angle `lambda`
+        // from V in the xz plane, with normals at angles `phi` near one that gives the wanted
+        // N.L = e and highlight cosine c: for R.V, lambda = 2A - C and phi = A - C; for N.H,
+        // lambda = 2A + 2C and phi = A + 2C (A = acos e, C = acos c). Small e makes the
+        // diffuse term small, so the colour sits near the ambient, where the bound is tight.
+        // The cosines reach up to the cutoff (the power is skipped) or a little past it, and
+        // the colours must be those computed with the power, bit for bit.
+        let mut seed = 7u64;
+        let mut rnd = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut materials: Vec<Material> = crate::material::LIBRARY.iter().map(|r| r.material).collect();
+        for _ in 0..200 {
+            let ambient = if rnd() < 0.3 { 1e-3 } else { 0.3 };
+            let v = |r: &mut dyn FnMut() -> f32, k: f32| Vec3::new(r() * k, r() * k, r() * k);
+            materials.push(Material {
+                ka: v(&mut rnd, ambient),
+                kd: v(&mut rnd, 1.0),
+                ks: v(&mut rnd, 1.0),
+                shininess: 128.0 * rnd(),
+            });
+        }
+        let at = Vec3::new(0.0, 0.0, -3.0);
+        let (mut below, mut batches) = (0, 0);
+        for m in &materials {
+            let cutoff = Lit::new(&Light::default(), m).cutoff;
+            for spec in [SpecularModel::Phong, SpecularModel::Blinn] {
+                for round in 0..40 {
+                    let reach = if round % 4 == 0 { 1.05 } else { 1.0 };
+                    let e = if round % 2 == 0 { 1e-4 + 0.01 * rnd() } else { rnd() };
+                    let c = (cutoff * reach * rnd()).clamp(1e-4, 0.9999);
+                    let (a, b) = (e.acos(), c.acos());
+                    let (lambda, phi) = match spec {
+                        SpecularModel::Phong => (2.0 * a - b, a - b),
+                        SpecularModel::Blinn => (2.0 * (a + b), a + 2.0 * b),
+                    };
+                    let light =
+                        Light { position: at + 1.0e4 * Vec3::new(lambda.sin(), 0.0, lambda.cos()), ..Light::default() };
+                    let lit = Lit::new(&light, m);
+                    let phi: [f32; 8] = std::array::from_fn(|_| phi + 0.004 * (rnd() - 0.5));
+                    let p = [f32x8::splat(at.x), f32x8::splat(at.y), f32x8::splat(at.z)];
+                    let n = [f32x8::from(phi.map(f32::sin)), f32x8::ZERO, f32x8::from(phi.map(f32::cos))];
+                    let with = illuminate_x8(p, n, &lit, spec).map(|c| c.to_array().map(f32::to_bits));
+                    let without =
+                        illuminate_x8(p, n, &lit.without_cutoff(), spec).map(|c| c.to_array().map(f32::to_bits));
+                    assert_eq!(with, without, "{m:?} {spec:?} e {e} c {c}");
+                    batches += 1;
+                    // The cosines the lanes got (to a few ulp).
+                    let highest = phi
+                        .iter()
+                        .map(|&f| {
+                            if spec == SpecularModel::Phong {
+                                (2.0 * f - lambda).cos()
+                            } else {
+                                (lambda / 2.0 - f).cos()
+                            }
+                        })
+                        .fold(f32::MIN, f32::max);
+                    below += usize::from(highest < 0.999 * cutoff);
+                }
+            }
+        }
+        assert!(below > batches / 2, "{below} of {batches} batches were below the cutoff");
     }
 
     #[test]

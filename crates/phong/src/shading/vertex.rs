@@ -3,7 +3,7 @@
 //! flat gets one colour per triangle (lit at its centroid), Gouraud one colour per vertex,
 //! Phong the eye-space position and normal per vertex, to be interpolated and lit per pixel.
 
-use super::illumination::{illuminate, illuminate_many, illuminate_x8};
+use super::illumination::{illuminate, illuminate_many, illuminate_x8, Lit};
 use super::{ShadingModel, SpecularModel};
 use crate::color::{Encoding, Rgb};
 use crate::light::Light;
@@ -37,8 +37,8 @@ pub(crate) struct Transformed {
     pub face_rgb8: Vec<[u8; 3]>,
     /// Index into `materials` per triangle (Phong).
     pub material: Vec<u32>,
-    /// The objects' materials.
-    pub materials: Vec<Material>,
+    /// The objects' materials under the light.
+    pub lit: Vec<Lit>,
     /// Per-object scratch: eye-space positions, points and normals to light.
     eye: Vec<Vec4>,
     scratch_p: Vec<Vec3>,
@@ -74,7 +74,7 @@ impl Transformed {
         out.triangles.clear();
         out.face_rgb8.clear();
         out.material.clear();
-        out.materials.clear();
+        out.lit.clear();
         for (index, object) in objects.iter().enumerate() {
             let mesh = object.mesh;
             let view = object.view_from_object.as_mat4(); // the references' MV uniform
@@ -105,7 +105,7 @@ impl Transformed {
             }
             out.triangles.extend(mesh.triangles.iter().map(|t| t.map(|i| i + base)));
             out.material.extend(std::iter::repeat_n(index as u32, mesh.triangles.len()));
-            out.materials.push(*m);
+            out.lit.push(Lit::new(light, m));
         }
     }
 }
@@ -187,6 +187,7 @@ struct Lighting<'a> {
 fn light_faces(mesh: &Mesh, view: &Mat4, nm: &Mat3, lit: &Lighting<'_>, into: &mut Vec<[u8; 3]>) {
     const CHUNK: usize = 8 * 512;
     let Lighting { light, material: m, specular, encoding } = *lit;
+    let lit8 = Lit::new(light, m);
     let start = into.len();
     into.resize(start + mesh.triangles.len(), [0; 3]);
     into[start..].par_chunks_mut(CHUNK).zip(mesh.triangles.par_chunks(CHUNK)).for_each(|(out, tris)| {
@@ -200,7 +201,7 @@ fn light_faces(mesh: &Mesh, view: &Mat4, nm: &Mat3, lit: &Lighting<'_>, into: &m
             }
             let tris: &[[u32; 3]; 8] = tris.try_into().expect("a group of eight");
             let (p, n) = flat_points_x8(mesh, tris, view, nm);
-            let c = illuminate_x8(p, n, light, m, specular);
+            let c = illuminate_x8(p, n, &lit8, specular);
             // Branching once, outside the loop (see `Shader::shade_tile` on speculated powf).
             if encoding == Encoding::Linear {
                 let q = crate::color::to_rgb8_x8(c);
