@@ -229,12 +229,14 @@ pub(crate) fn target(options: &RenderOptions) -> Target {
 /// The fragment stage for a frame's set-up triangles.
 pub(crate) fn shader<'a>(
     transformed: &'a Transformed,
+    triangles: &'a [[u32; 3]],
     setups: &'a Setups,
     options: &RenderOptions,
     background: [u8; 3],
 ) -> Shader<'a> {
     Shader {
         transformed,
+        triangles,
         setups,
         shading: options.shading,
         specular: options.specular,
@@ -258,13 +260,14 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     transformed.fill(&objects, &clip_from_view, &light, options.shading, options.specular, options.encoding);
     let vertex_done = std::time::Instant::now();
     let (transformed, setups_out, bins_out) = (&*transformed, setups, bins);
-    setup_triangles(&transformed.clip, &transformed.triangles, target(options), setups_out);
+    let triangles = transformed.triangles(&objects);
+    setup_triangles(&transformed.clip, triangles, target(options), setups_out);
     let setup_done = std::time::Instant::now();
     bins_out.fill(setups_out, width, height);
     let bin_done = std::time::Instant::now();
     let (setups, bins) = (&*setups_out, &*bins_out);
 
-    let shader = shader(transformed, setups, options, options.encoding.encode(scene.background));
+    let shader = shader(transformed, triangles, setups, options, options.encoding.encode(scene.background));
     let label = shader.label();
     let (w, h) = (width as usize, height as usize);
     // Each tile shades or fills all its pixels.

@@ -55,7 +55,8 @@ impl<'a> Stages<'a> {
 
     /// Clips and sets up the triangles; returns how many reached the rasteriser.
     pub fn setup(&mut self) -> usize {
-        setup_triangles(&self.transformed.clip, &self.transformed.triangles, target(&self.options), &mut self.setups);
+        let triangles = self.transformed.triangles(&self.inputs.objects);
+        setup_triangles(&self.transformed.clip, triangles, target(&self.options), &mut self.setups);
         self.setups.len()
     }
 
@@ -77,7 +78,13 @@ impl<'a> Stages<'a> {
             self.tiles = (0..n).map(|_| Visibility::new()).collect();
         }
         let mut tiles = std::mem::take(&mut self.tiles);
-        let shader = shader(&self.transformed, &self.setups, &self.options, self.background);
+        let shader = shader(
+            &self.transformed,
+            self.transformed.triangles(&self.inputs.objects),
+            &self.setups,
+            &self.options,
+            self.background,
+        );
         let label = shader.label();
         tiles.par_iter_mut().enumerate().for_each(|(t, vis)| {
             let (x0, y0, w, h) = self.tile(t);
@@ -89,7 +96,13 @@ impl<'a> Stages<'a> {
     /// Shades every tile from its visibility, in parallel; returns a byte of the result so
     /// the work cannot be optimised away.
     pub fn shade(&mut self) -> u8 {
-        let shader = shader(&self.transformed, &self.setups, &self.options, self.background);
+        let shader = shader(
+            &self.transformed,
+            self.transformed.triangles(&self.inputs.objects),
+            &self.setups,
+            &self.options,
+            self.background,
+        );
         self.tiles
             .par_iter()
             .enumerate()

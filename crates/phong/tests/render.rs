@@ -99,6 +99,37 @@ fn several_objects_occlude_each_other_by_depth() {
     assert_eq!(img.pixel(32, 32), [0, 255, 0]);
 }
 
+/// Two small spheres side by side, each in its own ambient-only material (Ka La exactly, so
+/// 255 in its channel under every shading): each pixel must take its own object's material,
+/// in every shading model, and more objects than one must not disturb the triangles' indices.
+#[test]
+fn each_object_keeps_its_material_in_every_shading() {
+    let mesh = Arc::new(Mesh::load("sphere:32x16").unwrap());
+    let red = Material { ka: Vec3::new(1.0, 0.0, 0.0), kd: Vec3::ZERO, ks: Vec3::ZERO, shininess: 1.0 };
+    let green = Material { ka: Vec3::new(0.0, 1.0, 0.0), ..red };
+    let fit = mesh.unit_sphere_fit();
+    // Radius 0.5 at x = -0.6 and 0.6, 3 from the eye: centres at pixels 16.5 and 47.5 of 64
+    // (0.2 / tan 22.5 deg = 0.483 of the half width), 12.9 pixels across.
+    let at = |x: f64| {
+        DMat4::from_translation(glam::DVec3::new(x, 0.0, 0.0)) * DMat4::from_scale(glam::DVec3::splat(0.5)) * fit
+    };
+    let scene = Scene {
+        objects: vec![
+            phong::Object { mesh: mesh.clone(), world_from_object: at(-0.6), material: green },
+            phong::Object { mesh, world_from_object: at(0.6), material: red },
+        ],
+        camera: Camera::default(),
+        light: Light::default(),
+        background: Vec3::ZERO,
+    };
+    for shading in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
+        let img = render(&scene, &options(64, 64, shading)).unwrap();
+        assert_eq!(img.pixel(16, 32), [0, 255, 0], "{shading:?}");
+        assert_eq!(img.pixel(47, 32), [255, 0, 0], "{shading:?}");
+        assert_eq!(img.pixel(32, 32), [0, 0, 0], "{shading:?}");
+    }
+}
+
 #[test]
 fn scene_files_describe_objects_camera_and_light() {
     let dir = tempfile::tempdir().unwrap();

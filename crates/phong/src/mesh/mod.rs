@@ -15,6 +15,7 @@ pub use shapes::{builtin, BUILTIN_SHAPES};
 
 use crate::error::{Error, Result};
 use glam::{DMat4, Vec3};
+use rayon::prelude::*;
 use std::path::Path;
 
 /// An indexed triangle mesh in object space, front faces counter-clockwise.
@@ -37,11 +38,16 @@ pub struct Mesh {
 /// which marks infinity and NaN), folded without short-circuit so the compiler vectorises it.
 fn all_finite(v: &[Vec3]) -> bool {
     const EXPONENT: u32 = 0x7f80_0000;
-    v.iter().fold(true, |ok, p| {
-        let finite = |c: f32| c.to_bits() & EXPONENT != EXPONENT;
-        ok & finite(p.x) & finite(p.y) & finite(p.z)
+    v.par_chunks(CHECK_CHUNK).all(|v| {
+        v.iter().fold(true, |ok, p| {
+            let finite = |c: f32| c.to_bits() & EXPONENT != EXPONENT;
+            ok & finite(p.x) & finite(p.y) & finite(p.z)
+        })
     })
 }
+
+/// Items per parallel task of the checks every frame runs.
+const CHECK_CHUNK: usize = 1 << 14;
 
 /// The crease angle used for files without usable normals (STL, PLY without `nx ny nz`).
 pub const DEFAULT_CREASE_DEG: f32 = 30.0;
@@ -225,9 +231,11 @@ impl Mesh {
         }
         // Every frame checks its meshes, so the common case (all is well) is a branch-free
         // pass the compiler vectorises (the short-circuiting searches were 6% of the 100k
-        // torus's frame); the searches run only to name what is wrong.
+        // torus's frame), in parallel; the searches run only to name what is wrong.
         let n = self.positions.len();
-        let largest = self.triangles.as_flattened().iter().fold(0, |m, &i| m.max(i));
+        let largest =
+            self.triangles.as_flattened().par_chunks(CHECK_CHUNK).map(|t| t.iter().fold(0, |m, &i| m.max(i))).max();
+        let largest = largest.unwrap_or(0);
         if largest as usize >= n {
             let t = self.triangles.iter().find(|t| t.iter().any(|&i| i as usize >= n)).expect("one is past the end");
             return Err(Error::invalid(&self.name, format!("triangle {t:?} indexes past the {n} vertices")));

@@ -15,6 +15,7 @@ use wide::{f32x8, i32x8, CmpEq};
 /// What shading a tile needs, shared by every tile of a frame.
 pub(crate) struct Shader<'a> {
     pub transformed: &'a Transformed,
+    pub triangles: &'a [[u32; 3]],
     pub setups: &'a Setups,
     pub shading: ShadingModel,
     pub specular: SpecularModel,
@@ -329,7 +330,7 @@ impl Shader<'_> {
                     gouraud_run(&mut line[3 * x..], end - x, g, fx0, fy);
                 } else {
                     let s = self.setups.get(id);
-                    let tri = t.triangles[s.prim as usize].map(|v| v as usize);
+                    let tri = self.triangles[s.prim as usize].map(|v| v as usize);
                     let [c0, d1, d2] = self.setups.corners(id, s, tri.map(|v| t.vertex_color[v]));
                     let planes = Self::run_planes(s, x0, y0, x, y);
                     for (i, rgb) in line[3 * x..3 * end].chunks_exact_mut(3).enumerate() {
@@ -346,7 +347,7 @@ impl Shader<'_> {
     fn gouraud_planes(&self, id: u32) -> GouraudPlanes {
         let t = self.transformed;
         let s = self.setups.get(id);
-        let tri = t.triangles[s.prim as usize];
+        let tri = self.triangles[s.prim as usize];
         let v = |k: usize| t.vertex_color[tri[k] as usize];
         let [c0, d1, d2] = self.setups.corners(id, s, [v(0), v(1), v(2)]);
         let (e, f, g) = (c0 * 255.0 + glam::Vec3::splat(0.5), d1 * 255.0, d2 * 255.0);
@@ -411,7 +412,7 @@ impl Shader<'_> {
         let t = self.transformed;
         let s = self.setups.get(id);
         let prim = s.prim as usize;
-        let tri = t.triangles[prim];
+        let tri = self.triangles[prim];
         let v = |a: &[glam::Vec3], k: usize| a[tri[k] as usize];
         let [p0, p1, p2] = self.setups.corners(id, s, [v(&t.eye_pos, 0), v(&t.eye_pos, 1), v(&t.eye_pos, 2)]);
         let [q0, q1, q2] = self.setups.corners(id, s, [v(&t.eye_normal, 0), v(&t.eye_normal, 1), v(&t.eye_normal, 2)]);
@@ -425,7 +426,7 @@ impl Shader<'_> {
             dx: lanes(s.den.dx, n1.dx, n2.dx),
             dy: lanes(s.den.dy, n1.dy, n2.dy),
             origin: [s.bounds[0], s.bounds[1]],
-            material: t.material[prim],
+            material: t.object_of(s.prim) as u32,
         }
     }
 

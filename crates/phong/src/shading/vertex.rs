@@ -11,6 +11,7 @@ use crate::material::Material;
 use crate::mesh::Mesh;
 use glam::{DMat3, DMat4, Mat3, Mat4, Vec3, Vec4};
 use rayon::prelude::*;
+use std::mem::take;
 use wide::{f32x8, f64x4, CmpGt, CmpLt};
 
 /// One object as the vertex stage sees it.
@@ -31,16 +32,16 @@ pub(crate) struct Transformed {
     pub eye_normal: Vec<Vec3>,
     /// Lit colour per vertex (Gouraud).
     pub vertex_color: Vec<Rgb>,
-    /// Triangles, indexing the per-vertex arrays.
-    pub triangles: Vec<[u32; 3]>,
+    /// With more than one object, their triangles, indexing the per-vertex arrays (see
+    /// [`Transformed::triangles`]).
+    triangles: Vec<[u32; 3]>,
     /// Lit colour per triangle (flat), as written to the image.
     pub face_rgb8: Vec<[u8; 3]>,
-    /// Index into `materials` per triangle (Phong).
-    pub material: Vec<u32>,
+    /// Per object, the index of its first triangle in `triangles`.
+    pub first_triangle: Vec<u32>,
     /// The objects' materials under the light.
     pub lit: Vec<Lit>,
-    /// Per-object scratch: eye-space positions, points and normals to light.
-    eye: Vec<Vec4>,
+    /// Per-object scratch: eye-space points and normals to light (Gouraud).
     scratch_p: Vec<Vec3>,
     scratch_n: Vec<Vec3>,
 }
@@ -53,6 +54,21 @@ pub fn normal_matrix(view_from_object: &DMat4) -> Mat3 {
 }
 
 impl Transformed {
+    /// The frame's triangles, indexing the per-vertex arrays: one object's own (copying the
+    /// 100k torus's took 0.1 to 0.2 ms a frame), or the objects' one after the other.
+    pub(crate) fn triangles<'s>(&'s self, objects: &'s [DrawObject<'_>]) -> &'s [[u32; 3]] {
+        match objects {
+            [one] => &one.mesh.triangles,
+            _ => &self.triangles,
+        }
+    }
+
+    /// The object (the index into `lit`) that triangle `prim` belongs to.
+    #[inline]
+    pub(crate) fn object_of(&self, prim: u32) -> usize {
+        self.first_triangle.partition_point(|&first| first <= prim) - 1
+    }
+
     /// Fills these buffers with the scene's vertices and triangles (keeping their memory
     /// from frame to frame: fresh pages cost a fifth of a 1M-triangle frame in page faults).
     pub(crate) fn fill(
@@ -70,12 +86,12 @@ impl Transformed {
             v.clear();
         }
         out.clip.clear();
-        out.eye.clear();
         out.triangles.clear();
         out.face_rgb8.clear();
-        out.material.clear();
+        out.first_triangle.clear();
         out.lit.clear();
-        for (index, object) in objects.iter().enumerate() {
+        let mut first = 0;
+        for object in objects {
             let mesh = object.mesh;
             let view = object.view_from_object.as_mat4(); // the references' MV uniform
             let proj = clip_from_view.as_mat4(); // and P
@@ -83,28 +99,42 @@ impl Transformed {
             let m = &object.material;
             let base = out.clip.len() as u32;
 
-            out.eye.clear();
-            out.eye.par_extend(mesh.positions.par_iter().map(|p| view * p.extend(1.0)));
-            out.clip.par_extend(out.eye.par_iter().map(|e| proj * *e));
+            // One pass per object over its vertices, `proj * (view * p)` in the references'
+            // order. Extended straight into the vectors, which keep their memory: the vertex
+            // stage moves little else (four passes, with the eye-space positions stored
+            // between them, moved 112 bytes per vertex, now 64 for Phong and 28 for flat).
+            let vertices = mesh.positions.par_iter().zip(&mesh.normals);
             match shading {
                 ShadingModel::Phong => {
-                    out.eye_pos.par_extend(out.eye.par_iter().map(|e| e.truncate()));
-                    out.eye_normal.par_extend(mesh.normals.par_iter().map(|n| nm * *n));
+                    let mut into = (take(&mut out.clip), (take(&mut out.eye_pos), take(&mut out.eye_normal)));
+                    into.par_extend(vertices.map(|(p, n)| {
+                        let e = view * p.extend(1.0);
+                        (proj * e, (e.truncate(), nm * *n))
+                    }));
+                    (out.clip, (out.eye_pos, out.eye_normal)) = into;
                 }
                 ShadingModel::Gouraud => {
                     out.scratch_p.clear();
                     out.scratch_n.clear();
-                    out.scratch_p.par_extend(out.eye.par_iter().map(|e| e.truncate()));
-                    out.scratch_n.par_extend(mesh.normals.par_iter().map(|n| nm * *n));
+                    let mut into = (take(&mut out.clip), (take(&mut out.scratch_p), take(&mut out.scratch_n)));
+                    into.par_extend(vertices.map(|(p, n)| {
+                        let e = view * p.extend(1.0);
+                        (proj * e, (e.truncate(), nm * *n))
+                    }));
+                    (out.clip, (out.scratch_p, out.scratch_n)) = into;
                     illuminate_many(&out.scratch_p, &out.scratch_n, light, m, specular, &mut out.vertex_color);
                 }
                 ShadingModel::Flat => {
+                    out.clip.par_extend(mesh.positions.par_iter().map(|p| proj * (view * p.extend(1.0))));
                     let lit = Lighting { light, material: m, specular, encoding };
                     light_faces(mesh, &view, &nm, &lit, &mut out.face_rgb8);
                 }
             }
-            out.triangles.extend(mesh.triangles.iter().map(|t| t.map(|i| i + base)));
-            out.material.extend(std::iter::repeat_n(index as u32, mesh.triangles.len()));
+            out.first_triangle.push(first);
+            first += mesh.triangles.len() as u32;
+            if objects.len() > 1 {
+                out.triangles.par_extend(mesh.triangles.par_iter().map(|t| [t[0] + base, t[1] + base, t[2] + base]));
+            }
             out.lit.push(Lit::new(light, m));
         }
     }
