@@ -23,18 +23,18 @@ pub(crate) struct Shader<'a> {
     pub encoding: Encoding,
 }
 
-/// Phong pixels waiting to be lit eight at a time: eye-space positions and normals in lanes,
-/// where they go in the tile, and their material. Runs append eight interpolated lanes at
-/// once at `len` (fewer at a run's end), so the arrays hold sixteen: when eight are in they
-/// are lit, and what lies past them moves down. Fixed-size arrays, so gathering has no
+/// Phong pixels waiting to be lit [`BATCH`] at a time: eye-space positions and normals in
+/// lanes, where they go in the tile, and their material. Runs append eight interpolated
+/// lanes at once at `len` (fewer at a run's end), so the arrays hold eight more: when
+/// `BATCH` are in they are lit, and what lies past them moves down. Fixed-size arrays, so gathering has no
 /// bounds checks (a tile-sized structure of arrays spent a fifth of the gather on index
 /// checks).
 pub(crate) struct Batch {
-    p: [[f32; 16]; 3],
-    n: [[f32; 16]; 3],
-    pixel: [u32; 16],
+    p: [[f32; BATCH_ROOM]; 3],
+    n: [[f32; BATCH_ROOM]; 3],
+    pixel: [u32; BATCH_ROOM],
     material: u32,
-    /// Pixels waiting, below 8 between appends.
+    /// Pixels waiting, below `BATCH` between appends.
     len: usize,
     /// Gouraud's and Phong's planes per slot.
     gouraud: SlotPlanes<GouraudPlanes>,
@@ -44,7 +44,15 @@ pub(crate) struct Batch {
 impl Batch {
     pub(crate) fn new() -> Self {
         let (gouraud, phong) = (SlotPlanes::default(), SlotPlanes::default());
-        Self { p: [[0.0; 16]; 3], n: [[0.0; 16]; 3], pixel: [0; 16], material: 0, len: 0, gouraud, phong }
+        Self {
+            p: [[0.0; BATCH_ROOM]; 3],
+            n: [[0.0; BATCH_ROOM]; 3],
+            pixel: [0; BATCH_ROOM],
+            material: 0,
+            len: 0,
+            gouraud,
+            phong,
+        }
     }
 
     /// Appends the first `count` (1 to 8) of eight pixels whose first lies at `pixel`.
@@ -71,15 +79,15 @@ impl Batch {
         self.len += 1;
     }
 
-    /// After lighting the first eight: the rest moves down.
+    /// After lighting the first `BATCH`: the rest moves down.
     #[inline]
     fn shift(&mut self) {
         for c in 0..3 {
-            self.p[c].copy_within(8..16, 0);
-            self.n[c].copy_within(8..16, 0);
+            self.p[c].copy_within(BATCH..BATCH_ROOM, 0);
+            self.n[c].copy_within(BATCH..BATCH_ROOM, 0);
         }
-        self.pixel.copy_within(8..16, 0);
-        self.len -= 8;
+        self.pixel.copy_within(BATCH..BATCH_ROOM, 0);
+        self.len -= BATCH;
     }
 }
 
@@ -260,6 +268,15 @@ fn run_end(slots: &[u32], start: usize, w: usize, slot: u32) -> usize {
     end.min(w)
 }
 
+/// Phong pixels lit at once: two groups of eight, whose chains of square roots, divisions
+/// and powers the CPU overlaps. (Alternating frame by frame in one process, 2 threads,
+/// against one group: 1080p sphere 0.91 of the time, 512x512 sphere 0.94, 1080p torus
+/// 0.94, the median of 200 frame pairs; three groups gained another 2%.)
+const BATCH: usize = 16;
+
+/// A batch's room: a run appends eight lanes at a time, at most `BATCH - 1` in.
+const BATCH_ROOM: usize = BATCH + 8;
+
 /// Phong runs this short or shorter are interpolated pixel by pixel.
 const SHORT_RUN: usize = 2;
 
@@ -395,7 +412,7 @@ impl Shader<'_> {
                         let at = |k: usize| row[k] + d[k] * fx;
                         let p = glam::Vec3::new(at(0) * inv, at(1) * inv, at(2) * inv);
                         batch.push_one(p, glam::Vec3::new(at(3), at(4), at(5)), pixel + i as u32);
-                        if batch.len == 8 {
+                        if batch.len == BATCH {
                             self.light_batch(batch, rows);
                         }
                     }
@@ -459,7 +476,7 @@ impl Shader<'_> {
             let p = [(rp[0] + dp[0] * fx) * inv, (rp[1] + dp[1] * fx) * inv, (rp[2] + dp[2] * fx) * inv];
             let q = [rq[0] + dq[0] * fx, rq[1] + dq[1] * fx, rq[2] + dq[2] * fx];
             batch.push(p, q, pixel + i as u32, (n - i).min(8));
-            if batch.len >= 8 {
+            if batch.len >= BATCH {
                 self.light_batch(batch, rows);
             }
             i += 8;
@@ -496,26 +513,30 @@ impl Shader<'_> {
         }
     }
 
-    /// Lights the batch's first eight lanes and writes the first `min(len, 8)` of them; the
+    /// Lights the batch's first `BATCH` pixels, or as many as it has, and writes them; the
     /// rest of the batch moves down.
     fn light_batch(&self, b: &mut Batch, rows: &mut [&mut [u8]]) {
         if b.len == 0 {
             return;
         }
-        let lane = |v: &[f32; 16]| f32x8::from(<[f32; 8]>::try_from(&v[..8]).unwrap());
-        let p = [lane(&b.p[0]), lane(&b.p[1]), lane(&b.p[2])];
-        let n = [lane(&b.n[0]), lane(&b.n[1]), lane(&b.n[2])];
         let lit = &self.transformed.lit[b.material as usize];
-        let mut c = illuminate_x8(p, n, lit, self.specular);
-        if self.encoding == Encoding::Srgb {
-            c = c.map(|c| f32x8::from(c.to_array().map(srgb_from_linear)));
-        }
-        let q = to_rgb8_x8(c);
-        for (i, &pixel) in b.pixel[..b.len.min(8)].iter().enumerate() {
+        let lane = |v: &[f32; BATCH_ROOM], k: usize| f32x8::from(<[f32; 8]>::try_from(&v[8 * k..8 * k + 8]).unwrap());
+        let group = |k: usize| {
+            let p = [lane(&b.p[0], k), lane(&b.p[1], k), lane(&b.p[2], k)];
+            let n = [lane(&b.n[0], k), lane(&b.n[1], k), lane(&b.n[2], k)];
+            let mut c = illuminate_x8(p, n, lit, self.specular);
+            if self.encoding == Encoding::Srgb {
+                c = c.map(|c| f32x8::from(c.to_array().map(srgb_from_linear)));
+            }
+            to_rgb8_x8(c)
+        };
+        let q = [group(0), if b.len > 8 { group(1) } else { [[0; 8]; 3] }];
+        for (i, &pixel) in b.pixel[..b.len.min(BATCH)].iter().enumerate() {
             let (y, x) = ((pixel >> ROW_SHIFT) as usize, (pixel & ((1 << ROW_SHIFT) - 1)) as usize);
-            rows[y][3 * x..3 * x + 3].copy_from_slice(&[q[0][i] as u8, q[1][i] as u8, q[2][i] as u8]);
+            let (g, k) = (&q[i / 8], i % 8);
+            rows[y][3 * x..3 * x + 3].copy_from_slice(&[g[0][k] as u8, g[1][k] as u8, g[2][k] as u8]);
         }
-        if b.len > 8 {
+        if b.len > BATCH {
             b.shift();
         } else {
             b.len = 0;
