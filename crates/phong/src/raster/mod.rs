@@ -20,7 +20,7 @@ pub(crate) use rasterize::by_id;
 #[cfg(test)]
 pub(crate) use rasterize::EMPTY;
 pub(crate) use rasterize::{rasterize_tile, Visibility, LANE};
-pub(crate) use setup::{setup_triangles, Plane, Setup, Setups, Target, MAX_TRIANGLES, NO_WALK};
+pub(crate) use setup::{setup_triangles, Barycentrics, Plane, Setup, Setups, Target, MAX_TRIANGLES, NO_WALK};
 
 /// Which faces to skip. A front face is counter-clockwise in normalised device coordinates.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Deserialize)]

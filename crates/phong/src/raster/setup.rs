@@ -39,9 +39,6 @@ pub(crate) struct Setup {
     pub bounds: [i32; 4],
     /// Window depth.
     pub z: Plane,
-    /// Perspective-correct barycentrics: `b_k = num[k] / den` (k = 1, 2; `b_0 = 1 - b_1 - b_2`).
-    pub num: [Plane; 2],
-    pub den: Plane,
     /// How rows are walked. Without a horizontal edge, a triangle's left (or right) side is
     /// one long edge from its top to its bottom vertex, and the other side is two short
     /// edges that meet at the middle vertex: `long` is the long edge, `short` the upper and
@@ -59,6 +56,16 @@ pub(crate) struct Setup {
     /// For a piece of a clipped triangle: index into [`Setups::clipped`] of its vertices'
     /// barycentrics in the source triangle; `u32::MAX` otherwise.
     pub clipped: u32,
+}
+
+/// A setup's perspective-correct barycentrics: `b_k = num[k] / den` (k = 1, 2; `b_0 = 1 - b_1 -
+/// b_2`). Kept beside the setups, not in them, and only for the shadings that interpolate:
+/// binning and the rasteriser stride through the setups, and a smaller record moves less
+/// (136 bytes padded to 200: the 100k torus's binning 35% slower, setup and tiles 8%).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Barycentrics {
+    pub num: [Plane; 2],
+    pub den: Plane,
 }
 
 /// The set-up triangles of a frame, in draw order, as the per-chunk lists setup made them
@@ -80,6 +87,8 @@ pub(crate) struct Setups {
 pub(crate) struct Part {
     pub tris: Vec<Setup>,
     pub clipped: Vec<[Vec3; 3]>,
+    /// Each setup's barycentrics, where the target wants them.
+    pub bary: Vec<Barycentrics>,
 }
 
 /// Source triangles per setup chunk; a chunk makes at most 7 pieces per triangle, so its
@@ -97,6 +106,12 @@ impl Setups {
     #[inline]
     pub fn get(&self, id: u32) -> &Setup {
         &self.parts[(id >> ID_SHIFT) as usize].tris[(id & ((1 << ID_SHIFT) - 1)) as usize]
+    }
+
+    /// The barycentrics of the setup `id` (set up for a target that wanted them).
+    #[inline]
+    pub fn bary(&self, id: u32) -> &Barycentrics {
+        &self.parts[(id >> ID_SHIFT) as usize].bary[(id & ((1 << ID_SHIFT) - 1)) as usize]
     }
 
     /// The chunks' setups in draw order, each with the id of its first setup (the others
@@ -173,10 +188,11 @@ fn setup_chunk(
     screen: &[Screen],
     target: &Target,
 ) {
-    let Part { tris: out, clipped } = part;
+    let Part { tris: out, clipped, bary } = part;
     out.clear();
     out.reserve(tris.len());
     clipped.clear();
+    bary.clear();
     for (i, &[i0, i1, i2]) in tris.iter().enumerate() {
         let prim = first + i as u32;
         let (i0, i1, i2) = (i0 as usize, i1 as usize, i2 as usize);
@@ -186,8 +202,11 @@ fn setup_chunk(
         }
         // Inside every plane (nearly all triangles): no clip-space positions needed.
         if c[0] | c[1] | c[2] == 0 {
-            if let Some(s) = setup_one([screen[i0], screen[i1], screen[i2]], prim, u32::MAX, target) {
+            if let Some((s, b)) = setup_one([screen[i0], screen[i1], screen[i2]], prim, u32::MAX, target) {
                 out.push(s);
+                if target.barycentrics {
+                    bary.push(b);
+                }
             }
             continue;
         }
@@ -195,9 +214,12 @@ fn setup_chunk(
             for k in 1..poly.len() - 1 {
                 let v = [poly[0], poly[k], poly[k + 1]];
                 let index = clipped.len() as u32;
-                if let Some(s) = setup_one(v.map(|v| Screen::of(v.pos, target)), prim, index, target) {
+                if let Some((s, b)) = setup_one(v.map(|v| Screen::of(v.pos, target)), prim, index, target) {
                     clipped.push(v.map(|v| v.bary));
                     out.push(s);
+                    if target.barycentrics {
+                        bary.push(b);
+                    }
                 }
             }
         }
@@ -255,7 +277,7 @@ fn round_to_i64(v: f32) -> i64 {
 /// across two of the caller's 16-byte stores failed to forward (16% of its `perf` samples on
 /// the 100k torus; 20.1 -> 19.2 ms per frame at 512x512 on one thread).
 #[inline(always)]
-fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target) -> Option<Setup> {
+fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target) -> Option<(Setup, Barycentrics)> {
     // Written out index by index: with `[_; 3].map` and loops over k, LLVM called
     // `array::map` out of line through the stack and spilled most of the rest (the 100k
     // torus at 512x512, one thread: setup 8.2 -> 5.5 ms, best of 200).
@@ -361,7 +383,7 @@ fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target) -> Option
         let split = (ys[mid] - half + ONE - 1).div_euclid(ONE);
         (mid as u8, [bottom as u8, top as u8], a[mid] > 0, split as i32)
     };
-    Some(Setup {
+    let setup = Setup {
         long,
         short,
         long_left,
@@ -372,9 +394,8 @@ fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target) -> Option
         c,
         bounds: [x0 as i32, y0 as i32, x1 as i32, y1 as i32],
         z,
-        num,
-        den,
         prim,
         clipped,
-    })
+    };
+    Some((setup, Barycentrics { num, den }))
 }

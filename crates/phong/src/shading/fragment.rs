@@ -8,7 +8,7 @@
 use super::illumination::{illuminate_x8, Vec3x8};
 use super::{ShadingModel, SpecularModel};
 use crate::color::{srgb_from_linear, to_rgb8_x8, Encoding};
-use crate::raster::{Plane, Setup, Setups, Visibility, LANE, TILE};
+use crate::raster::{Barycentrics, Plane, Setup, Setups, Visibility, LANE, TILE};
 use crate::shading::vertex::Transformed;
 use wide::{f32x8, i32x8, CmpEq};
 
@@ -313,12 +313,12 @@ impl Shader<'_> {
 
     /// The planes of the run that starts at the tile's `(x, y)` in the piece `s`.
     #[inline]
-    fn run_planes(s: &Setup, x0: i32, y0: i32, x: usize, y: usize) -> RunPlanes {
+    fn run_planes(s: &Setup, b: &Barycentrics, x0: i32, y0: i32, x: usize, y: usize) -> RunPlanes {
         let (fx0, fy) = from_origin([s.bounds[0], s.bounds[1]], x0, y0, x, y);
         let row_of = |p: &Plane| p.at + p.dy * fy;
-        let (den, n1, n2) = (row_of(&s.den), row_of(&s.num[0]), row_of(&s.num[1]));
+        let (den, n1, n2) = (row_of(&b.den), row_of(&b.num[0]), row_of(&b.num[1]));
         // b1 and b2 of the run's pixels, in the (possibly clipped) piece.
-        let dx = [s.den.dx, s.num[0].dx, s.num[1].dx];
+        let dx = [b.den.dx, b.num[0].dx, b.num[1].dx];
         RunPlanes { fx0, den, n1, n2, dx }
     }
 
@@ -349,7 +349,7 @@ impl Shader<'_> {
                     let s = self.setups.get(id);
                     let tri = self.triangles[s.prim as usize].map(|v| v as usize);
                     let [c0, d1, d2] = self.setups.corners(id, s, tri.map(|v| t.vertex_color[v]));
-                    let planes = Self::run_planes(s, x0, y0, x, y);
+                    let planes = Self::run_planes(s, self.setups.bary(id), x0, y0, x, y);
                     for (i, rgb) in line[3 * x..3 * end].chunks_exact_mut(3).enumerate() {
                         let (b1, b2) = planes.at(i);
                         rgb.copy_from_slice(&self.encoding.encode(c0 + d1 * b1 + d2 * b2));
@@ -368,15 +368,15 @@ impl Shader<'_> {
         let v = |k: usize| t.vertex_color[tri[k] as usize];
         let [c0, d1, d2] = self.setups.corners(id, s, [v(0), v(1), v(2)]);
         let (e, f, g) = (c0 * 255.0 + glam::Vec3::splat(0.5), d1 * 255.0, d2 * 255.0);
-        let [n1, n2] = &s.num;
+        let Barycentrics { num: [n1, n2], den } = self.setups.bary(id);
         let n = |den: f32, n1: f32, n2: f32| {
             let v = e * den + f * n1 + g * n2;
             [v.x, v.y, v.z, den]
         };
         GouraudPlanes {
-            at: n(s.den.at, n1.at, n2.at),
-            dx: n(s.den.dx, n1.dx, n2.dx),
-            dy: n(s.den.dy, n1.dy, n2.dy),
+            at: n(den.at, n1.at, n2.at),
+            dx: n(den.dx, n1.dx, n2.dx),
+            dy: n(den.dy, n1.dy, n2.dy),
             origin: [s.bounds[0], s.bounds[1]],
         }
     }
@@ -433,15 +433,15 @@ impl Shader<'_> {
         let v = |a: &[glam::Vec3], k: usize| a[tri[k] as usize];
         let [p0, p1, p2] = self.setups.corners(id, s, [v(&t.eye_pos, 0), v(&t.eye_pos, 1), v(&t.eye_pos, 2)]);
         let [q0, q1, q2] = self.setups.corners(id, s, [v(&t.eye_normal, 0), v(&t.eye_normal, 1), v(&t.eye_normal, 2)]);
-        let [n1, n2] = &s.num;
+        let Barycentrics { num: [n1, n2], den } = self.setups.bary(id);
         let lanes = |den: f32, n1: f32, n2: f32| {
             let (p, q) = (p0 * den + p1 * n1 + p2 * n2, q0 * den + q1 * n1 + q2 * n2);
             [p.x, p.y, p.z, q.x, q.y, q.z, den, 0.0]
         };
         PhongPlanes {
-            at: lanes(s.den.at, n1.at, n2.at),
-            dx: lanes(s.den.dx, n1.dx, n2.dx),
-            dy: lanes(s.den.dy, n1.dy, n2.dy),
+            at: lanes(den.at, n1.at, n2.at),
+            dx: lanes(den.dx, n1.dx, n2.dx),
+            dy: lanes(den.dy, n1.dy, n2.dy),
             origin: [s.bounds[0], s.bounds[1]],
             material: t.object_of(s.prim) as u32,
         }
