@@ -6,7 +6,7 @@ use crate::error::Result;
 use crate::raster::{rasterize_tile, setup_triangles, Bins, Setups, Visibility, TILE};
 use crate::render::{shader, target, FrameInputs, RenderOptions};
 use crate::scene::Scene;
-use crate::shading::fragment::Batch;
+use crate::shading::fragment::{Batch, Shader};
 use crate::shading::vertex::Transformed;
 use rayon::prelude::*;
 
@@ -71,6 +71,12 @@ impl<'a> Stages<'a> {
         (x0 as i32, y0 as i32, TILE.min(w - x0) as i32, TILE.min(h - y0) as i32)
     }
 
+    /// The fragment stage for this frame.
+    fn shader(&self) -> Shader<'_> {
+        let triangles = self.transformed.triangles(&self.inputs.objects);
+        shader(&self.transformed, triangles, &self.setups, &self.options, self.background)
+    }
+
     /// Rasterises every tile (coverage and depth), in parallel, keeping each visibility buffer.
     pub fn raster(&mut self) {
         let n = self.bins.tiles;
@@ -78,31 +84,21 @@ impl<'a> Stages<'a> {
             self.tiles = (0..n).map(|_| Visibility::new()).collect();
         }
         let mut tiles = std::mem::take(&mut self.tiles);
-        let shader = shader(
-            &self.transformed,
-            self.transformed.triangles(&self.inputs.objects),
-            &self.setups,
-            &self.options,
-            self.background,
-        );
-        let label = shader.label();
-        tiles.par_iter_mut().enumerate().for_each(|(t, vis)| {
-            let (x0, y0, w, h) = self.tile(t);
-            rasterize_tile(vis, &self.setups, self.bins.lists(t), x0, y0, w, h, &label);
-        });
+        {
+            let shader = self.shader();
+            let label = shader.label();
+            tiles.par_iter_mut().enumerate().for_each(|(t, vis)| {
+                let (x0, y0, w, h) = self.tile(t);
+                rasterize_tile(vis, &self.setups, self.bins.lists(t), x0, y0, w, h, &label);
+            });
+        }
         self.tiles = tiles;
     }
 
     /// Shades every tile from its visibility, in parallel; returns a byte of the result so
     /// the work cannot be optimised away.
     pub fn shade(&mut self) -> u8 {
-        let shader = shader(
-            &self.transformed,
-            self.transformed.triangles(&self.inputs.objects),
-            &self.setups,
-            &self.options,
-            self.background,
-        );
+        let shader = self.shader();
         self.tiles
             .par_iter()
             .enumerate()
