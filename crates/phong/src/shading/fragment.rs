@@ -26,9 +26,9 @@ pub(crate) struct Shader<'a> {
 /// Phong pixels waiting to be lit [`BATCH`] at a time: eye-space positions and normals in
 /// lanes, where they go in the tile, and their material. Runs append eight interpolated
 /// lanes at once at `len` (fewer at a run's end), so the arrays hold eight more: when
-/// `BATCH` are in they are lit, and what lies past them moves down. Fixed-size arrays, so gathering has no
-/// bounds checks (a tile-sized structure of arrays spent a fifth of the gather on index
-/// checks).
+/// `BATCH` are in they are lit, and what lies past them moves down. Fixed-size arrays, so
+/// gathering has no bounds checks (a tile-sized structure of arrays spent a fifth of the
+/// gather on index checks).
 pub(crate) struct Batch {
     p: [[f32; BATCH_ROOM]; 3],
     n: [[f32; BATCH_ROOM]; 3],
@@ -153,17 +153,41 @@ impl RunPlanes {
     }
 }
 
-/// A Gouraud triangle's colour as planes: colour is `c0 + d1 b1 + d2 b2` with `b_k = n_k /
-/// den`, so `255 c + 1/2` is `N / den` for `N = (255 c0 + 1/2) den + 255 d1 n1 + 255 d2 n2`,
-/// per channel a plane like `den`. Lanes (r, g, b, den) of the planes' values at the
-/// triangle's `origin` (its bounds' top-left pixel) and their steps per pixel in x and y.
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct GouraudPlanes {
-    at: [f32; 4],
-    dx: [f32; 4],
-    dy: [f32; 4],
+/// A triangle's attributes as `N` lanes of planes over the pixel position: their values at
+/// the triangle's `origin` (its bounds' top-left pixel) and their steps per pixel in x and y.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Planes<const N: usize> {
+    at: [f32; N],
+    dx: [f32; N],
+    dy: [f32; N],
     origin: [i32; 2],
 }
+
+impl<const N: usize> Default for Planes<N> {
+    fn default() -> Self {
+        Self { at: [0.0; N], dx: [0.0; N], dy: [0.0; N], origin: [0; 2] }
+    }
+}
+
+impl<const N: usize> Planes<N> {
+    /// The planes of the setup `s` whose barycentrics are `b`: `lanes(den, n1, n2)` maps the
+    /// barycentric planes' values, then their x steps, then their y steps, to the lanes'.
+    #[inline]
+    fn new(s: &Setup, b: &Barycentrics, lanes: impl Fn(f32, f32, f32) -> [f32; N]) -> Self {
+        let Barycentrics { num: [n1, n2], den } = b;
+        Self {
+            at: lanes(den.at, n1.at, n2.at),
+            dx: lanes(den.dx, n1.dx, n2.dx),
+            dy: lanes(den.dy, n1.dy, n2.dy),
+            origin: [s.bounds[0], s.bounds[1]],
+        }
+    }
+}
+
+/// A Gouraud triangle's colour as planes: colour is `c0 + d1 b1 + d2 b2` with `b_k = n_k /
+/// den`, so `255 c + 1/2` is `N / den` for `N = (255 c0 + 1/2) den + 255 d1 n1 + 255 d2 n2`,
+/// per channel a plane like `den`. Lanes (r, g, b, den).
+type GouraudPlanes = Planes<4>;
 
 /// A Phong triangle's eye-space position and normal as planes, like [`GouraudPlanes`]: the
 /// position is `N_p / den` for `N_p = p0 den + p1 n1 + p2 n2`, and the normal is `N_q`, the
@@ -173,10 +197,7 @@ pub(crate) struct GouraudPlanes {
 /// (1080p sphere: 160 -> 143 M instructions per frame). Its material too.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct PhongPlanes {
-    at: [f32; 8],
-    dx: [f32; 8],
-    dy: [f32; 8],
-    origin: [i32; 2],
+    planes: Planes<8>,
     material: u32,
 }
 
@@ -368,17 +389,10 @@ impl Shader<'_> {
         let v = |k: usize| t.vertex_color[tri[k] as usize];
         let [c0, d1, d2] = self.setups.corners(id, s, [v(0), v(1), v(2)]);
         let (e, f, g) = (c0 * 255.0 + glam::Vec3::splat(0.5), d1 * 255.0, d2 * 255.0);
-        let Barycentrics { num: [n1, n2], den } = self.setups.bary(id);
-        let n = |den: f32, n1: f32, n2: f32| {
+        Planes::new(s, self.setups.bary(id), |den, n1, n2| {
             let v = e * den + f * n1 + g * n2;
             [v.x, v.y, v.z, den]
-        };
-        GouraudPlanes {
-            at: n(den.at, n1.at, n2.at),
-            dx: n(den.dx, n1.dx, n2.dx),
-            dy: n(den.dy, n1.dy, n2.dy),
-            origin: [s.bounds[0], s.bounds[1]],
-        }
+        })
     }
 
     /// Phong's tile: runs are interpolated into the batch, which lights them as it fills. A
@@ -394,10 +408,10 @@ impl Shader<'_> {
                     rows[y][3 * x..3 * end].copy_from_slice(&background[3 * x..3 * end]);
                     continue;
                 };
-                let g = *batch.phong.get(slot, || self.phong_planes(id));
-                if g.material != batch.material {
+                let PhongPlanes { planes: g, material } = *batch.phong.get(slot, || self.phong_planes(id));
+                if material != batch.material {
                     self.light_batch(batch, rows);
-                    batch.material = g.material;
+                    batch.material = material;
                 }
                 let (fx0, fy) = from_origin(g.origin, x0, y0, x, y);
                 let row = (f32x8::from(g.at) + f32x8::from(g.dy) * f32x8::splat(fy)).to_array();
@@ -433,18 +447,11 @@ impl Shader<'_> {
         let v = |a: &[glam::Vec3], k: usize| a[tri[k] as usize];
         let [p0, p1, p2] = self.setups.corners(id, s, [v(&t.eye_pos, 0), v(&t.eye_pos, 1), v(&t.eye_pos, 2)]);
         let [q0, q1, q2] = self.setups.corners(id, s, [v(&t.eye_normal, 0), v(&t.eye_normal, 1), v(&t.eye_normal, 2)]);
-        let Barycentrics { num: [n1, n2], den } = self.setups.bary(id);
-        let lanes = |den: f32, n1: f32, n2: f32| {
+        let planes = Planes::new(s, self.setups.bary(id), |den, n1, n2| {
             let (p, q) = (p0 * den + p1 * n1 + p2 * n2, q0 * den + q1 * n1 + q2 * n2);
             [p.x, p.y, p.z, q.x, q.y, q.z, den, 0.0]
-        };
-        PhongPlanes {
-            at: lanes(den.at, n1.at, n2.at),
-            dx: lanes(den.dx, n1.dx, n2.dx),
-            dy: lanes(den.dy, n1.dy, n2.dy),
-            origin: [s.bounds[0], s.bounds[1]],
-            material: t.object_of(s.prim) as u32,
-        }
+        });
+        PhongPlanes { planes, material: t.object_of(s.prim) as u32 }
     }
 
     /// Appends a run of `n` Phong pixels, the first at `pixel` and `fx0` from its triangle's

@@ -79,13 +79,13 @@ impl Lit {
     /// The cutoff: a channel is `(La Ka + Kd Ld d) + Ks Ls h`, each step rounded to f32, and
     /// the first sum is at least `a = La Ka`, so its ulp is at least `a`'s. Where `|Ks Ls h|`
     /// is below half an ulp of `a`, adding it changes nothing, exactly, so the power need
-    /// not be computed. That holds
-    /// for `cos^s <= h_max`, a quarter of that bound (room for the power's and the
-    /// product's few ulp); the cutoff is `h_max^(1/s)`, rounded down. Emerald under the
-    /// default light: 0.754, where the highlight stops showing (below 1/255) at 0.93. On the
-    /// 1080p sphere the power now runs for 18% of the batches of eight, not 51% (41%, not
-    /// 60%, with the half vector), and a frame takes 12.0 -> 10.6 ms (2 threads, best of 9
-    /// alternating medians, a slow phase of the machine), with every image byte-identical.
+    /// not be computed. That holds for `cos^s <= h_max`, a quarter of that bound (room for
+    /// the power's and the product's few ulp); the cutoff is `h_max^(1/s)`, rounded down.
+    /// Emerald under the default light: 0.754, where the highlight stops showing (below
+    /// 1/255) at 0.93. On the 1080p sphere the power now runs for 18% of the batches of
+    /// eight, not 51% (41%, not 60%, with the half vector), and a frame takes 12.0 -> 10.6 ms
+    /// (2 threads, best of 9 alternating medians, a slow phase of the machine), with every
+    /// image byte-identical.
     /// Where some `a` is not positive (plastic's is 0), or `s` is 0 (`pow(x, 0) = 1`), the
     /// cutoff is 0: the power is skipped only where no lane's cosine is positive.
     pub(crate) fn new(light: &Light, m: &Material) -> Self {
@@ -169,16 +169,17 @@ pub(crate) fn illuminate_x8(p: Vec3x8, n: Vec3x8, lit: &Lit, specular: SpecularM
 
 /// [`illuminate`] for many points with one material, eight at a time, in parallel, appended
 /// to `into`: the vertex stage's lighting (Gouraud's vertices, flat shading's centroids).
+/// `lit` is `m` under `light`.
 pub(crate) fn illuminate_many(
     points: &[Vec3],
     normals: &[Vec3],
     light: &Light,
     m: &Material,
+    lit: &Lit,
     specular: SpecularModel,
     into: &mut Vec<Rgb>,
 ) {
     use rayon::prelude::*;
-    let lit = Lit::new(light, m);
     let start = into.len();
     into.resize(start + points.len(), Vec3::ZERO);
     into[start..].par_chunks_mut(8 * 512).zip(points.par_chunks(8 * 512)).zip(normals.par_chunks(8 * 512)).for_each(
@@ -188,7 +189,7 @@ pub(crate) fn illuminate_many(
                 let lane = |f: &dyn Fn(usize) -> f32| f32x8::from(std::array::from_fn::<f32, 8, _>(|k| f(i + k)));
                 let p = [lane(&|k| points[k].x), lane(&|k| points[k].y), lane(&|k| points[k].z)];
                 let n = [lane(&|k| normals[k].x), lane(&|k| normals[k].y), lane(&|k| normals[k].z)];
-                let c = illuminate_x8(p, n, &lit, specular).map(|c| c.to_array());
+                let c = illuminate_x8(p, n, lit, specular).map(|c| c.to_array());
                 for k in 0..8 {
                     out[i + k] = Vec3::new(c[0][k], c[1][k], c[2][k]);
                 }

@@ -104,30 +104,29 @@ impl Transformed {
             // stage moves little else (four passes, with the eye-space positions stored
             // between them, moved 112 bytes per vertex, now 64 for Phong and 28 for flat).
             let vertices = mesh.positions.par_iter().zip(&mesh.normals);
+            let eye_space = |(p, n): (&Vec3, &Vec3)| {
+                let e = view * p.extend(1.0);
+                (proj * e, (e.truncate(), nm * *n))
+            };
+            let lit = Lit::new(light, m);
             match shading {
                 ShadingModel::Phong => {
                     let mut into = (take(&mut out.clip), (take(&mut out.eye_pos), take(&mut out.eye_normal)));
-                    into.par_extend(vertices.map(|(p, n)| {
-                        let e = view * p.extend(1.0);
-                        (proj * e, (e.truncate(), nm * *n))
-                    }));
+                    into.par_extend(vertices.map(eye_space));
                     (out.clip, (out.eye_pos, out.eye_normal)) = into;
                 }
                 ShadingModel::Gouraud => {
                     out.scratch_p.clear();
                     out.scratch_n.clear();
                     let mut into = (take(&mut out.clip), (take(&mut out.scratch_p), take(&mut out.scratch_n)));
-                    into.par_extend(vertices.map(|(p, n)| {
-                        let e = view * p.extend(1.0);
-                        (proj * e, (e.truncate(), nm * *n))
-                    }));
+                    into.par_extend(vertices.map(eye_space));
                     (out.clip, (out.scratch_p, out.scratch_n)) = into;
-                    illuminate_many(&out.scratch_p, &out.scratch_n, light, m, specular, &mut out.vertex_color);
+                    illuminate_many(&out.scratch_p, &out.scratch_n, light, m, &lit, specular, &mut out.vertex_color);
                 }
                 ShadingModel::Flat => {
                     out.clip.par_extend(mesh.positions.par_iter().map(|p| proj * (view * p.extend(1.0))));
-                    let lit = Lighting { light, material: m, specular, encoding };
-                    light_faces(mesh, &view, &nm, &lit, &mut out.face_rgb8);
+                    let lighting = Lighting { light, material: m, lit: &lit, specular, encoding };
+                    light_faces(mesh, &view, &nm, &lighting, &mut out.face_rgb8);
                 }
             }
             out.first_triangle.push(first);
@@ -135,7 +134,7 @@ impl Transformed {
             if objects.len() > 1 {
                 out.triangles.par_extend(mesh.triangles.par_iter().map(|t| [t[0] + base, t[1] + base, t[2] + base]));
             }
-            out.lit.push(Lit::new(light, m));
+            out.lit.push(lit);
         }
     }
 }
@@ -200,10 +199,12 @@ fn corner(p: &[Vec3], t: &[[u32; 3]], v: usize) -> [f64x4; 3] {
     [lanes(q0.x, q1.x, q2.x, q3.x), lanes(q0.y, q1.y, q2.y, q3.y), lanes(q0.z, q1.z, q2.z, q3.z)]
 }
 
-/// What lights a face: the light, the material, the specular term, the output encoding.
+/// What lights a face: the light, the material, the one under the other, the specular term,
+/// the output encoding.
 struct Lighting<'a> {
     light: &'a Light,
     material: &'a Material,
+    lit: &'a Lit,
     specular: SpecularModel,
     encoding: Encoding,
 }
@@ -216,8 +217,7 @@ struct Lighting<'a> {
 /// once the points came straight from the triangles.)
 fn light_faces(mesh: &Mesh, view: &Mat4, nm: &Mat3, lit: &Lighting<'_>, into: &mut Vec<[u8; 3]>) {
     const CHUNK: usize = 8 * 512;
-    let Lighting { light, material: m, specular, encoding } = *lit;
-    let lit8 = Lit::new(light, m);
+    let Lighting { light, material: m, lit, specular, encoding } = *lit;
     let start = into.len();
     into.resize(start + mesh.triangles.len(), [0; 3]);
     into[start..].par_chunks_mut(CHUNK).zip(mesh.triangles.par_chunks(CHUNK)).for_each(|(out, tris)| {
@@ -231,7 +231,7 @@ fn light_faces(mesh: &Mesh, view: &Mat4, nm: &Mat3, lit: &Lighting<'_>, into: &m
             }
             let tris: &[[u32; 3]; 8] = tris.try_into().expect("a group of eight");
             let (p, n) = flat_points_x8(mesh, tris, view, nm);
-            let c = illuminate_x8(p, n, &lit8, specular);
+            let c = illuminate_x8(p, n, lit, specular);
             // Branching once, outside the loop (see `Shader::shade_tile` on speculated powf).
             if encoding == Encoding::Linear {
                 let q = crate::color::to_rgb8_x8(c);
