@@ -268,7 +268,7 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     let (setups, bins) = (&*setups_out, &*bins_out);
 
     let shader = shader(transformed, triangles, setups, options, options.encoding.encode(scene.background));
-    let label = shader.label();
+    let (label, paint) = (shader.label(), shader.paint());
     let (w, h) = (width as usize, height as usize);
     // Each tile shades or fills all its pixels.
     let mut data = reuse_buffer(image, w * h * 3);
@@ -288,7 +288,7 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
             }
             TILE_BUFFERS.with_borrow_mut(|(vis, batch)| {
                 let (x0, tw, th) = ((tx * TILE) as i32, rows[0].len() as i32 / 3, rows.len() as i32);
-                rasterize_tile(vis, setups, bins.lists(t), x0, y0 as i32, tw, th, &label);
+                rasterize_tile(vis, setups, bins.lists(t), x0, y0 as i32, tw, th, &label, paint.as_ref());
                 shader.shade_tile(vis, batch, x0, y0 as i32, &mut rows);
             });
         });

@@ -86,10 +86,10 @@ impl<'a> Stages<'a> {
         let mut tiles = std::mem::take(&mut self.tiles);
         {
             let shader = self.shader();
-            let label = shader.label();
+            let (label, paint) = (shader.label(), shader.paint());
             tiles.par_iter_mut().enumerate().for_each(|(t, vis)| {
                 let (x0, y0, w, h) = self.tile(t);
-                rasterize_tile(vis, &self.setups, self.bins.lists(t), x0, y0, w, h, &label);
+                rasterize_tile(vis, &self.setups, self.bins.lists(t), x0, y0, w, h, &label, paint.as_ref());
             });
         }
         self.tiles = tiles;

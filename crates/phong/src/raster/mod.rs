@@ -18,9 +18,9 @@ pub(crate) use bin::Bins;
 #[cfg(test)]
 pub(crate) use rasterize::by_id;
 #[cfg(test)]
-pub(crate) use rasterize::EMPTY;
-pub(crate) use rasterize::{rasterize_tile, Visibility, LANE};
-pub(crate) use setup::{setup_triangles, Barycentrics, Plane, Setup, Setups, Target, MAX_TRIANGLES, NO_WALK};
+pub(crate) use rasterize::NO_PAINT;
+pub(crate) use rasterize::{rasterize_tile, ColorPlanes, Visibility, EMPTY, LANE};
+pub(crate) use setup::{setup_triangles, Barycentrics, Plane, Planes, Setup, Setups, Target, MAX_TRIANGLES, NO_WALK};
 
 /// Which faces to skip. A front face is counter-clockwise in normalised device coordinates.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Deserialize)]

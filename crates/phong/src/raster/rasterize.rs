@@ -1,6 +1,7 @@
 //! Rasterisation of one tile: for every pixel centre, the nearest covering triangle (depth
-//! test LESS, the first drawn wins ties). No shading here: shading runs once per visible
-//! pixel afterwards, however much overdraw the mesh has.
+//! test LESS, the first drawn wins ties). No lighting here: shading runs once per visible
+//! pixel afterwards, however much overdraw the mesh has. Only colours that are ratios of
+//! planes (Gouraud's) may be painted as the depth test passes (`ColorPlanes`).
 //!
 //! Front faces are drawn first, then back faces, each in draw order. The result is the same
 //! as drawing them all in draw order, because a pixel keeps the least (depth, draw order) and
@@ -13,7 +14,7 @@
 //! depth test. (Measured on the 20k-triangle sphere at 1920x1080: per-pixel edge tests over
 //! the bounding box spent 27% of the frame here; spans cost about a third of that.)
 
-use super::setup::{Setup, Setups};
+use super::setup::{Planes, Setup, Setups};
 use super::{NO_WALK, ONE, TILE};
 use wide::{f32x8, i32x8, CmpEq, CmpGt, CmpLt};
 
@@ -34,6 +35,9 @@ pub(crate) struct Visibility {
     pub depth: Vec<f32>,
     pub slot: Vec<u32>,
     pub labels: Vec<u32>,
+    /// Where the rasteriser paints (see [`ColorPlanes`]): per pixel, the colour of its slot's
+    /// triangle there, `0x00bbggrr`; meaningless where the slot is [`EMPTY`], never cleared.
+    pub color: Vec<u32>,
     /// Back faces held for the second pass: their slot, setup id and pixel candidates.
     backs: Vec<(u32, u32, [i32; 4])>,
 }
@@ -48,6 +52,7 @@ impl Visibility {
             depth: vec![1.0; TILE * TILE + SLACK],
             slot: vec![EMPTY; TILE * TILE + SLACK],
             labels: Vec::new(),
+            color: vec![0; TILE * TILE + SLACK],
             backs: Vec::new(),
         }
     }
@@ -86,12 +91,61 @@ const LANES_BELOW: [f32x8; 9] = {
 /// Each lane's offset from the group's first pixel.
 pub(crate) const LANE: f32x8 = f32x8::new([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
 
+/// A triangle's colour as planes over its pixels, to paint while rasterising (Gouraud's: see
+/// `Shader::paint`). Lanes (r, g, b, den): channel k's `255 c + 1/2` at a pixel is lane k's
+/// plane over lane 3's, clamped to `1/2 ..= 255 + 1/2` and truncated, `round(255 c)`.
+///
+/// Painting in the depth test, with the same mask as the slot, leaves each pixel the colour
+/// of the triangle that wins it, as shading its slot afterwards would, with the same
+/// operations, so the same bits. It costs a division and some multiply-adds per group of
+/// eight that a triangle covers, also where a nearer one later overwrites it (front faces go
+/// first, so on a closed mesh that is rare), and saves the shading pass's walk over runs of
+/// pixels, whose ends were mispredicted branches.
+pub(crate) type ColorPlanes = Planes<4>;
+
+/// [`ColorPlanes`] along one pixel row of its triangle: values at the triangle's left bound
+/// and steps per pixel to the right, in lanes.
+#[derive(Clone, Copy)]
+struct PaintRow {
+    at: [f32x8; 4],
+    dx: [f32x8; 4],
+}
+
+impl PaintRow {
+    /// The row `fy` below the triangle's top bound.
+    #[inline]
+    fn new(p: &ColorPlanes, fy: f32) -> Self {
+        let splat = f32x8::splat;
+        Self { at: std::array::from_fn(|k| splat(p.at[k] + p.dy[k] * fy)), dx: p.dx.map(splat) }
+    }
+
+    /// The packed colours `0x00bbggrr` of the pixels `fx` right of the left bound, as float
+    /// lanes' bits.
+    #[inline]
+    fn color(&self, fx: f32x8) -> f32x8 {
+        let inv = f32x8::ONE / (self.at[3] + self.dx[3] * fx);
+        let (lo, hi) = (f32x8::splat(0.5), f32x8::splat(255.5));
+        let channel = |k: usize| ((self.at[k] + self.dx[k] * fx) * inv).fast_max(lo).fast_min(hi).fast_trunc_int();
+        let packed: i32x8 = channel(0) | (channel(1) << 8_i32) | (channel(2) << 16_i32);
+        f32x8::from(packed.to_array().map(|c| f32::from_bits(c as u32)))
+    }
+}
+
 /// The depth test of eight pixels from `at`, the lanes of `covered` only: where `z` is
 /// nearer, it and `slot` replace what the buffer held. Lanes outside `covered` are read and
 /// written back unchanged. With `TIE` (the back faces' pass, drawn after front faces that may
-/// come later in draw order), `z` also wins at equal depth where `slot` is smaller.
+/// come later in draw order), `z` also wins at equal depth where `slot` is smaller. With
+/// `PAINT`, the colours of `paint` at `fx` replace the buffer's where `slot` does.
 #[inline]
-fn test8<const TIE: bool>(vis: &mut Visibility, at: usize, z: f32x8, covered: f32x8, slot: u32) {
+fn test8<const TIE: bool, const PAINT: bool>(
+    vis: &mut Visibility,
+    at: usize,
+    z: f32x8,
+    covered: f32x8,
+    slot: u32,
+    paint: &PaintRow,
+    fx: f32x8,
+) {
     let depth: &mut [f32; 8] = (&mut vis.depth[at..at + 8]).try_into().unwrap();
     let slots: &mut [u32; 8] = (&mut vis.slot[at..at + 8]).try_into().unwrap();
     let old = f32x8::from(*depth);
@@ -109,19 +163,35 @@ fn test8<const TIE: bool>(vis: &mut Visibility, at: usize, z: f32x8, covered: f3
     // Slots as float lanes' bits: blends move bits, they do no arithmetic.
     let old_slots = f32x8::from(slots.map(f32::from_bits));
     *slots = nearer.blend(f32x8::splat(f32::from_bits(slot)), old_slots).to_array().map(f32::to_bits);
+    if PAINT {
+        let colors: &mut [u32; 8] = (&mut vis.color[at..at + 8]).try_into().unwrap();
+        let old = f32x8::from(colors.map(f32::from_bits));
+        *colors = nearer.blend(paint.color(fx), old).to_array().map(f32::to_bits);
+    }
 }
 
 /// Depth-tests the pixels `start .. start + len` of `vis` against the plane `z_row + dz fx`,
 /// `fx = fx0, fx0 + 1, ...` (clamped at 0: depth never goes below the near plane), writing
-/// `slot` where it is nearer: eight lanes at a time, the last group masked.
+/// `slot` where it is nearer (and with `PAINT`, the colours of `paint` at `fx`): eight lanes
+/// at a time, the last group masked.
+#[expect(clippy::too_many_arguments, reason = "a span's place, its depth plane, and what it writes")]
 #[inline]
-fn span<const TIE: bool>(vis: &mut Visibility, start: usize, len: usize, z_row: f32, dz: f32, fx0: f32, slot: u32) {
+fn span<const TIE: bool, const PAINT: bool>(
+    vis: &mut Visibility,
+    start: usize,
+    len: usize,
+    z_row: f32,
+    dz: f32,
+    fx0: f32,
+    slot: u32,
+    paint: &PaintRow,
+) {
     let (z_row, dz) = (f32x8::splat(z_row), f32x8::splat(dz));
     let mut i = 0;
     while i < len {
         let fx = f32x8::splat(fx0 + i as f32) + LANE;
         let z = (z_row + dz * fx).fast_max(f32x8::ZERO);
-        test8::<TIE>(vis, start + i, z, LANES_BELOW[(len - i).min(8)], slot);
+        test8::<TIE, PAINT>(vis, start + i, z, LANES_BELOW[(len - i).min(8)], slot, paint, fx);
         i += 8;
     }
 }
@@ -197,10 +267,9 @@ impl EdgeWalk {
 /// 108 -> 111 M) and still gain 1-7% on the 1080p sphere and torus (best of 9 alternating
 /// medians, 2 threads); three, for up to 24, lost 2-3%.
 #[inline]
-fn narrow<const G: usize, const TIE: bool>(
+fn narrow<const G: usize, const TIE: bool, const PAINT: bool>(
     vis: &mut Visibility,
-    s: &Setup,
-    slot: u32,
+    (s, slot, paint): (&Setup, u32, &ColorPlanes),
     [bx0, by0, bx1, by1]: [i32; 4],
     x0: i32,
     y0: i32,
@@ -229,17 +298,20 @@ fn narrow<const G: usize, const TIE: bool>(
     let cols = (bx1 - bx0 + 1) as usize;
     let columns: [f32x8; G] = std::array::from_fn(|g| LANES_BELOW[cols.saturating_sub(8 * g).min(8)]);
     let fx = f32x8::splat((bx0 - s.bounds[0]) as f32) + LANE;
-    let dz_fx: [f32x8; G] = std::array::from_fn(|g| f32x8::splat(s.z.dx) * (fx + f32x8::splat(8.0 * g as f32)));
+    let fx: [f32x8; G] = std::array::from_fn(|g| fx + f32x8::splat(8.0 * g as f32));
+    let dz_fx: [f32x8; G] = std::array::from_fn(|g| f32x8::splat(s.z.dx) * fx[g]);
     for py in by0..=by1 {
         let row = ((py - y0) as usize) * TILE + (bx0 - x0) as usize;
-        let z_row = f32x8::splat(s.z.at + s.z.dy * (py - s.bounds[1]) as f32);
+        let fy = (py - s.bounds[1]) as f32;
+        let z_row = f32x8::splat(s.z.at + s.z.dy * fy);
+        let paint = PaintRow::new(paint, fy);
         for g in 0..G {
             let at = row + 8 * g;
             let [e0, e1, e2] = [0, 1, 2].map(|k| i32x8::splat(e[k]) + lanes[g][k]);
             // All three non-negative: the sign bit of their OR is clear.
             let inside = (e0 | e1 | e2).cmp_gt(i32x8::splat(-1)).to_array().map(|m| f32::from_bits(m as u32));
             let z = (z_row + dz_fx[g]).fast_max(f32x8::ZERO);
-            test8::<TIE>(vis, at, z, f32x8::from(inside) & columns[g], slot);
+            test8::<TIE, PAINT>(vis, at, z, f32x8::from(inside) & columns[g], slot, &paint, fx[g]);
         }
         for k in 0..3 {
             e[k] += down[k];
@@ -254,10 +326,9 @@ fn narrow<const G: usize, const TIE: bool>(
 /// the bounding edges row by row. 1080p flat sphere, one thread, with the 8-wide spans: tiles
 /// 16.4 -> 13.7 ms, median of 5 alternating runs.)
 #[inline]
-fn two_edges<const TIE: bool>(
+fn two_edges<const TIE: bool, const PAINT: bool>(
     vis: &mut Visibility,
-    s: &Setup,
-    slot: u32,
+    (s, slot, paint): (&Setup, u32, &ColorPlanes),
     [bx0, by0, bx1, by1]: [i32; 4],
     x0: i32,
     y0: i32,
@@ -282,9 +353,10 @@ fn two_edges<const TIE: bool>(
                 continue;
             }
             let row = ((py - y0) as usize) * TILE;
-            let z_row = s.z.at + s.z.dy * (py - s.bounds[1]) as f32;
+            let fy = (py - s.bounds[1]) as f32;
+            let z_row = s.z.at + s.z.dy * fy;
             let len = (hi - lo + 1) as usize;
-            span::<TIE>(
+            span::<TIE, PAINT>(
                 vis,
                 row + (lo as i32 - x0) as usize,
                 len,
@@ -292,6 +364,7 @@ fn two_edges<const TIE: bool>(
                 s.z.dx,
                 (lo as i32 - s.bounds[0]) as f32,
                 slot,
+                &PaintRow::new(paint, fy),
             );
         }
         long = if s.long_left { left } else { right };
@@ -301,9 +374,11 @@ fn two_edges<const TIE: bool>(
 /// Rasterises the setups in `lists` (ids into `setups`, in draw order, list after list) over
 /// the tile whose top-left pixel is `(x0, y0)` and whose size is `w x h` (at most `TILE`).
 /// Each pixel keeps the slot of its nearest setup, and each slot `label(id, setup)`: the id
-/// itself, or whatever else the shading needs of the triangle (never [`EMPTY`]).
-#[expect(clippy::too_many_arguments, reason = "a tile's place and size, its lists, and the label")]
-pub(crate) fn rasterize_tile<'a>(
+/// itself, or whatever else the shading needs of the triangle (never [`EMPTY`]). With
+/// `paint`, each pixel also gets its colour from the [`ColorPlanes`] `paint(id, setup)` of
+/// the setup that wins it, in [`Visibility::color`].
+#[expect(clippy::too_many_arguments, reason = "a tile's place and size, its lists, and what pixels keep")]
+pub(crate) fn rasterize_tile<'a, P: Fn(u32, &Setup) -> ColorPlanes>(
     vis: &mut Visibility,
     setups: &Setups,
     lists: impl IntoIterator<Item = &'a [u32]>,
@@ -312,9 +387,31 @@ pub(crate) fn rasterize_tile<'a>(
     w: i32,
     h: i32,
     label: impl Fn(u32, &Setup) -> u32,
+    paint: Option<P>,
+) {
+    let tile = [x0, y0, x0 + w - 1, y0 + h - 1];
+    match paint {
+        Some(paint) => rasterize::<true>(vis, setups, lists, tile, label, paint),
+        None => rasterize::<false>(vis, setups, lists, tile, label, |_, _| ColorPlanes::default()),
+    }
+}
+
+/// No colours to paint, for [`rasterize_tile`].
+#[cfg(test)]
+pub(crate) const NO_PAINT: Option<fn(u32, &Setup) -> ColorPlanes> = None;
+
+/// [`rasterize_tile`] over the pixels `tile` (`[x0, y0, x1, y1]`, inclusive), painting with
+/// `PAINT`.
+fn rasterize<'a, const PAINT: bool>(
+    vis: &mut Visibility,
+    setups: &Setups,
+    lists: impl IntoIterator<Item = &'a [u32]>,
+    tile: [i32; 4],
+    label: impl Fn(u32, &Setup) -> u32,
+    paint: impl Fn(u32, &Setup) -> ColorPlanes,
 ) {
     vis.clear();
-    let tile = [x0, y0, x0 + w - 1, y0 + h - 1];
+    let [x0, y0, ..] = tile;
     let mut drawn = false;
     for &id in lists.into_iter().flatten() {
         let s = setups.get(id);
@@ -325,7 +422,7 @@ pub(crate) fn rasterize_tile<'a>(
             vis.backs.push((slot, id, block));
         } else {
             drawn = true;
-            draw::<false>(vis, s, slot, block, x0, y0);
+            draw::<false, PAINT>(vis, (s, slot, &paint(id, s)), block, x0, y0);
         }
     }
     let backs = std::mem::take(&mut vis.backs);
@@ -335,10 +432,10 @@ pub(crate) fn rasterize_tile<'a>(
     for &(slot, id, block) in &backs {
         let s = setups.get(id);
         match &farthest {
-            None => draw::<false>(vis, s, slot, block, x0, y0),
+            None => draw::<false, PAINT>(vis, (s, slot, &paint(id, s)), block, x0, y0),
             // Behind everything drawn wherever it could be.
             Some(f) if nearest(s, block) > farthest_over(f, block, x0, y0) => {}
-            Some(_) => draw::<true>(vis, s, slot, block, x0, y0),
+            Some(_) => draw::<true, PAINT>(vis, (s, slot, &paint(id, s)), block, x0, y0),
         }
     }
     vis.backs = backs;
@@ -352,20 +449,27 @@ fn candidates(s: &Setup, tile: [i32; 4]) -> Option<[i32; 4]> {
     (bx0 <= bx1 && by0 <= by1).then_some([bx0, by0, bx1, by1])
 }
 
-/// Writes `s` over its pixel candidates `block` (see [`test8`] for `TIE`).
+/// Writes the setup `s` as `slot` over its pixel candidates `block` (see [`test8`] for `TIE`
+/// and `PAINT`, and its colours `paint`).
 #[inline]
-fn draw<const TIE: bool>(vis: &mut Visibility, s: &Setup, slot: u32, block: [i32; 4], x0: i32, y0: i32) {
+fn draw<const TIE: bool, const PAINT: bool>(
+    vis: &mut Visibility,
+    (s, slot, paint): (&Setup, u32, &ColorPlanes),
+    block: [i32; 4],
+    x0: i32,
+    y0: i32,
+) {
     let [bx0, by0, bx1, by1] = block;
     let done = match bx1 - bx0 {
-        0..8 => narrow::<1, TIE>(vis, s, slot, block, x0, y0),
-        8..16 => narrow::<2, TIE>(vis, s, slot, block, x0, y0),
+        0..8 => narrow::<1, TIE, PAINT>(vis, (s, slot, paint), block, x0, y0),
+        8..16 => narrow::<2, TIE, PAINT>(vis, (s, slot, paint), block, x0, y0),
         _ => false,
     };
     if done {
         return;
     }
     if s.long != NO_WALK {
-        two_edges::<TIE>(vis, s, slot, block, x0, y0);
+        two_edges::<TIE, PAINT>(vis, (s, slot, paint), block, x0, y0);
         return;
     }
     let mut edges = [EdgeWalk::new(s, 0, by0), EdgeWalk::new(s, 1, by0), EdgeWalk::new(s, 2, by0)];
@@ -390,7 +494,8 @@ fn draw<const TIE: bool>(vis: &mut Visibility, s: &Setup, slot: u32, block: [i32
         let fy = (py - s.bounds[1]) as f32;
         let z_row = s.z.at + s.z.dy * fy;
         let start = row + (sx0 - x0) as usize;
-        span::<TIE>(vis, start, (sx1 - sx0 + 1) as usize, z_row, s.z.dx, (sx0 - s.bounds[0]) as f32, slot);
+        let (len, fx0) = ((sx1 - sx0 + 1) as usize, (sx0 - s.bounds[0]) as f32);
+        span::<TIE, PAINT>(vis, start, len, z_row, s.z.dx, fx0, slot, &PaintRow::new(paint, fy));
     }
 }
 

@@ -68,6 +68,37 @@ pub(crate) struct Barycentrics {
     pub den: Plane,
 }
 
+/// A triangle's attributes as `N` lanes of planes over the pixel position: their values at
+/// the triangle's `origin` (its bounds' top-left pixel) and their steps per pixel in x and y.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Planes<const N: usize> {
+    pub at: [f32; N],
+    pub dx: [f32; N],
+    pub dy: [f32; N],
+    pub origin: [i32; 2],
+}
+
+impl<const N: usize> Default for Planes<N> {
+    fn default() -> Self {
+        Self { at: [0.0; N], dx: [0.0; N], dy: [0.0; N], origin: [0; 2] }
+    }
+}
+
+impl<const N: usize> Planes<N> {
+    /// The planes of the setup `s` whose barycentrics are `b`: `lanes(den, n1, n2)` maps the
+    /// barycentric planes' values, then their x steps, then their y steps, to the lanes'.
+    #[inline]
+    pub fn new(s: &Setup, b: &Barycentrics, lanes: impl Fn(f32, f32, f32) -> [f32; N]) -> Self {
+        let Barycentrics { num: [n1, n2], den } = b;
+        Self {
+            at: lanes(den.at, n1.at, n2.at),
+            dx: lanes(den.dx, n1.dx, n2.dx),
+            dy: lanes(den.dy, n1.dy, n2.dy),
+            origin: [s.bounds[0], s.bounds[1]],
+        }
+    }
+}
+
 /// The set-up triangles of a frame, in draw order, as the per-chunk lists setup made them
 /// (not concatenated: copying 100k 120-byte setups into one list cost a fifth of setup on the
 /// 100k torus). A setup's id is `chunk << ID_SHIFT | index in the chunk`, which orders like the draw

@@ -1,7 +1,10 @@
 //! Properties of the rasteriser, checked on the real stages (clip, setup, bin, rasterise):
 //! triangles that share edges cover every pixel exactly once, with or without clipping.
 
-use super::{by_id, rasterize_tile, setup_triangles, Bins, Cull, Setups, Target, Visibility, EMPTY, TILE};
+use super::{
+    by_id, rasterize_tile, setup_triangles, Bins, Cull, Planes, Setup, Setups, Target, Visibility, EMPTY, NO_PAINT,
+    TILE,
+};
 
 fn setups_of(clip: &[Vec4], triangles: &[[u32; 3]], t: Target) -> Setups {
     let mut s = Setups::default();
@@ -37,7 +40,7 @@ fn coverage(clip: &[Vec4], triangles: &[[u32; 3]], w: u32, h: u32) -> Vec<u32> {
         let (x0, y0) = ((ti % bins.tiles_x * TILE) as i32, (ti / bins.tiles_x * TILE) as i32);
         let (tw, th) = ((w as i32 - x0).min(TILE as i32), (h as i32 - y0).min(TILE as i32));
         for &s in bins.lists(ti).flatten() {
-            rasterize_tile(&mut vis, &setups, [&[s][..]], x0, y0, tw, th, by_id);
+            rasterize_tile(&mut vis, &setups, [&[s][..]], x0, y0, tw, th, by_id, NO_PAINT);
             for y in 0..th {
                 for x in 0..tw {
                     if vis.label((y as usize) * TILE + x as usize) != EMPTY {
@@ -198,7 +201,7 @@ fn at_equal_depth_the_first_drawn_wins_whichever_way_it_faces() {
             let ids: Vec<u32> = setups.chunks().flat_map(|(first, c)| (first..).take(c.len())).collect();
             assert_eq!(ids.len(), 2);
             let mut vis = Visibility::new();
-            rasterize_tile(&mut vis, &setups, [&ids[..]], 0, 0, w as i32, h as i32, by_id);
+            rasterize_tile(&mut vis, &setups, [&ids[..]], 0, 0, w as i32, h as i32, by_id, NO_PAINT);
             let labels: Vec<u32> = (0..TILE * TILE).map(|at| vis.label(at)).filter(|&l| l != EMPTY).collect();
             assert!(!labels.is_empty(), "size {s}: nothing drawn");
             assert!(labels.iter().all(|&l| l == ids[0]), "size {s}, order {order:?}: a later triangle won a tie");
@@ -221,7 +224,7 @@ fn a_back_face_level_with_the_front_faces_over_it_is_not_skipped() {
         let ids: Vec<u32> = setups.chunks().flat_map(|(first, c)| (first..).take(c.len())).collect();
         let small = ids[if small_wins { 0 } else { 2 }];
         let mut vis = Visibility::new();
-        rasterize_tile(&mut vis, &setups, [&ids[..]], 0, 0, w as i32, h as i32, by_id);
+        rasterize_tile(&mut vis, &setups, [&ids[..]], 0, 0, w as i32, h as i32, by_id, NO_PAINT);
         let shown = (0..TILE * TILE).filter(|&at| vis.label(at) == small).count();
         assert!((0..TILE * TILE).all(|at| vis.label(at) != EMPTY), "the quad covers the tile");
         if small_wins {
@@ -230,4 +233,55 @@ fn a_back_face_level_with_the_front_faces_over_it_is_not_skipped() {
             assert_eq!(shown, 0, "the back face drawn last won a tie");
         }
     }
+}
+
+#[test]
+fn painting_leaves_each_pixel_the_colour_of_the_triangle_that_wins_it() {
+    // Overlapping triangles of both facings, small (one block of 8 columns), medium (two) and
+    // large (walked), at three depths so that many tie, over several tiles. Each paints red
+    // from its id, green and blue as its pixel's distance from its bounds' top-left corner:
+    // every pixel's colour must be the one its winning triangle gives it there.
+    let (w, h) = (150u32, 97u32);
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let mut clip = Vec::new();
+    for i in 0..120 {
+        let size = [0.04, 0.15, 0.9][i % 3];
+        let (cx, cy) = (rng.next() * 2.2 - 1.1, rng.next() * 2.2 - 1.1);
+        let z = [0.2, 0.5, 0.8][(rng.next() * 3.0) as usize % 3];
+        for _ in 0..3 {
+            clip.push(Vec4::new(cx + (rng.next() - 0.5) * size, cy + (rng.next() - 0.5) * size, z, 1.0));
+        }
+    }
+    let tris: Vec<[u32; 3]> = (0..120).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
+    let setups = setups_of(&clip, &tris, target(w, h, Cull::None));
+    let ids: Vec<u32> = setups.chunks().flat_map(|(first, c)| (first..).take(c.len())).collect();
+    assert!(ids.len() > 100, "{} set up", ids.len());
+    let red = |id: u32| (id * 37 + 11) % 250;
+    let paint = |id: u32, _: &Setup| Planes {
+        at: [red(id) as f32 + 0.5, 0.5, 0.5, 1.0],
+        dx: [0.0, 1.0, 0.0, 0.0],
+        dy: [0.0, 0.0, 1.0, 0.0],
+        origin: [0; 2],
+    };
+    let (mut bins, mut painted) = (Bins::default(), [0; 2]);
+    bins.fill(&setups, w, h);
+    let mut vis = Visibility::new();
+    for ti in 0..bins.tiles {
+        let (x0, y0) = ((ti % bins.tiles_x * TILE) as i32, (ti / bins.tiles_x * TILE) as i32);
+        let (tw, th) = ((w as i32 - x0).min(TILE as i32), (h as i32 - y0).min(TILE as i32));
+        rasterize_tile(&mut vis, &setups, bins.lists(ti), x0, y0, tw, th, by_id, Some(paint));
+        for (y, x) in (0..th).flat_map(|y| (0..tw).map(move |x| (y, x))) {
+            let at = y as usize * TILE + x as usize;
+            let id = vis.label(at);
+            if id == EMPTY {
+                continue;
+            }
+            let s = setups.get(id);
+            let (gx, gy) = ((x0 + x - s.bounds[0]).min(255) as u32, (y0 + y - s.bounds[1]).min(255) as u32);
+            let want = red(id) | gx << 8 | gy << 16;
+            assert_eq!(vis.color[at], want, "pixel ({}, {}), setup {id}", x0 + x, y0 + y);
+            painted[usize::from(s.front)] += 1;
+        }
+    }
+    assert!(painted.iter().all(|&n| n > 1000), "pixels won by back and front faces: {painted:?}");
 }

@@ -1,14 +1,16 @@
 //! The fragment stage: one colour per visible pixel of a tile, from its visibility buffer.
 //!
-//! Flat shading looks up its triangle's colour; Gouraud interpolates vertex colours; Phong
-//! interpolates eye-space position and normal, gathers them for the whole tile, then lights
-//! them eight at a time (`illuminate_x8`). Attributes are interpolated perspective-correct,
-//! from the source triangle's three vertices even when it was clipped.
+//! Flat shading looks up its triangle's colour; Gouraud's colours were painted by the
+//! rasteriser from planes this stage made (`Shader::paint`; in sRGB they are interpolated
+//! here, run by run); Phong interpolates eye-space position and normal, gathers them for the
+//! whole tile, then lights them sixteen at a time (`illuminate_x8`). Attributes are
+//! interpolated perspective-correct, from the source triangle's three vertices even when it
+//! was clipped.
 
 use super::illumination::{illuminate_x8, Vec3x8};
 use super::{ShadingModel, SpecularModel};
 use crate::color::{srgb_from_linear, to_rgb8_x8, Encoding};
-use crate::raster::{Barycentrics, Plane, Setup, Setups, Visibility, LANE, TILE};
+use crate::raster::{Barycentrics, ColorPlanes, Plane, Planes, Setup, Setups, Visibility, EMPTY, LANE, TILE};
 use crate::shading::vertex::Transformed;
 use wide::{f32x8, i32x8, CmpEq};
 
@@ -36,22 +38,19 @@ pub(crate) struct Batch {
     material: u32,
     /// Pixels waiting, below `BATCH` between appends.
     len: usize,
-    /// Gouraud's and Phong's planes per slot.
-    gouraud: SlotPlanes<GouraudPlanes>,
+    /// Phong's planes per slot.
     phong: SlotPlanes<PhongPlanes>,
 }
 
 impl Batch {
     pub(crate) fn new() -> Self {
-        let (gouraud, phong) = (SlotPlanes::default(), SlotPlanes::default());
         Self {
             p: [[0.0; BATCH_ROOM]; 3],
             n: [[0.0; BATCH_ROOM]; 3],
             pixel: [0; BATCH_ROOM],
             material: 0,
             len: 0,
-            gouraud,
-            phong,
+            phong: SlotPlanes::default(),
         }
     }
 
@@ -153,43 +152,7 @@ impl RunPlanes {
     }
 }
 
-/// A triangle's attributes as `N` lanes of planes over the pixel position: their values at
-/// the triangle's `origin` (its bounds' top-left pixel) and their steps per pixel in x and y.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Planes<const N: usize> {
-    at: [f32; N],
-    dx: [f32; N],
-    dy: [f32; N],
-    origin: [i32; 2],
-}
-
-impl<const N: usize> Default for Planes<N> {
-    fn default() -> Self {
-        Self { at: [0.0; N], dx: [0.0; N], dy: [0.0; N], origin: [0; 2] }
-    }
-}
-
-impl<const N: usize> Planes<N> {
-    /// The planes of the setup `s` whose barycentrics are `b`: `lanes(den, n1, n2)` maps the
-    /// barycentric planes' values, then their x steps, then their y steps, to the lanes'.
-    #[inline]
-    fn new(s: &Setup, b: &Barycentrics, lanes: impl Fn(f32, f32, f32) -> [f32; N]) -> Self {
-        let Barycentrics { num: [n1, n2], den } = b;
-        Self {
-            at: lanes(den.at, n1.at, n2.at),
-            dx: lanes(den.dx, n1.dx, n2.dx),
-            dy: lanes(den.dy, n1.dy, n2.dy),
-            origin: [s.bounds[0], s.bounds[1]],
-        }
-    }
-}
-
-/// A Gouraud triangle's colour as planes: colour is `c0 + d1 b1 + d2 b2` with `b_k = n_k /
-/// den`, so `255 c + 1/2` is `N / den` for `N = (255 c0 + 1/2) den + 255 d1 n1 + 255 d2 n2`,
-/// per channel a plane like `den`. Lanes (r, g, b, den).
-type GouraudPlanes = Planes<4>;
-
-/// A Phong triangle's eye-space position and normal as planes, like [`GouraudPlanes`]: the
+/// A Phong triangle's eye-space position and normal as planes, like Gouraud's colour ([`Shader::paint`]): the
 /// position is `N_p / den` for `N_p = p0 den + p1 n1 + p2 n2`, and the normal is `N_q`, the
 /// same for the normal's corners, not divided by `den`: lighting normalises it, and `den`
 /// is positive. Lanes (p.x, p.y, p.z, n.x, n.y, n.z, den, unused); a pixel costs one division
@@ -199,54 +162,6 @@ type GouraudPlanes = Planes<4>;
 pub(crate) struct PhongPlanes {
     planes: Planes<8>,
     material: u32,
-}
-
-/// Room past a Gouraud row for the last group's spill: a group of eight pixels is 24 bytes,
-/// stored as 32.
-const GROUP_ROOM: usize = 32;
-
-/// Gouraud's colours along a run of `n` pixels at the start of `out`, whose first pixel is at
-/// `(fx0, fy)` from the triangle's origin, eight pixels at a time, from its planes `g`. A
-/// pixel costs one division for all three channels and a multiply-add per channel (the
-/// barycentrics and then `255 (c0 + d1 b1 + d2 b2) + 1/2` took twice the operations; with the
-/// planes made once per slot, not per run, 1080p sphere: 92 -> 80 M instructions per frame,
-/// 5.87 -> 5.41 ms on 2 threads, best of 11 alternating medians). The rounding differs from
-/// the per-pixel formula's in the last bits, so a channel can differ by one where `255 c +
-/// 1/2` lies that close to a whole number (12 pixels of the 1080p sphere, 3 of the 1080p
-/// torus); the value depends only on the triangle and the pixel, never on the tile or the
-/// run. Each group of eight is stored whole, up to [`GROUP_ROOM`] bytes from its start, also
-/// past the run: `out` must have that room.
-fn gouraud_run(out: &mut [u8], n: usize, g: &GouraudPlanes, fx0: f32, fy: f32) {
-    let splat = f32x8::splat;
-    let row = |k: usize| splat(g.at[k] + g.dy[k] * fy);
-    let (at, dx) = ([row(0), row(1), row(2)], [splat(g.dx[0]), splat(g.dx[1]), splat(g.dx[2])]);
-    let (den, dden) = (row(3), splat(g.dx[3]));
-    // fx0, k and i are whole numbers below 2^24, so (fx0 + k) + i is exactly fx0 + i + k.
-    let fx0 = splat(fx0) + LANE;
-    // clamp(c, 0, 1) * 255 + 1/2, truncated: round(255 c) within 0 ..= 255.
-    let (lo, hi) = (splat(0.5), splat(255.5));
-    let mut i = 0;
-    while i < n {
-        let fx = fx0 + splat(i as f32);
-        let inv = f32x8::ONE / (den + dden * fx);
-        let channel = |k: usize| ((at[k] + dx[k] * fx) * inv).fast_max(lo).fast_min(hi).fast_trunc_int().to_array();
-        let group: &mut [u8; GROUP_ROOM] = (&mut out[3 * i..3 * i + GROUP_ROOM]).try_into().unwrap();
-        store_rgb8_x8(group, [channel(0), channel(1), channel(2)]);
-        i += 8;
-    }
-}
-
-/// Stores eight RGB pixels (channels 0 to 255, in lanes) as 24 bytes at the start of `out`;
-/// its last 8 bytes are left undefined.
-#[inline]
-fn store_rgb8_x8(out: &mut [u8; GROUP_ROOM], [r, g, b]: [[i32; 8]; 3]) {
-    let mut bytes = [0u8; GROUP_ROOM];
-    for k in 0..8 {
-        bytes[3 * k] = r[k] as u8;
-        bytes[3 * k + 1] = g[k] as u8;
-        bytes[3 * k + 2] = b[k] as u8;
-    }
-    *out = bytes;
 }
 
 /// The runs of tile row `y` (`w` pixels): `(x, end, slot)` for the pixels `x .. end` that
@@ -304,6 +219,16 @@ const SHORT_RUN: usize = 2;
 /// A batch pixel's place in the tile: row in the high bits, column (below `TILE`) in the low.
 const ROW_SHIFT: u32 = 8;
 
+/// Eight packed colours (see [`pack`]) as 24 bytes of RGB, then 8 of zeros.
+#[inline]
+fn rgb8_x8(c: [u32; 8]) -> [u8; 32] {
+    let mut bytes = [0u8; 32];
+    for (k, c) in c.iter().enumerate() {
+        bytes[3 * k..3 * k + 3].copy_from_slice(&c.to_le_bytes()[..3]);
+    }
+    bytes
+}
+
 /// An RGB colour as the rasteriser's label of a flat-shaded triangle: `0x00bbggrr`, never
 /// `EMPTY`.
 #[inline]
@@ -327,7 +252,7 @@ impl Shader<'_> {
     pub(crate) fn shade_tile(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
         match self.shading {
             ShadingModel::Flat => self.shade_flat(vis, rows),
-            ShadingModel::Gouraud => self.shade_gouraud(vis, batch, x0, y0, rows),
+            ShadingModel::Gouraud => self.shade_gouraud(vis, x0, y0, rows),
             ShadingModel::Phong => self.shade_phong(vis, batch, x0, y0, rows),
         }
     }
@@ -343,60 +268,63 @@ impl Shader<'_> {
         RunPlanes { fx0, den, n1, n2, dx }
     }
 
-    /// Gouraud's tile. Each row is shaded into a buffer with room past its end, so that eight
-    /// pixels are stored as one 24-byte group even at a run's end: what spills over is
-    /// written again by the next run, or lands in the room. The row is then copied out.
-    /// A slot's planes are made on its first run in the tile and kept ([`SlotPlanes`]: the
-    /// 1080p sphere's triangles span about seven rows).
-    fn shade_gouraud(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
+    /// Gouraud's tile. In linear encoding the rasteriser painted it ([`Shader::paint`]), and
+    /// each pixel is its colour or the background. Otherwise, run by run, each pixel is its
+    /// interpolated colour, encoded.
+    fn shade_gouraud(&self, vis: &Visibility, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
+        if self.encoding == Encoding::Linear {
+            self.shade_painted(vis, rows);
+            return;
+        }
         let t = self.transformed;
         let background = self.background_row();
-        let mut line = [0u8; 3 * TILE + GROUP_ROOM];
-        batch.gouraud.start(vis.labels.len());
         for (y, row) in rows.iter_mut().enumerate() {
             let w = row.len() / 3;
             for (x, end, slot) in runs(vis, y, w) {
                 let Some(&id) = vis.labels.get(slot as usize) else {
-                    line[3 * x..3 * end].copy_from_slice(&background[3 * x..3 * end]);
+                    row[3 * x..3 * end].copy_from_slice(&background[3 * x..3 * end]);
                     continue;
                 };
-                // Two paths, not a match per pixel: LLVM would evaluate the sRGB branch's
-                // powf for every pixel and select (1080p Gouraud: 17 -> 26 ms).
-                if self.encoding == Encoding::Linear {
-                    let g = batch.gouraud.get(slot, || self.gouraud_planes(id));
-                    let (fx0, fy) = from_origin(g.origin, x0, y0, x, y);
-                    gouraud_run(&mut line[3 * x..], end - x, g, fx0, fy);
-                } else {
-                    let s = self.setups.get(id);
-                    let tri = self.triangles[s.prim as usize].map(|v| v as usize);
-                    let [c0, d1, d2] = self.setups.corners(id, s, tri.map(|v| t.vertex_color[v]));
-                    let planes = Self::run_planes(s, self.setups.bary(id), x0, y0, x, y);
-                    for (i, rgb) in line[3 * x..3 * end].chunks_exact_mut(3).enumerate() {
-                        let (b1, b2) = planes.at(i);
-                        rgb.copy_from_slice(&self.encoding.encode(c0 + d1 * b1 + d2 * b2));
-                    }
+                let s = self.setups.get(id);
+                let tri = self.triangles[s.prim as usize].map(|v| v as usize);
+                let [c0, d1, d2] = self.setups.corners(id, s, tri.map(|v| t.vertex_color[v]));
+                let planes = Self::run_planes(s, self.setups.bary(id), x0, y0, x, y);
+                for (i, rgb) in row[3 * x..3 * end].chunks_exact_mut(3).enumerate() {
+                    let (b1, b2) = planes.at(i);
+                    rgb.copy_from_slice(&self.encoding.encode(c0 + d1 * b1 + d2 * b2));
                 }
             }
-            row.copy_from_slice(&line[..3 * w]);
         }
     }
 
-    /// [`GouraudPlanes`] of the setup `id`.
-    fn gouraud_planes(&self, id: u32) -> GouraudPlanes {
-        let t = self.transformed;
-        let s = self.setups.get(id);
-        let tri = self.triangles[s.prim as usize];
-        let v = |k: usize| t.vertex_color[tri[k] as usize];
-        let [c0, d1, d2] = self.setups.corners(id, s, [v(0), v(1), v(2)]);
-        let (e, f, g) = (c0 * 255.0 + glam::Vec3::splat(0.5), d1 * 255.0, d2 * 255.0);
-        Planes::new(s, self.setups.bary(id), |den, n1, n2| {
-            let v = e * den + f * n1 + g * n2;
-            [v.x, v.y, v.z, den]
+    /// What the rasteriser paints, if anything: for Gouraud shading in linear encoding, each
+    /// triangle's colour as [`ColorPlanes`]. Colour is `c0 + d1 b1 + d2 b2` with `b_k = n_k /
+    /// den`, so `255 c + 1/2` is `N / den` for `N = (255 c0 + 1/2) den + 255 d1 n1 + 255 d2
+    /// n2`, per channel a plane like `den`. A pixel costs one division for all three channels
+    /// and a multiply-add per channel (the barycentrics and then `255 (c0 + d1 b1 + d2 b2) +
+    /// 1/2` took twice the operations: 1080p sphere, 92 -> 80 M instructions per frame). The
+    /// rounding differs from the per-pixel formula's in the last bits, so a channel can differ
+    /// by one where `255 c + 1/2` lies that close to a whole number (12 pixels of the 1080p
+    /// sphere, 3 of the 1080p torus); the value depends only on the triangle and the pixel,
+    /// never on the tile.
+    pub(crate) fn paint(&self) -> Option<impl Fn(u32, &Setup) -> ColorPlanes + '_> {
+        let paints = self.shading == ShadingModel::Gouraud && self.encoding == Encoding::Linear;
+        paints.then_some(move |id, s: &Setup| {
+            let t = self.transformed;
+            let tri = self.triangles[s.prim as usize];
+            let v = |k: usize| t.vertex_color[tri[k] as usize];
+            let [c0, d1, d2] = self.setups.corners(id, s, [v(0), v(1), v(2)]);
+            let (e, f, g) = (c0 * 255.0 + glam::Vec3::splat(0.5), d1 * 255.0, d2 * 255.0);
+            Planes::new(s, self.setups.bary(id), |den, n1, n2| {
+                let v = e * den + f * n1 + g * n2;
+                [v.x, v.y, v.z, den]
+            })
         })
     }
 
     /// Phong's tile: runs are interpolated into the batch, which lights them as it fills. A
-    /// slot's planes are made on its first run in the tile and kept, as Gouraud's.
+    /// slot's planes are made on its first run in the tile and kept ([`SlotPlanes`]: the 1080p
+    /// sphere's triangles span about seven rows).
     fn shade_phong(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
         let background = self.background_row();
         batch.phong.start(vis.labels.len());
@@ -487,6 +415,29 @@ impl Shader<'_> {
                 self.light_batch(batch, rows);
             }
             i += 8;
+        }
+    }
+
+    /// A tile the rasteriser painted: each pixel is its colour, or where no triangle covers
+    /// it, the background. Eight pixels at a time, stored as 32 bytes (the last 8 written
+    /// again by the next group) where the row has room, else pixel by pixel.
+    fn shade_painted(&self, vis: &Visibility, rows: &mut [&mut [u8]]) {
+        let background = pack(self.background);
+        let (empty, fill) = (i32x8::splat(EMPTY as i32), i32x8::splat(background as i32));
+        for (y, row) in rows.iter_mut().enumerate() {
+            let (w, at) = (row.len() / 3, y * TILE);
+            let mut x = 0;
+            while 3 * x + 32 <= row.len() {
+                let lanes =
+                    |v: &[u32]| i32x8::from(<[u32; 8]>::try_from(&v[at + x..at + x + 8]).unwrap().map(|v| v as i32));
+                let color = lanes(&vis.slot).cmp_eq(empty).blend(fill, lanes(&vis.color));
+                row[3 * x..3 * x + 32].copy_from_slice(&rgb8_x8(color.to_array().map(|c| c as u32)));
+                x += 8;
+            }
+            for x in x..w {
+                let c = if vis.slot[at + x] == EMPTY { background } else { vis.color[at + x] };
+                row[3 * x..3 * x + 3].copy_from_slice(&c.to_le_bytes()[..3]);
+            }
         }
     }
 
