@@ -297,25 +297,6 @@ fn is_top_left(a: i64, b: i64) -> bool {
     a > 0 || (a == 0 && b > 0)
 }
 
-/// Whether the triangle with edge functions `(a, b, c)` (`>= 0` inside, before the fill
-/// rule) covers, with the fill rule, the centre of a pixel of `[x0, y0, x1, y1]`, a block of
-/// at most 2 x 2 pixels: the rasteriser's test, pixel by pixel.
-#[inline]
-fn covers_any(a: &[i64; 3], b: &[i64; 3], c: &[i64; 3], [x0, y0, x1, y1]: [i64; 4]) -> bool {
-    let (fx, fy) = (x0 * ONE + ONE / 2, y0 * ONE + ONE / 2);
-    // Pixels (x0, y0), (x0 + 1, y0), (x0, y0 + 1), (x0 + 1, y0 + 1).
-    let mut inside = [true; 4];
-    for k in 0..3 {
-        let e = a[k] * fx + b[k] * fy + c[k] - i64::from(!is_top_left(a[k], b[k]));
-        let (right, down) = (a[k] * ONE, b[k] * ONE);
-        for (inside, e) in inside.iter_mut().zip([e, e + right, e + down, e + right + down]) {
-            *inside &= e >= 0;
-        }
-    }
-    let (wide, tall) = (x1 > x0, y1 > y0);
-    inside[0] || (inside[1] && wide) || (inside[2] && tall) || (inside[3] && wide && tall)
-}
-
 /// `round(v)` without a call into libm (x86-64's baseline has no rounding instruction);
 /// halves go away from zero.
 #[inline]
@@ -371,12 +352,6 @@ fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target) -> Option
         c = [-c[0], -c[1], -c[2]];
     }
     let area2 = area2.abs();
-    // Most triangles of a dense mesh have a pixel centre or a few in their bounds, and many of
-    // those cover none: with at most 2 x 2 candidates they are tested here, and those that
-    // cover nothing stop before their planes, binning and rasterising.
-    if x1 - x0 <= 1 && y1 - y0 <= 1 && !covers_any(&a, &b, &c, [x0, y0, x1, y1]) {
-        return None;
-    }
     // Screen-space barycentric k at the centre of pixel (x0 + x, y0 + y) is
     // E_k / area2 = (a_k ONE x + b_k ONE y + E_k(corner)) / area2: an affine function, and so
     // is any sum of the l_k weighted by per-vertex values.

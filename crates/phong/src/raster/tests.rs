@@ -255,7 +255,7 @@ fn painting_leaves_each_pixel_the_colour_of_the_triangle_that_wins_it() {
     let tris: Vec<[u32; 3]> = (0..120).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
     let setups = setups_of(&clip, &tris, target(w, h, Cull::None));
     let ids: Vec<u32> = setups.chunks().flat_map(|(first, c)| (first..).take(c.len())).collect();
-    assert!(ids.len() > 80, "{} set up", ids.len());
+    assert!(ids.len() > 100, "{} set up", ids.len());
     let red = |id: u32| (id * 37 + 11) % 250;
     let paint = |id: u32, _: &Setup| Planes {
         at: [red(id) as f32 + 0.5, 0.5, 0.5, 1.0],
