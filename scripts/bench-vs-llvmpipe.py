@@ -9,13 +9,16 @@ The issue's matrix: {sphere:128x80, torus:256x196} x {512x512, 1920x1080} x
 (--write-obj), both renderers with the same thread count. Each rep runs llvmpipe then phong
 back to back, case by case (alternating, so load on this shared machine hits both alike);
 the table keeps each side's lowest median ms/frame over the reps and prints the ratio
-phong / llvmpipe. Needs the peers installed (bash ../shared/peers/setup.sh) and a release
+phong / llvmpipe, and beside it "paired": the median over the reps of each rep's ratio,
+whose two runs were back to back (the machine's speed swings by up to 2x between reps, and
+each side's best rep may fall in a different phase). Needs the peers installed (bash ../shared/peers/setup.sh) and a release
 build (cargo build --release). --quick: phong specular only, 1 rep. --phong: another phong
 binary (for example one built with RUSTFLAGS="-C target-cpu=native").
 """
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -48,7 +51,7 @@ def main():
         meshes[spec] = path
     cases = [(m, s, sh, sp) for m in meshes for s in ["512x512", "1920x1080"]
              for sh in ["flat", "gouraud", "phong"] for sp in speculars]
-    best = {}
+    best, paired = {}, {}
     env = dict(os.environ, LP_NUM_THREADS=a.threads)
     for rep in range(reps):
         for case in cases:
@@ -60,13 +63,18 @@ def main():
                                           check=True, capture_output=True, text=True).stdout)
             g, p = best.get(case, (float("inf"), float("inf")))
             best[case] = (min(g, gl["ms_median"]), min(p, ph["ms_median"]))
+            paired.setdefault(case, []).append(ph["ms_median"] / gl["ms_median"])
             print(f"rep {rep + 1}: {m} {s} {sh}/{sp}: llvmpipe {gl['ms_median']:.2f}, phong {ph['ms_median']:.2f}",
                   file=sys.stderr)
-    print(f"| mesh | size | shading | specular | llvmpipe ms | phong ms | phong / llvmpipe |")
-    print("|---|---|---|---|---:|---:|---:|")
+    print("| mesh | size | shading | specular | llvmpipe ms | phong ms | phong / llvmpipe | paired |")
+    print("|---|---|---|---|---:|---:|---:|---:|")
     for case in cases:
         g, p = best[case]
-        print(f"| {case[0]} | {case[1]} | {case[2]} | {case[3]} | {g:.2f} | {p:.2f} | {p / g:.2f} |")
+        print(f"| {case[0]} | {case[1]} | {case[2]} | {case[3]} | {g:.2f} | {p:.2f} | {p / g:.2f} "
+              f"| {statistics.median(paired[case]):.2f} |")
+    under = sum(best[c][1] / best[c][0] <= 0.25 for c in cases)
+    under_paired = sum(statistics.median(paired[c]) <= 0.25 for c in cases)
+    print(f"\n{under} of {len(cases)} at or under 0.25 (lowest medians); {under_paired} (paired)")
 
 
 if __name__ == "__main__":
