@@ -3,8 +3,9 @@
 //! Stages, one file each, in the order they run:
 //! `clip` (near/far and guard-band planes, in homogeneous space) -> `setup` (snap to fixed
 //! point, edge functions, the top-left rule) -> `bin` (which 64x64 tiles each triangle
-//! touches) -> `rasterize` (per tile: coverage, depth test LESS, nearest triangle and its
-//! barycentrics per pixel). Shading happens after, once per visible pixel (`crate::shading`).
+//! touches) -> `rasterize` (per tile: coverage, depth test LESS, nearest triangle per pixel,
+//! and for Gouraud its colour there, painted as the test passes). Lighting happens after, once
+//! per visible pixel (`crate::shading`).
 //!
 //! Conventions (MODEL.md): pixel centres at `(x + 0.5, y + 0.5)`, row 0 at the top (NDC
 //! y = +1), window depth `z_ndc / 2 + 1/2` against a buffer cleared to 1 (the far plane).
