@@ -78,12 +78,19 @@ fn the_teapot_is_drawn_whole() {
     assert!(row[first..=last].iter().all(|&b| b), "a gap in the teapot's row 150");
 }
 
-#[test]
-fn several_objects_occlude_each_other_by_depth() {
+/// A small sphere, the transform that fits it in the unit sphere, and two ambient-only
+/// materials (Ka La exactly: 255 in one channel under every shading), red and green.
+fn sphere_in_red_and_green() -> (Arc<Mesh>, DMat4, Material, Material) {
     let mesh = Arc::new(Mesh::load("sphere:32x16").unwrap());
     let red = Material { ka: Vec3::new(1.0, 0.0, 0.0), kd: Vec3::ZERO, ks: Vec3::ZERO, shininess: 1.0 };
     let green = Material { ka: Vec3::new(0.0, 1.0, 0.0), ..red };
     let fit = mesh.unit_sphere_fit();
+    (mesh, fit, red, green)
+}
+
+#[test]
+fn several_objects_occlude_each_other_by_depth() {
+    let (mesh, fit, red, green) = sphere_in_red_and_green();
     let at = |z: f64| DMat4::from_translation(glam::DVec3::new(0.0, 0.0, z)) * fit;
     let scene = Scene {
         // The far (red) sphere is drawn second: depth, not order, decides.
@@ -104,10 +111,7 @@ fn several_objects_occlude_each_other_by_depth() {
 /// in every shading model, and more objects than one must not disturb the triangles' indices.
 #[test]
 fn each_object_keeps_its_material_in_every_shading() {
-    let mesh = Arc::new(Mesh::load("sphere:32x16").unwrap());
-    let red = Material { ka: Vec3::new(1.0, 0.0, 0.0), kd: Vec3::ZERO, ks: Vec3::ZERO, shininess: 1.0 };
-    let green = Material { ka: Vec3::new(0.0, 1.0, 0.0), ..red };
-    let fit = mesh.unit_sphere_fit();
+    let (mesh, fit, red, green) = sphere_in_red_and_green();
     // Radius 0.5 at x = -0.6 and 0.6, 3 from the eye: centres at pixels 16.5 and 47.5 of 64
     // (0.2 / tan 22.5 deg = 0.483 of the half width), 12.9 pixels across.
     let at = |x: f64| {

@@ -36,7 +36,8 @@ pub(crate) struct Visibility {
     pub slot: Vec<u32>,
     pub labels: Vec<u32>,
     /// Where the rasteriser paints (see [`ColorPlanes`]): per pixel, the colour of its slot's
-    /// triangle there, `0x00bbggrr`; meaningless where the slot is [`EMPTY`], never cleared.
+    /// triangle there, `0x00bbggrr`; meaningless where the slot is [`EMPTY`], never cleared,
+    /// and allocated by the first tile that paints.
     pub color: Vec<u32>,
     /// Back faces held for the second pass: their slot, setup id and pixel candidates.
     backs: Vec<(u32, u32, [i32; 4])>,
@@ -52,7 +53,7 @@ impl Visibility {
             depth: vec![1.0; TILE * TILE + SLACK],
             slot: vec![EMPTY; TILE * TILE + SLACK],
             labels: Vec::new(),
-            color: vec![0; TILE * TILE + SLACK],
+            color: Vec::new(),
             backs: Vec::new(),
         }
     }
@@ -411,6 +412,9 @@ fn rasterize<'a, const PAINT: bool>(
     paint: impl Fn(u32, &Setup) -> ColorPlanes,
 ) {
     vis.clear();
+    if PAINT && vis.color.len() < TILE * TILE + SLACK {
+        vis.color.resize(TILE * TILE + SLACK, 0);
+    }
     let [x0, y0, ..] = tile;
     let mut drawn = false;
     for &id in lists.into_iter().flatten() {
