@@ -5,10 +5,10 @@
 # MESH is sphere or torus (the gl_ref.py meshes of the benchmark matrix, as speed-check.sh
 # makes them) or a mesh file; the default cases are the matrix's 512x512 and 1080p Gouraud and
 # Phong. Each case renders FRAMES (default 150) pairs of frames on THREADS (default 2)
-# threads, one frame of each version in turn, checks that the two images are byte-identical,
-# and prints the median of the per-pair ratios new/old. On these shared machines timings of
-# separate processes swing by up to 2x within minutes; the ratio of frames rendered side by
-# side repeats within about 2%. Both versions build into a scratch crate under TMPDIR (a few
+# threads, one frame of each version in turn, checks that the two images are byte-identical
+# (or says how many channel values differ, and by how much), and prints the median of the
+# per-pair ratios new/old. On these shared machines timings of separate processes swing by up
+# to 2x within minutes; the ratio of frames rendered side by side repeats within about 2%. Both versions build into a scratch crate under TMPDIR (a few
 # minutes the first time), with this repository's Cargo.lock and for this CPU, as the
 # release build is.
 set -euo pipefail
@@ -88,7 +88,13 @@ fn main() {
             new_ms.push(b);
         }
     }
-    let same = if o.3.data == n.3.data { "identical" } else { "IMAGES DIFFER" };
+    let differ = o.3.data.iter().zip(&n.3.data).filter(|(a, b)| a != b).count();
+    let most = o.3.data.iter().zip(&n.3.data).map(|(a, b)| a.abs_diff(*b)).max().unwrap_or(0);
+    let same = if differ == 0 {
+        "identical".to_string()
+    } else {
+        format!("IMAGES DIFFER: {differ} channel values, by up to {most}")
+    };
     let median = |v: &[f64]| {
         let mut v = v.to_vec();
         v.sort_by(|a, b| a.total_cmp(b));

@@ -4,7 +4,7 @@
 #       renders the benchmark matrix on the gl_ref.py meshes (2 meshes x 2 sizes x 3 shadings
 #       x 2 speculars), plus a teapot, a near-clipped torus, an odd-sized cube and an sRGB
 #       flat teapot and a flat two-object scene, with both binaries, and says which images
-#       differ in any byte.
+#       differ in any byte, and by how much (peers/imgdiff.py).
 #   scripts/speed-check.sh count BIN MESH SIZE SHADING
 #       instructions per frame (valgrind's callgrind, one thread): deterministic, so a 2%
 #       change shows where timings on this shared machine drift by 10-30%. The difference
@@ -50,7 +50,11 @@ case "${1:-}" in
     snap "$2" "$tmp/old"; snap "$3" "$tmp/new"
     differ=0
     for f in "$tmp"/old/*.png; do
-      cmp -s "$f" "$tmp/new/$(basename "$f")" || { echo "differs: $(basename "$f")"; differ=1; }
+      g=$tmp/new/$(basename "$f")
+      cmp -s "$f" "$g" || {
+        echo "differs: $(basename "$f") $(python3 "$peers/imgdiff.py" "$f" "$g" | tail -1)"
+        differ=1
+      }
     done
     [ $differ = 1 ] || echo "all $(ls "$tmp/old" | wc -l) images byte-identical"
     exit $differ

@@ -53,7 +53,7 @@ pub(crate) struct Setup {
     pub split: i32,
     /// Index of the source triangle.
     pub prim: u32,
-    /// For a piece of a clipped triangle: index into [`Setups::clipped`] of its vertices'
+    /// For a piece of a clipped triangle: index into [`Part::clipped`] of its vertices'
     /// barycentrics in the source triangle; `u32::MAX` otherwise.
     pub clipped: u32,
 }

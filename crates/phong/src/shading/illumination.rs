@@ -10,7 +10,7 @@ use crate::color::Rgb;
 use crate::light::Light;
 use crate::material::Material;
 use glam::Vec3;
-use wide::{f32x8, CmpGt};
+use wide::{f32x8, i32x8, CmpGt};
 
 /// The colour of eye-space point `p` with normal `n` (any length > 0; it is normalised here),
 /// lit by `light` whose position is in eye space, clamped to `[0, 1]` per channel.
@@ -59,6 +59,82 @@ fn normalize8(v: Vec3x8) -> Vec3x8 {
     [v[0] * inv, v[1] * inv, v[2] * inv]
 }
 
+/// `x^s` in eight lanes, for the cosines of a highlight: `x` at most a few ulp over 1, `s`
+/// at least 0. It is `exp(s ln x)` with Cephes' polynomials for `ln` and `exp`, the same as
+/// `wide`'s `pow_f32x8`, less what that one spends on inputs that cannot occur here: lanes
+/// below the smallest normal float (zero, negative, NaN) are taken at that float, as the
+/// caller discards them, and `s ln x` is a plain product, not a compensated one, with
+/// `exp` clamped to `e^-87` below (a lane that small adds nothing to a colour).
+/// Its relative error is at most 7.1e-6 where `x^s` is over `1e-30`, and 1.8e-6 where it is
+/// over `1e-6` (`tests::pow_unit_is_close_to_f64`; `pow_f32x8`'s: 6.5e-7 and 1.3e-7). The
+/// cosine's own rounding, one ulp raised to the power `s = 128`, is already 7.7e-6.
+/// With the half vector, whose highlights need the power in 41% of the 1080p sphere's groups
+/// of eight, Phong shading takes 0.965 of the time it took with `pow_f32x8` (512x512: 0.979;
+/// the torus: 0.972 and 0.977), and with the mirror vector (18%) about the same; the median
+/// of 150 alternating frame pairs (`scripts/ab-versions.sh`). Of the 29 images of
+/// `scripts/speed-check.sh`, two (Gouraud) differ, in one pixel each, by one level.
+#[inline]
+pub(crate) fn pow_unit(x: f32x8, s: f32x8) -> f32x8 {
+    let splat = f32x8::splat;
+    let x = x.max(splat(f32::MIN_POSITIVE));
+    // x = m 2^e, with m in [sqrt(1/2), sqrt(2)) so that ln m is accurate near x = 1.
+    let bits = i32x8::from(x.to_array().map(|v| v.to_bits() as i32));
+    let m = f32x8::from(
+        ((bits & i32x8::splat(0x007F_FFFF)) | i32x8::splat(0x3F80_0000)).to_array().map(|b| f32::from_bits(b as u32)),
+    );
+    let e = ((bits >> 23_i32) - i32x8::splat(127)).round_float();
+    let high = m.cmp_gt(splat(std::f32::consts::SQRT_2));
+    let (m, e) = (high.blend(m * splat(0.5), m), high.blend(e + f32x8::ONE, e));
+    // ln(1 + t) = t - t^2 / 2 + t^3 P(t) (Cephes logf), and ln 2 in two parts (355 / 512
+    // and the rest).
+    let (ln2_hi, ln2_lo) = (splat(0.693_359_4), splat(-2.121_944_4e-4));
+    let t = m - f32x8::ONE;
+    let t2 = t * t;
+    let c = |v: f32| splat(v);
+    let p = estrin8(
+        t,
+        [
+            c(0.333_333_3),
+            c(-0.249_999_94),
+            c(0.200_007_14),
+            c(-0.166_680_57),
+            c(0.142_493_23),
+            c(-0.124_201_41),
+            c(0.116_769_984),
+            c(-0.115_146_1),
+            c(0.070_376_836),
+        ],
+    );
+    let ln = e.mul_add(ln2_hi, e.mul_add(ln2_lo, (t2 * t).mul_add(p, splat(-0.5).mul_add(t2, t))));
+    // exp(y) = 2^k exp(r), k = round(y / ln 2), |r| <= ln 2 / 2; exp(r) by its Taylor series.
+    let y = (s * ln).max(splat(-87.0));
+    let k = (y * splat(std::f32::consts::LOG2_E)).round();
+    let r = k.mul_neg_add(ln2_lo, k.mul_neg_add(ln2_hi, y));
+    let r2 = r * r;
+    let q = estrin5(r, [c(1.0 / 2.0), c(1.0 / 6.0), c(1.0 / 24.0), c(1.0 / 120.0), c(1.0 / 720.0), c(1.0 / 5040.0)]);
+    let z = r2.mul_add(q, r + f32x8::ONE);
+    // 2^k, k in [-126, 0]: a normal float's exponent field.
+    let scale = (k.fast_round_int() + i32x8::splat(127)) << 23_i32;
+    z * f32x8::from(scale.to_array().map(|b| f32::from_bits(b as u32)))
+}
+
+/// `c0 + c1 x + ... + c8 x^8`, by Estrin's scheme (a chain of four multiply-adds, not eight).
+#[inline]
+fn estrin8(x: f32x8, c: [f32x8; 9]) -> f32x8 {
+    let (x2, x4) = (x * x, x * x * (x * x));
+    let x8 = x4 * x4;
+    let low = x2.mul_add(c[3].mul_add(x, c[2]), c[1].mul_add(x, c[0]));
+    let high = x2.mul_add(c[7].mul_add(x, c[6]), c[5].mul_add(x, c[4]));
+    x4.mul_add(high, x8.mul_add(c[8], low))
+}
+
+/// `c0 + c1 x + ... + c5 x^5`, by Estrin's scheme.
+#[inline]
+fn estrin5(x: f32x8, c: [f32x8; 6]) -> f32x8 {
+    let (x2, x4) = (x * x, x * x * (x * x));
+    x4.mul_add(c[5].mul_add(x, c[4]), x2.mul_add(c[3].mul_add(x, c[2]), c[1].mul_add(x, c[0])))
+}
+
 /// A material under a light, as [`illuminate_x8`] takes them: the products it needs, and
 /// the cosine below which a highlight cannot change a colour, computed once per material
 /// and frame.
@@ -80,7 +156,8 @@ impl Lit {
     /// the first sum is at least `a = La Ka`, so its ulp is at least `a`'s. Where `|Ks Ls h|`
     /// is below half an ulp of `a`, adding it changes nothing, exactly, so the power need
     /// not be computed. That holds for `cos^s <= h_max`, a quarter of that bound (room for
-    /// the power's and the product's few ulp); the cutoff is `h_max^(1/s)`, rounded down.
+    /// the error of [`pow_unit`], under 1e-5 of its value, and the product's ulp); the
+    /// cutoff is `h_max^(1/s)`, rounded down.
     /// Emerald under the default light: 0.754, where the highlight stops showing (below
     /// 1/255) at 0.93. On the 1080p sphere the power now runs for 18% of the batches of
     /// eight, not 51% (41%, not 60%, with the half vector), and a frame takes 12.0 -> 10.6 ms
@@ -129,9 +206,8 @@ fn cutoff_exact(h_max: f64, s: f64) -> f64 {
 }
 
 /// [`illuminate`] for eight points sharing one material: the same formulas, line for line,
-/// on 8-wide lanes (the per-pixel kernel of Phong shading). `pow` is `wide`'s polynomial
-/// `exp(s ln x)`, within a few ulp of libm's; `tests::simd_matches_scalar` holds the two
-/// together.
+/// on 8-wide lanes (the per-pixel kernel of Phong shading). The power is [`pow_unit`], not
+/// libm's; `tests::simd_matches_scalar` holds the two together.
 #[inline]
 pub(crate) fn illuminate_x8(p: Vec3x8, n: Vec3x8, lit: &Lit, specular: SpecularModel) -> Vec3x8 {
     let splat3 = |v: Vec3| [f32x8::splat(v.x), f32x8::splat(v.y), f32x8::splat(v.z)];
@@ -155,7 +231,7 @@ pub(crate) fn illuminate_x8(p: Vec3x8, n: Vec3x8, lit: &Lit, specular: SpecularM
     // lane's colour is what it would be with the power (see `Lit::new`), exactly.
     let positive = cos.cmp_gt(f32x8::ZERO);
     let needed = (cos.cmp_gt(f32x8::splat(lit.cutoff)) & lit_lanes).any();
-    let highlight = if needed { positive.blend(cos.pow_f32x8(s), zero_pow) } else { zero_pow };
+    let highlight = if needed { positive.blend(pow_unit(cos, s), zero_pow) } else { zero_pow };
     let highlight = lit_lanes.blend(highlight, f32x8::ZERO);
     let diffuse = n_dot_l.fast_max(f32x8::ZERO);
     let channel = |i: usize| {
@@ -321,6 +397,49 @@ mod tests {
             }
         }
         assert!(worst < 1e-4, "worst difference {worst}");
+    }
+
+    /// The power against f64's, over cosines from 1e-4 to a few ulp over 1 (denser near 1,
+    /// where highlights are) and exponents from 0 to 128, the range of `128 shininess`.
+    #[test]
+    fn pow_unit_is_close_to_f64() {
+        let mut worst = 0f64;
+        let mut worst_visible = 0f64; // where x^s > 1e-6: what a highlight can show
+        let exponents = [0.0, 0.3, 1.0, 2.5, 10.0, 12.8, 76.8, 89.6, 100.0, 128.0];
+        for (i, &s) in exponents.iter().enumerate() {
+            for j in 0..20_000 {
+                let u = j as f32 / 20_000.0;
+                let xs: [f32; 8] = std::array::from_fn(|k| {
+                    let v = (u + k as f32 / 160_000.0).min(1.0);
+                    match (i + k) % 3 {
+                        0 => 1.0 - v * v * 0.9999,                            // dense near 1
+                        1 => f32::from_bits(1.0f32.to_bits() + k as u32 % 3), // 1 and just over
+                        _ => 1e-4f32.powf(v),                                 // 1e-4 .. 1, log-spaced
+                    }
+                });
+                let got = pow_unit(f32x8::from(xs), f32x8::splat(s)).to_array();
+                for (x, got) in xs.into_iter().zip(got) {
+                    let want = f64::from(x).powf(f64::from(s));
+                    assert!(got.is_finite() && got >= 0.0, "{x}^{s} = {got}");
+                    let error = (f64::from(got) - want).abs() / want;
+                    if want > 1e-6 {
+                        worst_visible = worst_visible.max(error);
+                    }
+                    if want > 1e-30 {
+                        worst = worst.max(error);
+                    } else {
+                        assert!(got < 1e-29, "{x}^{s} = {got}, not {want}");
+                    }
+                }
+            }
+        }
+        // Measured: 7.1e-6 and 1.8e-6 (`pow_f32x8`: 6.5e-7 and 1.3e-7).
+        assert!(worst < 1e-5 && worst_visible < 2.5e-6, "worst relative errors {worst}, {worst_visible}");
+        // Lanes the caller discards stay finite: zero, negative, subnormal, NaN.
+        let odd = f32x8::from([0.0, -0.5, -1.0, 1e-40, f32::NAN, 0.5, 1.0, -0.0]);
+        let got = pow_unit(odd, f32x8::splat(76.8)).to_array();
+        assert!(got.iter().all(|v| v.is_finite()), "{got:?}");
+        assert_eq!(got[6], 1.0);
     }
 
     #[test]
