@@ -164,12 +164,38 @@ pub struct ThumbnailArgs {
     /// Worker threads. [default: one per core]
     #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
     pub threads: Option<u16>,
-    /// The mesh is Z-up (as most 3D-printing and CAD files are): turn it to phong's Y-up.
-    #[arg(long)]
+    /// Which axis of the file is up. `auto`: Z for STL files (3D-printing and CAD exports
+    /// are Z-up), Y for the others (OBJ, PLY and glTF are Y-up by convention).
+    #[arg(long, value_enum, default_value_t = UpArg::Auto)]
+    pub up: UpArg,
+    /// Same as `--up z`.
+    #[arg(long, conflicts_with = "up")]
     pub z_up: bool,
     /// Anti-aliasing samples per pixel: 1 (off), 4, 9, ... 64.
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub aa: u32,
+}
+
+/// A mesh file's up axis, for thumbnails.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum UpArg {
+    /// By the format: Z for STL, Y otherwise.
+    Auto,
+    /// Y is up (phong's own convention).
+    Y,
+    /// Z is up: the mesh is turned a quarter about X.
+    Z,
+}
+
+impl ThumbnailArgs {
+    /// Whether a file of `format` is turned from Z-up to Y-up.
+    pub fn turns_z_up(&self, format: phong::mesh::Format) -> bool {
+        match (self.z_up, self.up) {
+            (true, _) | (false, UpArg::Z) => true,
+            (false, UpArg::Y) => false,
+            (false, UpArg::Auto) => format == phong::mesh::Format::Stl,
+        }
+    }
 }
 
 /// Turns every object of `scene` from Z-up to Y-up: a quarter turn about X, after the fit

@@ -334,9 +334,9 @@ fn run(cli: args::Cli) -> Result<()> {
         args::Command::Bench(b) => run_bench(*b),
         args::Command::Thumbnail(t) => {
             set_threads(t.threads)?;
-            let mesh = phong::Mesh::load_file(&t.input, &phong::mesh::LoadOptions::default())?;
+            let (mesh, format) = phong::Mesh::load_file_with_format(&t.input, &phong::mesh::LoadOptions::default())?;
             let mut scene = phong::Scene::single(mesh, phong::Material::named(&t.material)?);
-            if t.z_up {
+            if t.turns_z_up(format) {
                 args::z_up_to_y_up(&mut scene);
             }
             // A preview, not the lecture's scene: a three-quarter view, lit from over the

@@ -227,6 +227,66 @@ fn thumbnails_are_square_and_follow_the_freedesktop_arguments() {
     assert!(thumbnailer.contains("Exec=phong thumbnail %i %o --size %s"));
 }
 
+/// A box of `size`, centred on the origin, as 12 triangles.
+fn box_triangles(size: [f32; 3]) -> Vec<[[f32; 3]; 3]> {
+    let corner = |i: usize| std::array::from_fn(|k| if i >> k & 1 == 1 { size[k] / 2.0 } else { -size[k] / 2.0 });
+    // Each face's four corners, by the bit fixed on it, as two triangles (facing does not
+    // matter: STL files get their normals from the geometry, and nothing is culled).
+    let mut tris = Vec::new();
+    for axis in 0..3 {
+        for side in [0, 1 << axis] {
+            let free: Vec<usize> = (0..3).filter(|&k| k != axis).collect();
+            let at = |a: usize, b: usize| corner(side | a << free[0] | b << free[1]);
+            tris.push([at(0, 0), at(1, 0), at(1, 1)]);
+            tris.push([at(0, 0), at(1, 1), at(0, 1)]);
+        }
+    }
+    tris
+}
+
+/// Rows and columns of `img` holding some pixel that is not white.
+fn extent(img: &phong::Image) -> (u32, u32) {
+    let drawn = |x: u32, y: u32| img.pixel(x, y) != [255, 255, 255];
+    let rows = (0..img.height).filter(|&y| (0..img.width).any(|x| drawn(x, y))).count() as u32;
+    let cols = (0..img.width).filter(|&x| (0..img.height).any(|y| drawn(x, y))).count() as u32;
+    (rows, cols)
+}
+
+#[test]
+fn thumbnails_stand_stl_files_up_on_z_and_others_on_y() {
+    let dir = tempfile::tempdir().unwrap();
+    // A column along Z as STL, and the same column as OBJ.
+    let column = box_triangles([0.2, 0.2, 2.0]);
+    std::fs::write(dir.path().join("c.stl"), binary_stl(&column)).unwrap();
+    let mut obj = String::new();
+    for t in &column {
+        for v in t {
+            obj += &format!("v {} {} {}\n", v[0], v[1], v[2]);
+        }
+    }
+    for i in 0..column.len() {
+        obj += &format!("f {} {} {}\n", 3 * i + 1, 3 * i + 2, 3 * i + 3);
+    }
+    std::fs::write(dir.path().join("c.obj"), obj).unwrap();
+    let thumb = |args: &[&str]| {
+        let o = phong(dir.path(), &[&["thumbnail"], args, &["t.png", "--size", "64"]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        extent(&phong::Image::load_png(&dir.path().join("t.png")).unwrap())
+    };
+    // STL: Z is up, so the column stands: far taller than wide.
+    let (rows, cols) = thumb(&["c.stl"]);
+    assert!(rows > 2 * cols, "STL, auto: {rows} rows x {cols} columns");
+    assert_eq!(thumb(&["c.stl", "--up", "z"]), (rows, cols));
+    assert_eq!(thumb(&["c.stl", "--z-up"]), (rows, cols));
+    // OBJ, or STL with `--up y`: the column lies along the view's depth and side, no taller
+    // than wide.
+    for args in [&["c.obj"][..], &["c.stl", "--up", "y"]] {
+        let (r, c) = thumb(args);
+        assert!(r <= c, "{args:?}: {r} rows x {c} columns");
+    }
+    assert_eq!(thumb(&["c.obj", "--up", "z"]), (rows, cols));
+}
+
 #[test]
 fn a_cube_from_stl_keeps_sharp_edges_unless_the_crease_says_otherwise() {
     let dir = tempfile::tempdir().unwrap();

@@ -151,6 +151,15 @@ impl Mesh {
     /// [`Error::Io`] when it cannot be read (missing, a directory), [`Error::Mesh`] when it
     /// is malformed, [`Error::EmptyMesh`] when it has no triangles.
     pub fn load_file(path: &Path, options: &LoadOptions) -> Result<Self> {
+        Self::load_file_with_format(path, options).map(|(mesh, _)| mesh)
+    }
+
+    /// [`Mesh::load_file`], also saying which format the content was (a thumbnailer turns
+    /// STL files, which are Z-up by custom, to Y-up).
+    ///
+    /// # Errors
+    /// As [`Mesh::load_file`].
+    pub fn load_file_with_format(path: &Path, options: &LoadOptions) -> Result<(Self, Format)> {
         let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
         if meta.is_dir() {
             return Err(Error::io(path, std::io::Error::other("is a directory, not a mesh file")));
@@ -160,7 +169,8 @@ impl Mesh {
             return Err(Error::io(path, std::io::Error::other("is not a regular file")));
         }
         let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-        Self::from_bytes(&bytes, path, options)
+        let format = Format::sniff(&bytes);
+        Ok((Self::from_bytes_as(format, &bytes, path, options)?, format))
     }
 
     /// Parses a mesh file's contents, the format chosen by [`Format::sniff`]; `path` names it
