@@ -23,6 +23,13 @@ fn main() -> ExitCode {
         return ExitCode::FAILURE;
     }
     let cli = args::Cli::parse();
+    // Ctrl+C or a termination signal mid-write would leave the write's temporary file.
+    // Without a handler (one could not be set) the signal still ends phong, as before.
+    let _ = ctrlc::set_handler(|| {
+        phong::remove_unfinished_files();
+        eprintln!("phong: interrupted");
+        std::process::exit(130);
+    });
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

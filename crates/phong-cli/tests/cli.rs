@@ -381,3 +381,40 @@ fn z_up_turns_a_mesh_to_y_up() {
     assert!(lit("y.png") > 200, "{}", lit("y.png"));
     assert!(lit("z.png") < 40, "{}", lit("z.png"));
 }
+
+/// Ctrl+C mid-write (here SIGINT, as a terminal sends it, during a long animation, whose
+/// frames go into the temporary file one by one) leaves neither the output nor the
+/// temporary file, and exits with 130, as shells expect of an interrupted command.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_write_leaves_no_file_behind() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = tempfile::tempdir().unwrap();
+    let temporary = || {
+        std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .filter(|n| n.starts_with(".phong-") && n.ends_with(".tmp"))
+            .count()
+    };
+    let mut child = Command::new(env!("CARGO_BIN_EXE_phong"))
+        .current_dir(dir.path())
+        .args(["turntable", "sphere", "-o", "spin.gif", "--frames", "10000", "--size", "64x64", "-q"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while temporary() == 0 {
+        assert!(child.try_wait().unwrap().is_none(), "phong ended before writing");
+        assert!(start.elapsed().as_secs() < 60, "no temporary file appeared");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(200)); // well into the frames
+    let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(killed.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!((o.status.code(), o.status.signal()), (Some(130), None), "{}", stderr(&o));
+    assert!(stderr(&o).contains("interrupted"), "{}", stderr(&o));
+    assert_eq!(temporary(), 0, "the temporary file is left");
+    assert!(!dir.path().join("spin.gif").exists());
+}

@@ -29,7 +29,7 @@ pub use error::{Error, Result};
 pub use light::{Light, LightSpace, Terms};
 pub use material::Material;
 pub use mesh::Mesh;
-pub use output::{write_atomically, Image};
+pub use output::{remove_unfinished_files, write_atomically, Image};
 pub use raster::Cull;
 pub use render::{render, FrameStats, RenderOptions, Renderer, MAX_AA, MAX_SIZE};
 pub use scene::{Object, Scene};

@@ -3,7 +3,8 @@
 
 use crate::error::{Error, Result};
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard, PoisonError};
 
 /// An RGB image, 8 bits per channel, rows top to bottom.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -104,9 +105,18 @@ pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::
             format!("cannot write: there is no folder {}", dir.display()),
         ));
     }
-    let mut tmp = tempfile::Builder::new().prefix(".phong-").suffix(".tmp").tempfile_in(dir).map_err(|e| {
-        Error::io(path, std::io::Error::new(e.kind(), format!("cannot write in {}: {}", dir.display(), e.kind())))
-    })?;
+    // Declared before the file, so dropped after it: the file is never unlisted while it
+    // is still there.
+    let mut listed = Unfinished(None);
+    let mut tmp = {
+        let mut unfinished = unfinished();
+        let tmp = tempfile::Builder::new().prefix(".phong-").suffix(".tmp").tempfile_in(dir).map_err(|e| {
+            Error::io(path, std::io::Error::new(e.kind(), format!("cannot write in {}: {}", dir.display(), e.kind())))
+        })?;
+        unfinished.push(tmp.path().to_path_buf());
+        listed.0 = Some(tmp.path().to_path_buf());
+        tmp
+    };
     {
         let mut out = std::io::BufWriter::new(tmp.as_file_mut());
         write(&mut out).map_err(|e| Error::io(path, e))?;
@@ -120,4 +130,40 @@ pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::
     }
     tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
     Ok(())
+}
+
+/// The temporary files of the atomic writes in progress, for [`remove_unfinished_files`].
+static UNFINISHED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn unfinished() -> MutexGuard<'static, Vec<PathBuf>> {
+    UNFINISHED.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// A write's temporary file in [`UNFINISHED`], until the write is over (renamed or failed).
+struct Unfinished(Option<PathBuf>);
+
+impl Drop for Unfinished {
+    fn drop(&mut self) {
+        let Some(path) = &self.0 else { return };
+        let mut unfinished = unfinished();
+        if let Some(i) = unfinished.iter().position(|p| p == path) {
+            unfinished.swap_remove(i);
+        }
+    }
+}
+
+/// Deletes the temporary file of every [`write_atomically`] in progress, and stops any other
+/// from starting or finishing: for a handler of Ctrl+C or of a termination signal, which
+/// then ends the process. (A signal ends it without running destructors, which would leave
+/// the temporary files behind.) Writes already renamed into place are complete; the others
+/// leave nothing. Never returns control to the writes: call it only just before exiting.
+pub fn remove_unfinished_files() {
+    let unfinished = unfinished();
+    for path in unfinished.iter() {
+        // Gone already is fine: that write was just renamed into place, or failed.
+        let _ = std::fs::remove_file(path);
+    }
+    // Held until the process ends: no write makes another temporary file, and none that
+    // was cut short finishes.
+    std::mem::forget(unfinished);
 }
