@@ -3,11 +3,11 @@
 //! Flat shading looks up its triangle's colour; Gouraud's colours were painted by the
 //! rasteriser from planes this stage made (`Shader::paint`; in sRGB they are interpolated
 //! here, run by run); Phong interpolates eye-space position and normal, gathers them for the
-//! whole tile, then lights them sixteen at a time (`illuminate_x8`). Attributes are
+//! whole tile, then lights them 32 at a time (`illuminate_groups`). Attributes are
 //! interpolated perspective-correct, from the source triangle's three vertices even when it
 //! was clipped.
 
-use super::illumination::{illuminate_x8, Vec3x8};
+use super::illumination::{illuminate_groups, illuminate_x8, Vec3x8};
 use super::{ShadingModel, SpecularModel};
 use crate::color::{srgb_from_linear, to_rgb8_x8, Encoding};
 use crate::raster::{Barycentrics, ColorPlanes, Plane, Planes, Setup, Setups, Visibility, EMPTY, LANE, TILE};
@@ -204,11 +204,15 @@ fn run_end(slots: &[u32], start: usize, w: usize, slot: u32) -> usize {
     end.min(w)
 }
 
-/// Phong pixels lit at once: two groups of eight, whose chains of square roots, divisions
-/// and powers the CPU overlaps. (Alternating frame by frame in one process, 2 threads,
-/// against one group: 1080p sphere 0.91 of the time, 512x512 sphere 0.94, 1080p torus
-/// 0.94, the median of 200 frame pairs; three groups gained another 2%.)
-const BATCH: usize = 16;
+/// Phong pixels lit at once: four groups of eight, whose chains of square roots, divisions
+/// and powers the CPU overlaps ([`illuminate_groups`]: one test for the power, then
+/// straight-line code). Two groups, lit one after the other, took 0.91 of one group's time
+/// on the 1080p sphere (0.94 at 512x512 and on the 1080p torus). Lit together, as now: two
+/// groups 0.97 of that (the sphere with the half vector, the median of four runs of
+/// `scripts/ab-versions.sh`), three groups 0.92 to 0.93, four 0.90 to 0.91 (0.99 of three:
+/// within the noise, but never worse on the sphere). Each run: 200 to 300 frame pairs, 2
+/// threads.
+const BATCH: usize = 32;
 
 /// A batch's room: a run appends eight lanes at a time, at most `BATCH - 1` in.
 const BATCH_ROOM: usize = BATCH + 8;
@@ -479,16 +483,32 @@ impl Shader<'_> {
         }
         let lit = &self.transformed.lit[b.material as usize];
         let lane = |v: &[f32; BATCH_ROOM], k: usize| f32x8::from(<[f32; 8]>::try_from(&v[8 * k..8 * k + 8]).unwrap());
-        let group = |k: usize| {
-            let p = [lane(&b.p[0], k), lane(&b.p[1], k), lane(&b.p[2], k)];
-            let n = [lane(&b.n[0], k), lane(&b.n[1], k), lane(&b.n[2], k)];
-            let mut c = illuminate_x8(p, n, lit, self.specular);
-            if self.encoding == Encoding::Srgb {
-                c = c.map(|c| f32x8::from(c.to_array().map(srgb_from_linear)));
-            }
+        let p = |k: usize| [lane(&b.p[0], k), lane(&b.p[1], k), lane(&b.p[2], k)];
+        let n = |k: usize| [lane(&b.n[0], k), lane(&b.n[1], k), lane(&b.n[2], k)];
+        let encode = |c: Vec3x8| {
+            let c = if self.encoding == Encoding::Srgb {
+                c.map(|c| f32x8::from(c.to_array().map(srgb_from_linear)))
+            } else {
+                c
+            };
             to_rgb8_x8(c)
         };
-        let q = [group(0), if b.len > 8 { group(1) } else { [[0; 8]; 3] }];
+        // Only the groups that hold pixels. (Lighting all four whatever the batch holds, or
+        // a generic function of the group count, measured 2 to 4% slower on the 1080p
+        // sphere, although batches are seldom short: at a tile's end, a change of material.)
+        const { assert!(BATCH == 32, "four groups of eight") };
+        let z = [[0; 8]; 3];
+        let q = if b.len > 24 {
+            illuminate_groups([p(0), p(1), p(2), p(3)], [n(0), n(1), n(2), n(3)], lit, self.specular).map(encode)
+        } else if b.len > 16 {
+            let [a, c, d] = illuminate_groups([p(0), p(1), p(2)], [n(0), n(1), n(2)], lit, self.specular).map(encode);
+            [a, c, d, z]
+        } else if b.len > 8 {
+            let [a, c] = illuminate_groups([p(0), p(1)], [n(0), n(1)], lit, self.specular).map(encode);
+            [a, c, z, z]
+        } else {
+            [encode(illuminate_x8(p(0), n(0), lit, self.specular)), z, z, z]
+        };
         for (i, &pixel) in b.pixel[..b.len.min(BATCH)].iter().enumerate() {
             let (y, x) = ((pixel >> ROW_SHIFT) as usize, (pixel & ((1 << ROW_SHIFT) - 1)) as usize);
             let (g, k) = (&q[i / 8], i % 8);

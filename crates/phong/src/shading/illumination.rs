@@ -210,37 +210,62 @@ fn cutoff_exact(h_max: f64, s: f64) -> f64 {
 /// libm's; `tests::simd_matches_scalar` holds the two together.
 #[inline]
 pub(crate) fn illuminate_x8(p: Vec3x8, n: Vec3x8, lit: &Lit, specular: SpecularModel) -> Vec3x8 {
+    let [c] = illuminate_groups([p], [n], lit, specular);
+    c
+}
+
+/// [`illuminate_x8`] for `K` groups of eight points at once, with one test of whether any
+/// of them needs the power. Between that test's branches the groups' chains of square roots,
+/// divisions and the power are independent, in straight-line code, so the CPU overlaps
+/// them; each group alone is a chain of about 200 cycles. A lane whose group would have
+/// skipped the power gets the same bits with it (see [`Lit::new`]).
+#[inline]
+pub(crate) fn illuminate_groups<const K: usize>(
+    p: [Vec3x8; K],
+    n: [Vec3x8; K],
+    lit: &Lit,
+    specular: SpecularModel,
+) -> [Vec3x8; K] {
     let splat3 = |v: Vec3| [f32x8::splat(v.x), f32x8::splat(v.y), f32x8::splat(v.z)];
-    let n = normalize8(n);
     let lp = splat3(lit.position);
-    let l = normalize8([lp[0] - p[0], lp[1] - p[1], lp[2] - p[2]]);
-    let v = normalize8([-p[0], -p[1], -p[2]]);
-    let n_dot_l = dot8(n, l);
-    let lit_lanes = n_dot_l.cmp_gt(f32x8::ZERO);
-    let cos = match specular {
-        SpecularModel::Phong => {
-            let two_nl = n_dot_l + n_dot_l;
-            dot8([two_nl * n[0] - l[0], two_nl * n[1] - l[1], two_nl * n[2] - l[2]], v)
-        }
-        SpecularModel::Blinn => dot8(n, normalize8([l[0] + v[0], l[1] + v[1], l[2] + v[2]])),
-    };
+    // N.L and the highlight's cosine, per group.
+    let geometry: [(f32x8, f32x8); K] = std::array::from_fn(|k| {
+        let (p, n) = (p[k], normalize8(n[k]));
+        let l = normalize8([lp[0] - p[0], lp[1] - p[1], lp[2] - p[2]]);
+        let v = normalize8([-p[0], -p[1], -p[2]]);
+        let n_dot_l = dot8(n, l);
+        let cos = match specular {
+            SpecularModel::Phong => {
+                let two_nl = n_dot_l + n_dot_l;
+                dot8([two_nl * n[0] - l[0], two_nl * n[1] - l[1], two_nl * n[2] - l[2]], v)
+            }
+            SpecularModel::Blinn => dot8(n, normalize8([l[0] + v[0], l[1] + v[1], l[2] + v[2]])),
+        };
+        (n_dot_l, cos)
+    });
     let s = f32x8::splat(lit.shininess);
     // pow(0, 0) = 1
     let zero_pow = if lit.shininess == 0.0 { f32x8::ONE } else { f32x8::ZERO };
     // The power only where some lit lane's cosine is above the cutoff; otherwise every
     // lane's colour is what it would be with the power (see `Lit::new`), exactly.
-    let positive = cos.cmp_gt(f32x8::ZERO);
-    let needed = (cos.cmp_gt(f32x8::splat(lit.cutoff)) & lit_lanes).any();
-    let highlight = if needed { positive.blend(pow_unit(cos, s), zero_pow) } else { zero_pow };
-    let highlight = lit_lanes.blend(highlight, f32x8::ZERO);
-    let diffuse = n_dot_l.fast_max(f32x8::ZERO);
-    let channel = |i: usize| {
-        let c = f32x8::splat(lit.ambient[i])
-            + f32x8::splat(lit.kd_ld[i]) * diffuse
-            + f32x8::splat(lit.ks_ls[i]) * highlight;
-        c.fast_max(f32x8::ZERO).fast_min(f32x8::ONE)
-    };
-    [channel(0), channel(1), channel(2)]
+    let cutoff = f32x8::splat(lit.cutoff);
+    let needed = geometry
+        .iter()
+        .fold(f32x8::ZERO, |m, &(n_dot_l, cos)| m | (cos.cmp_gt(cutoff) & n_dot_l.cmp_gt(f32x8::ZERO)))
+        .any();
+    std::array::from_fn(|k| {
+        let (n_dot_l, cos) = geometry[k];
+        let highlight = if needed { cos.cmp_gt(f32x8::ZERO).blend(pow_unit(cos, s), zero_pow) } else { zero_pow };
+        let highlight = n_dot_l.cmp_gt(f32x8::ZERO).blend(highlight, f32x8::ZERO);
+        let diffuse = n_dot_l.fast_max(f32x8::ZERO);
+        let channel = |i: usize| {
+            let c = f32x8::splat(lit.ambient[i])
+                + f32x8::splat(lit.kd_ld[i]) * diffuse
+                + f32x8::splat(lit.ks_ls[i]) * highlight;
+            c.fast_max(f32x8::ZERO).fast_min(f32x8::ONE)
+        };
+        [channel(0), channel(1), channel(2)]
+    })
 }
 
 /// [`illuminate`] for many points with one material, eight at a time, in parallel, appended
