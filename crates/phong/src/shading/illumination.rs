@@ -268,41 +268,6 @@ pub(crate) fn illuminate_groups<const K: usize>(
     })
 }
 
-/// [`illuminate`] for many points with one material, eight at a time, in parallel, appended
-/// to `into`: the vertex stage's lighting (Gouraud's vertices, flat shading's centroids).
-/// `lit` is `m` under `light`.
-pub(crate) fn illuminate_many(
-    points: &[Vec3],
-    normals: &[Vec3],
-    light: &Light,
-    m: &Material,
-    lit: &Lit,
-    specular: SpecularModel,
-    into: &mut Vec<Rgb>,
-) {
-    use rayon::prelude::*;
-    let start = into.len();
-    into.resize(start + points.len(), Vec3::ZERO);
-    into[start..].par_chunks_mut(8 * 512).zip(points.par_chunks(8 * 512)).zip(normals.par_chunks(8 * 512)).for_each(
-        |((out, points), normals)| {
-            let mut i = 0;
-            while i + 8 <= points.len() {
-                let lane = |f: &dyn Fn(usize) -> f32| f32x8::from(std::array::from_fn::<f32, 8, _>(|k| f(i + k)));
-                let p = [lane(&|k| points[k].x), lane(&|k| points[k].y), lane(&|k| points[k].z)];
-                let n = [lane(&|k| normals[k].x), lane(&|k| normals[k].y), lane(&|k| normals[k].z)];
-                let c = illuminate_x8(p, n, lit, specular).map(|c| c.to_array());
-                for k in 0..8 {
-                    out[i + k] = Vec3::new(c[0][k], c[1][k], c[2][k]);
-                }
-                i += 8;
-            }
-            for k in i..points.len() {
-                out[k] = illuminate(points[k], normals[k], light, m, specular);
-            }
-        },
-    );
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

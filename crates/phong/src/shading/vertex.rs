@@ -3,7 +3,7 @@
 //! flat gets one colour per triangle (lit at its centroid), Gouraud one colour per vertex,
 //! Phong the eye-space position and normal per vertex, to be interpolated and lit per pixel.
 
-use super::illumination::{illuminate, illuminate_many, illuminate_x8, Lit};
+use super::illumination::{illuminate, illuminate_x8, Lit, Vec3x8};
 use super::{ShadingModel, SpecularModel};
 use crate::color::{Encoding, Rgb};
 use crate::light::Light;
@@ -11,7 +11,6 @@ use crate::material::Material;
 use crate::mesh::Mesh;
 use glam::{DMat3, DMat4, Mat3, Mat4, Vec3, Vec4};
 use rayon::prelude::*;
-use std::mem::take;
 use wide::{f32x8, f64x4, CmpGt, CmpLt};
 
 /// One object as the vertex stage sees it.
@@ -41,9 +40,6 @@ pub(crate) struct Transformed {
     pub first_triangle: Vec<u32>,
     /// The objects' materials under the light.
     pub lit: Vec<Lit>,
-    /// Per-object scratch: eye-space points and normals to light (Gouraud).
-    scratch_p: Vec<Vec3>,
-    scratch_n: Vec<Vec3>,
 }
 
 /// The normal matrix: the inverse transpose of the upper 3x3 of `view_from_object`, in f64
@@ -81,8 +77,7 @@ impl Transformed {
         encoding: Encoding,
     ) {
         let out = self;
-        for v in [&mut out.eye_pos, &mut out.eye_normal, &mut out.vertex_color, &mut out.scratch_p, &mut out.scratch_n]
-        {
+        for v in [&mut out.eye_pos, &mut out.eye_normal, &mut out.vertex_color] {
             v.clear();
         }
         out.clip.clear();
@@ -111,17 +106,17 @@ impl Transformed {
             let lit = Lit::new(light, m);
             match shading {
                 ShadingModel::Phong => {
-                    let mut into = (take(&mut out.clip), (take(&mut out.eye_pos), take(&mut out.eye_normal)));
-                    into.par_extend(vertices.map(eye_space));
-                    (out.clip, (out.eye_pos, out.eye_normal)) = into;
+                    let (c0, n) = (out.clip.len(), mesh.positions.len());
+                    out.clip.resize(c0 + n, Vec4::ZERO);
+                    out.eye_pos.resize(c0 + n, Vec3::ZERO);
+                    out.eye_normal.resize(c0 + n, Vec3::ZERO);
+                    let outputs =
+                        out.clip[c0..].par_iter_mut().zip(&mut out.eye_pos[c0..]).zip(&mut out.eye_normal[c0..]);
+                    outputs.zip(vertices).for_each(|(((c, p), q), v)| (*c, (*p, *q)) = eye_space(v));
                 }
                 ShadingModel::Gouraud => {
-                    out.scratch_p.clear();
-                    out.scratch_n.clear();
-                    let mut into = (take(&mut out.clip), (take(&mut out.scratch_p), take(&mut out.scratch_n)));
-                    into.par_extend(vertices.map(eye_space));
-                    (out.clip, (out.scratch_p, out.scratch_n)) = into;
-                    illuminate_many(&out.scratch_p, &out.scratch_n, light, m, &lit, specular, &mut out.vertex_color);
+                    let lighting = Lighting { light, material: m, lit: &lit, specular, encoding };
+                    light_vertices(mesh, eye_space, &lighting, &mut out.clip, &mut out.vertex_color);
                 }
                 ShadingModel::Flat => {
                     out.clip.par_extend(mesh.positions.par_iter().map(|p| proj * (view * p.extend(1.0))));
@@ -207,6 +202,55 @@ struct Lighting<'a> {
     lit: &'a Lit,
     specular: SpecularModel,
     encoding: Encoding,
+}
+
+/// Gouraud's vertices of `mesh`: each one's clip-space position and lit colour, appended to
+/// `clip` and `colors`, from `eye_space` (clip, eye-space point and normal of a position and
+/// normal), in one parallel pass that lights groups of eight as they are transformed (a
+/// last partial group of a chunk scalar, as before). Transformed into three vectors in one
+/// pass and lit from two of them in a second, the 20k sphere's vertex stage took 0.22 ms
+/// (2 threads), now 0.165; frames take 0.97 to 0.98 of the time (512x512 sphere and torus,
+/// 1080p torus; the 1080p sphere 1.00), with the same images (`scripts/ab-versions.sh`).
+fn light_vertices(
+    mesh: &Mesh,
+    eye_space: impl Fn((&Vec3, &Vec3)) -> (Vec4, (Vec3, Vec3)) + Sync,
+    lighting: &Lighting<'_>,
+    clip: &mut Vec<Vec4>,
+    colors: &mut Vec<Rgb>,
+) {
+    const CHUNK: usize = 8 * 512;
+    let Lighting { light, material: m, lit, specular, .. } = *lighting;
+    let (c0, k0, n) = (clip.len(), colors.len(), mesh.positions.len());
+    clip.resize(c0 + n, Vec4::ZERO);
+    colors.resize(k0 + n, Vec3::ZERO);
+    let vertices = mesh.positions.par_chunks(CHUNK).zip(mesh.normals.par_chunks(CHUNK));
+    clip[c0..].par_chunks_mut(CHUNK).zip(colors[k0..].par_chunks_mut(CHUNK)).zip(vertices).for_each(
+        |((clip, colors), (positions, normals))| {
+            let (mut clip, mut colors) = (clip.chunks_exact_mut(8), colors.chunks_exact_mut(8));
+            let (mut positions, mut normals) = (positions.chunks_exact(8), normals.chunks_exact(8));
+            for (((clip, colors), positions), normals) in
+                (&mut clip).zip(&mut colors).zip(&mut positions).zip(&mut normals)
+            {
+                let (mut p, mut q) = ([Vec3::ZERO; 8], [Vec3::ZERO; 8]);
+                for k in 0..8 {
+                    let (c, (e, n)) = eye_space((&positions[k], &normals[k]));
+                    (clip[k], p[k], q[k]) = (c, e, n);
+                }
+                let lanes = |v: &[Vec3; 8]| -> Vec3x8 {
+                    [f32x8::from(v.map(|v| v.x)), f32x8::from(v.map(|v| v.y)), f32x8::from(v.map(|v| v.z))]
+                };
+                let c = illuminate_x8(lanes(&p), lanes(&q), lit, specular).map(|c| c.to_array());
+                for (k, color) in colors.iter_mut().enumerate() {
+                    *color = Vec3::new(c[0][k], c[1][k], c[2][k]);
+                }
+            }
+            let rest = clip.into_remainder().iter_mut().zip(colors.into_remainder());
+            for ((clip, color), (position, normal)) in rest.zip(positions.remainder().iter().zip(normals.remainder())) {
+                let (c, (e, n)) = eye_space((position, normal));
+                (*clip, *color) = (c, illuminate(e, n, light, m, specular));
+            }
+        },
+    );
 }
 
 /// Flat shading's colour per triangle of `mesh`, encoded, appended to `into`: [`flat_point`]
