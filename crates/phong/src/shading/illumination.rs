@@ -67,7 +67,7 @@ fn normalize8(v: Vec3x8) -> Vec3x8 {
 /// `exp` clamped to `e^-87` below (a lane that small adds nothing to a colour).
 /// Its relative error is at most 7.1e-6 where `x^s` is over `1e-30`, and 1.8e-6 where it is
 /// over `1e-6` (`tests::pow_unit_is_close_to_f64`; `pow_f32x8`'s: 6.5e-7 and 1.3e-7). The
-/// cosine's own rounding, one ulp raised to the power `s = 128`, is already 7.7e-6.
+/// cosine's own rounding, one ulp raised to the power `s = 128`, is already 7.6e-6.
 /// With the half vector, whose highlights need the power in 41% of the 1080p sphere's groups
 /// of eight, Phong shading takes 0.965 of the time it took with `pow_f32x8` (512x512: 0.979;
 /// the torus: 0.972 and 0.977), and with the mirror vector (18%) about the same; the median
