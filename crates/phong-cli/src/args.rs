@@ -165,7 +165,8 @@ pub struct ThumbnailArgs {
     #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
     pub threads: Option<u16>,
     /// Which axis of the file is up. `auto`: Z for STL files (3D-printing and CAD exports
-    /// are Z-up), Y for the others (OBJ, PLY and glTF are Y-up by convention).
+    /// are Z-up) except those `phong export` wrote, Y for the others (OBJ, PLY and glTF are
+    /// Y-up by convention).
     #[arg(long, value_enum, default_value_t = UpArg::Auto)]
     pub up: UpArg,
     /// Same as `--up z`.
@@ -179,7 +180,7 @@ pub struct ThumbnailArgs {
 /// A mesh file's up axis, for thumbnails.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum UpArg {
-    /// By the format: Z for STL, Y otherwise.
+    /// By the format: Z for STL (but Y for phong's own), Y otherwise.
     Auto,
     /// Y is up (phong's own convention).
     Y,
@@ -188,14 +189,23 @@ pub enum UpArg {
 }
 
 impl ThumbnailArgs {
-    /// Whether a file of `format` is turned from Z-up to Y-up.
+    /// Whether the input, whose content is `format`, is turned from Z-up to Y-up.
     pub fn turns_z_up(&self, format: phong::mesh::Format) -> bool {
         match (self.z_up, self.up) {
             (true, _) | (false, UpArg::Z) => true,
             (false, UpArg::Y) => false,
-            (false, UpArg::Auto) => format == phong::mesh::Format::Stl,
+            (false, UpArg::Auto) => format == phong::mesh::Format::Stl && !written_by_phong(&self.input),
         }
     }
+}
+
+/// Whether the STL file at `path` is one `phong export` wrote, in phong's Y-up: its 80-byte
+/// header says so (`Mesh::write_stl`). Unreadable, it is taken as anyone's.
+fn written_by_phong(path: &std::path::Path) -> bool {
+    use std::io::Read;
+    let mut header = Vec::with_capacity(80);
+    let read = std::fs::File::open(path).and_then(|f| f.take(80).read_to_end(&mut header));
+    read.is_ok() && header.windows(16).any(|w| w == b"written by phong")
 }
 
 /// Turns every object of `scene` from Z-up to Y-up: a quarter turn about X, after the fit

@@ -285,6 +285,11 @@ fn thumbnails_stand_stl_files_up_on_z_and_others_on_y() {
         assert!(r <= c, "{args:?}: {r} rows x {c} columns");
     }
     assert_eq!(thumb(&["c.obj", "--up", "z"]), (rows, cols));
+    // An STL that phong itself wrote is Y-up, as phong is: auto leaves it standing on Y.
+    assert!(phong(dir.path(), &["export", "c.obj", "-o", "ours.stl"]).status.success());
+    let (r, c) = thumb(&["ours.stl"]);
+    assert!(r <= c, "phong's own STL, auto: {r} rows x {c} columns");
+    assert_eq!(thumb(&["ours.stl", "--up", "z"]), (rows, cols));
 }
 
 #[test]

@@ -292,8 +292,10 @@ impl Mesh {
     /// # Errors
     /// Whatever the writer returns.
     pub fn write_stl<W: std::io::Write>(&self, mut out: W) -> std::io::Result<()> {
+        // "written by phong" first, so that a long name cannot cut it off: thumbnails read
+        // it to know the file is Y-up (`phong thumbnail --up auto`).
         let mut header = [0u8; 80];
-        let note = format!("{}, written by phong", self.name);
+        let note = format!("written by phong, Y-up: {}", self.name);
         let n = note.len().min(80);
         header[..n].copy_from_slice(&note.as_bytes()[..n]);
         out.write_all(&header)?;
