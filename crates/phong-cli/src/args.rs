@@ -189,23 +189,14 @@ pub enum UpArg {
 }
 
 impl ThumbnailArgs {
-    /// Whether the input, whose content is `format`, is turned from Z-up to Y-up.
-    pub fn turns_z_up(&self, format: phong::mesh::Format) -> bool {
+    /// Whether the input, whose format's convention has `up` up, is turned from Z-up to Y-up.
+    pub fn turns_z_up(&self, up: phong::mesh::Up) -> bool {
         match (self.z_up, self.up) {
             (true, _) | (false, UpArg::Z) => true,
             (false, UpArg::Y) => false,
-            (false, UpArg::Auto) => format == phong::mesh::Format::Stl && !written_by_phong(&self.input),
+            (false, UpArg::Auto) => up == phong::mesh::Up::Z,
         }
     }
-}
-
-/// Whether the STL file at `path` is one `phong export` wrote, in phong's Y-up: its 80-byte
-/// header says so (`Mesh::write_stl`). Unreadable, it is taken as anyone's.
-fn written_by_phong(path: &std::path::Path) -> bool {
-    use std::io::Read;
-    let mut header = Vec::with_capacity(80);
-    let read = std::fs::File::open(path).and_then(|f| f.take(80).read_to_end(&mut header));
-    read.is_ok() && header.windows(16).any(|w| w == b"written by phong")
 }
 
 /// Turns every object of `scene` from Z-up to Y-up: a quarter turn about X, after the fit

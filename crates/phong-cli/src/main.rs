@@ -341,9 +341,9 @@ fn run(cli: args::Cli) -> Result<()> {
         args::Command::Bench(b) => run_bench(*b),
         args::Command::Thumbnail(t) => {
             set_threads(t.threads)?;
-            let (mesh, format) = phong::Mesh::load_file_with_format(&t.input, &phong::mesh::LoadOptions::default())?;
+            let (mesh, up) = phong::Mesh::load_file_with_up(&t.input, &phong::mesh::LoadOptions::default())?;
             let mut scene = phong::Scene::single(mesh, phong::Material::named(&t.material)?);
-            if t.turns_z_up(format) {
+            if t.turns_z_up(up) {
                 args::z_up_to_y_up(&mut scene);
             }
             // A preview, not the lecture's scene: a three-quarter view, lit from over the

@@ -100,7 +100,33 @@ pub enum Format {
     Gltf,
 }
 
+/// Which of a mesh file's axes points up.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Up {
+    /// Y, as in phong, OBJ, PLY and glTF.
+    Y,
+    /// Z, as in most STL files (3D printing and CAD).
+    Z,
+}
+
+/// The words [`Mesh::write_stl`] starts its header with, by which [`Format::up`] knows an
+/// STL file of phong's own, which is Y-up.
+const STL_BY_PHONG: &str = "written by phong";
+
 impl Format {
+    /// The axis that is up, by convention, in a file of this format whose content is
+    /// `bytes`: Z for STL, unless its header says phong wrote it; Y for the others.
+    #[must_use]
+    pub fn up(self, bytes: &[u8]) -> Up {
+        let header = &bytes[..bytes.len().min(80)];
+        let ours = header.windows(STL_BY_PHONG.len()).any(|w| w == STL_BY_PHONG.as_bytes());
+        if self == Self::Stl && !ours {
+            Up::Z
+        } else {
+            Up::Y
+        }
+    }
+
     /// The format of `bytes`, by their content (extensions lie, or are missing): PLY's
     /// magic line, binary STL's size rule, ASCII STL's `solid ... facet`; other binary data
     /// (a NUL byte near the start) is taken for a binary STL, whose reader then says what is
@@ -151,15 +177,15 @@ impl Mesh {
     /// [`Error::Io`] when it cannot be read (missing, a directory), [`Error::Mesh`] when it
     /// is malformed, [`Error::EmptyMesh`] when it has no triangles.
     pub fn load_file(path: &Path, options: &LoadOptions) -> Result<Self> {
-        Self::load_file_with_format(path, options).map(|(mesh, _)| mesh)
+        Self::load_file_with_up(path, options).map(|(mesh, _)| mesh)
     }
 
-    /// [`Mesh::load_file`], also saying which format the content was (a thumbnailer turns
-    /// STL files, which are Z-up by custom, to Y-up).
+    /// [`Mesh::load_file`], also saying which axis is up in the file by its format's
+    /// convention ([`Format::up`]: a thumbnailer turns Z-up files to phong's Y-up).
     ///
     /// # Errors
     /// As [`Mesh::load_file`].
-    pub fn load_file_with_format(path: &Path, options: &LoadOptions) -> Result<(Self, Format)> {
+    pub fn load_file_with_up(path: &Path, options: &LoadOptions) -> Result<(Self, Up)> {
         let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
         if meta.is_dir() {
             return Err(Error::io(path, std::io::Error::other("is a directory, not a mesh file")));
@@ -170,7 +196,7 @@ impl Mesh {
         }
         let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
         let format = Format::sniff(&bytes);
-        Ok((Self::from_bytes_as(format, &bytes, path, options)?, format))
+        Ok((Self::from_bytes_as(format, &bytes, path, options)?, format.up(&bytes)))
     }
 
     /// Parses a mesh file's contents, the format chosen by [`Format::sniff`]; `path` names it
@@ -292,10 +318,10 @@ impl Mesh {
     /// # Errors
     /// Whatever the writer returns.
     pub fn write_stl<W: std::io::Write>(&self, mut out: W) -> std::io::Result<()> {
-        // "written by phong" first, so that a long name cannot cut it off: thumbnails read
-        // it to know the file is Y-up (`phong thumbnail --up auto`).
+        // Those words first, so that a long name cannot cut them off: they say the file is
+        // Y-up (`Format::up`).
         let mut header = [0u8; 80];
-        let note = format!("written by phong, Y-up: {}", self.name);
+        let note = format!("{STL_BY_PHONG}, Y-up: {}", self.name);
         let n = note.len().min(80);
         header[..n].copy_from_slice(&note.as_bytes()[..n]);
         out.write_all(&header)?;

@@ -255,7 +255,7 @@ fn light_vertices(
 
 /// Flat shading's colour per triangle of `mesh`, encoded, appended to `into`: [`flat_point`]
 /// and the illumination eight triangles at a time, in parallel, straight from the triangles
-/// (as `illuminate_many`: groups of eight on the 8-wide kernel, a last partial group scalar).
+/// (as [`light_vertices`]: groups of eight on the 8-wide kernel, a last partial group scalar).
 /// (Collecting points and normals into two arrays first, lighting them, then encoding them in
 /// a pass of its own took 9.2 ms of the 100k torus's frame at 512x512 on one thread; 6.5 ms
 /// once the points came straight from the triangles.)
