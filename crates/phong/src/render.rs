@@ -159,6 +159,17 @@ impl Renderer {
     /// # Errors
     /// As [`render`].
     pub fn render_into(&mut self, scene: &Scene, options: &RenderOptions, image: &mut Image) -> Result<()> {
+        // The whole frame runs on one of the pool's threads (in place when called from one).
+        // Called from outside the pool, each of a frame's parallel stages was a job sent to
+        // the pool and a sleep until it came back: about 9 us each more than from inside
+        // (six stages: 66 against 14 us on 2 threads). Frames alternating in one process,
+        // 2 threads: the 512x512 sphere 0.97-0.98 of the time, the 1080p sphere and torus
+        // 0.98-0.99.
+        rayon::scope(|_| self.render_here(scene, options, image))
+    }
+
+    /// [`Renderer::render_into`] on the calling thread.
+    fn render_here(&mut self, scene: &Scene, options: &RenderOptions, image: &mut Image) -> Result<()> {
         options.validate()?;
         let k = options.aa_grid();
         if k == 1 {
