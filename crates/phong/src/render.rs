@@ -287,14 +287,19 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     // is a task too (rayon steals), so a few heavy tiles do not hold a whole band back. Tiles
     // shade straight into the image, through their rows' slices of the band (a tile-sized
     // buffer and its copy cost 5% of the 1080p flat sphere).
+    let background = shader.background_image_row(w);
     data.par_chunks_mut(TILE * w * 3).enumerate().for_each(|(ty, band)| {
+        let first = ty * bins.tiles_x;
+        // Tiles nothing touches get no clearing, rasterising or shading (at 1080p most tiles
+        // of a centred mesh are empty): their runs are filled with the background first, a
+        // row of each run at once.
+        if fill_empty_runs(band, w, &background, |tx| bins.is_empty(first + tx)) {
+            return;
+        }
         let (y0, tiles) = (ty * TILE, tile_rows(band, w, bins.tiles_x));
         tiles.into_par_iter().enumerate().for_each(|(tx, mut rows)| {
-            let t = ty * bins.tiles_x + tx;
-            // Nothing here: no clearing, rasterising or shading (at 1080p most tiles of a
-            // centred mesh are empty).
+            let t = first + tx;
             if bins.is_empty(t) {
-                shader.fill_background(&mut rows);
                 return;
             }
             TILE_BUFFERS.with_borrow_mut(|(vis, batch)| {
@@ -324,6 +329,33 @@ thread_local! {
     /// buffers twice.
     static TILE_BUFFERS: std::cell::RefCell<(Visibility, Batch)> =
         std::cell::RefCell::new((Visibility::new(), Batch::new()));
+}
+
+/// Fills the runs of empty tiles (`empty(tx)`) of `band` (`TILE` image rows of `w` RGB pixels,
+/// or fewer at the bottom) with `background` (one image row of it); returns whether every
+/// tile was empty. (Tile by tile, the 1080p Phong sphere spent 7% of its frame in `memmove`,
+/// a call per 192-byte tile row.)
+fn fill_empty_runs(band: &mut [u8], w: usize, background: &[u8], empty: impl Fn(usize) -> bool) -> bool {
+    let tiles_x = w.div_ceil(TILE);
+    let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
+    let mut tx = 0;
+    while tx < tiles_x {
+        if empty(tx) {
+            let start = tx;
+            while tx < tiles_x && empty(tx) {
+                tx += 1;
+            }
+            runs.push(start * TILE * 3..(tx * TILE).min(w) * 3);
+        } else {
+            tx += 1;
+        }
+    }
+    for row in band.chunks_exact_mut(w * 3) {
+        for run in &runs {
+            row[run.clone()].copy_from_slice(&background[run.clone()]);
+        }
+    }
+    runs.len() == 1 && runs[0] == (0..w * 3)
 }
 
 /// A band of tile rows (`TILE` image rows of `w` RGB pixels, or fewer at the bottom) cut

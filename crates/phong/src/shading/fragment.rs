@@ -467,12 +467,9 @@ impl Shader<'_> {
         std::array::from_fn(|i| self.background[i % 3])
     }
 
-    /// Fills a tile's rows with the background.
-    pub(crate) fn fill_background(&self, rows: &mut [&mut [u8]]) {
-        let background = self.background_row();
-        for row in rows {
-            row.copy_from_slice(&background[..row.len()]);
-        }
+    /// An image row of `w` pixels of the background.
+    pub(crate) fn background_image_row(&self, w: usize) -> Vec<u8> {
+        self.background.repeat(w)
     }
 
     /// Lights the batch's first `BATCH` pixels, or as many as it has, and writes them; the
