@@ -296,8 +296,8 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
         if fill_empty_runs(band, w, &background, |tx| bins.is_empty(first + tx)) {
             return;
         }
-        let (y0, tiles) = (ty * TILE, tile_rows(band, w, bins.tiles_x));
-        tiles.into_par_iter().enumerate().for_each(|(tx, mut rows)| {
+        let (y0, rows) = (ty * TILE, band.len() / (w * 3));
+        tile_rows(band, w, bins.tiles_x).par_chunks_mut(rows).enumerate().for_each(|(tx, rows)| {
             let t = first + tx;
             if bins.is_empty(t) {
                 return;
@@ -305,7 +305,7 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
             TILE_BUFFERS.with_borrow_mut(|(vis, batch)| {
                 let (x0, tw, th) = ((tx * TILE) as i32, rows[0].len() as i32 / 3, rows.len() as i32);
                 rasterize_tile(vis, setups, bins.lists(t), x0, y0 as i32, tw, th, &label, paint.as_ref());
-                shader.shade_tile(vis, batch, x0, y0 as i32, &mut rows);
+                shader.shade_tile(vis, batch, x0, y0 as i32, rows);
             });
         });
     });
@@ -359,14 +359,15 @@ fn fill_empty_runs(band: &mut [u8], w: usize, background: &[u8], empty: impl Fn(
 }
 
 /// A band of tile rows (`TILE` image rows of `w` RGB pixels, or fewer at the bottom) cut
-/// into its tiles: per tile, its part of each image row.
-pub(crate) fn tile_rows(band: &mut [u8], w: usize, tiles_x: usize) -> Vec<Vec<&mut [u8]>> {
+/// into its tiles: tile by tile, its part of each image row (one vector for the band, where
+/// a vector per tile was 510 allocations a frame at 1080p).
+fn tile_rows(band: &mut [u8], w: usize, tiles_x: usize) -> Vec<&mut [u8]> {
     let rows = band.len() / (w * 3);
-    let mut tiles: Vec<Vec<&mut [u8]>> = (0..tiles_x).map(|_| Vec::with_capacity(rows)).collect();
-    for mut row in band.chunks_exact_mut(w * 3) {
-        for tile in &mut tiles {
+    let mut tiles: Vec<&mut [u8]> = std::iter::repeat_with(<&mut [u8]>::default).take(rows * tiles_x).collect();
+    for (y, mut row) in band.chunks_exact_mut(w * 3).enumerate() {
+        for tx in 0..tiles_x {
             let (part, rest) = row.split_at_mut((TILE * 3).min(row.len()));
-            tile.push(part);
+            tiles[tx * rows + y] = part;
             row = rest;
         }
     }
