@@ -160,6 +160,9 @@ fn test8<const TIE: bool, const PAINT: bool>(
         nearer |= z.cmp_eq(old) & old.cmp_lt(f32x8::ONE) & earlier;
     }
     let nearer = nearer & covered;
+    if TIE && nearer.none() {
+        return;
+    }
     *depth = nearer.blend(z, old).to_array();
     // Slots as float lanes' bits: blends move bits, they do no arithmetic.
     let old_slots = f32x8::from(slots.map(f32::from_bits));
