@@ -415,3 +415,48 @@ fn downsample(samples: &Image, k: u32, encoding: Encoding, out: &mut Image) {
     });
     *out = Image { width, height, data };
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{fill_empty_runs, tile_rows, TILE};
+
+    /// A band 2.5 tiles wide and 3 rows high (the image's last band), tiles 0 and 2 empty:
+    /// exactly their pixels get the background, and the band is not all empty.
+    #[test]
+    fn empty_tiles_get_the_background_and_only_they() {
+        let (w, rows) = (2 * TILE + TILE / 2, 3);
+        let background: Vec<u8> = [7u8, 8, 9].repeat(w);
+        let mut band = vec![0u8; w * 3 * rows];
+        assert!(!fill_empty_runs(&mut band, w, &background, |tx| tx != 1));
+        for (y, row) in band.chunks_exact(w * 3).enumerate() {
+            for x in 0..w {
+                let want: &[u8] = if x / TILE == 1 { &[0, 0, 0] } else { &[7, 8, 9] };
+                assert_eq!(&row[3 * x..3 * x + 3], want, "pixel ({x}, {y})");
+            }
+        }
+        // All empty: one run over the whole row, and the band says so.
+        let mut band = vec![0u8; w * 3 * rows];
+        assert!(fill_empty_runs(&mut band, w, &background, |_| true));
+        assert!(band.chunks_exact(3).all(|p| p == [7, 8, 9]));
+        // Nothing empty: nothing written.
+        let mut band = vec![0u8; w * 3 * rows];
+        assert!(!fill_empty_runs(&mut band, w, &background, |_| false));
+        assert!(band.iter().all(|&b| b == 0));
+    }
+
+    /// Tile `tx`'s rows are the band's rows cut at its columns, in order, the last tile narrower.
+    #[test]
+    fn tile_rows_are_each_tiles_part_of_each_row() {
+        let (w, rows) = (TILE + 5, 2);
+        let mut band: Vec<u8> = (0..w * 3 * rows).map(|i| (i % 251) as u8).collect();
+        let copy = band.clone();
+        let tiles = tile_rows(&mut band, w, 2);
+        assert_eq!(tiles.len(), 2 * rows);
+        for tx in 0..2 {
+            for y in 0..rows {
+                let (x0, x1) = (tx * TILE, ((tx + 1) * TILE).min(w));
+                assert_eq!(&*tiles[tx * rows + y], &copy[(y * w + x0) * 3..(y * w + x1) * 3], "tile {tx}, row {y}");
+            }
+        }
+    }
+}
