@@ -8,14 +8,14 @@
 # threads, one frame of each version in turn, checks that the two images are byte-identical
 # (or says how many channel values differ, and by how much), and prints the median of the
 # per-pair ratios new/old. On these shared machines timings of separate processes swing by up
-# to 2x within minutes; the ratio of frames rendered side by side repeats within about 2%. Both versions build into a scratch crate under TMPDIR (a few
-# minutes the first time), with this repository's Cargo.lock and for this CPU, as the
-# release build is.
+# to 2x within minutes; the ratio of frames rendered side by side repeats within about 2%.
+# Both versions build into a scratch crate under TMPDIR (a few minutes the first time), with
+# this repository's Cargo.lock and for this CPU, as the release build is.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 peers=${PEERS:-$root/../shared/peers}
 meshes=${MESHES:-/tmp/phong-speed-meshes}
-[ $# -ge 1 ] || { sed -n '2,12p' "$0" >&2; exit 2; }
+[ $# -ge 1 ] || { sed -n '2,13p' "$0" >&2; exit 2; }
 rev=$(git -C "$root" rev-parse --verify "$1^{commit}")
 shift
 cases=("$@")

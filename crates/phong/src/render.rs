@@ -293,15 +293,16 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
         // Tiles nothing touches get no clearing, rasterising or shading (at 1080p most tiles
         // of a centred mesh are empty): their runs are filled with the background first, a
         // row of each run at once.
-        if fill_empty_runs(band, w, &background, |tx| bins.is_empty(first + tx)) {
+        let empty: Vec<bool> = (first..first + bins.tiles_x).map(|t| bins.is_empty(t)).collect();
+        if fill_empty_runs(band, w, &background, &empty) {
             return;
         }
         let (y0, rows) = (ty * TILE, band.len() / (w * 3));
         tile_rows(band, w, bins.tiles_x).par_chunks_mut(rows).enumerate().for_each(|(tx, rows)| {
-            let t = first + tx;
-            if bins.is_empty(t) {
+            if empty[tx] {
                 return;
             }
+            let t = first + tx;
             TILE_BUFFERS.with_borrow_mut(|(vis, batch)| {
                 let (x0, tw, th) = ((tx * TILE) as i32, rows[0].len() as i32 / 3, rows.len() as i32);
                 rasterize_tile(vis, setups, bins.lists(t), x0, y0 as i32, tw, th, &label, paint.as_ref());
@@ -331,20 +332,19 @@ thread_local! {
         std::cell::RefCell::new((Visibility::new(), Batch::new()));
 }
 
-/// Fills the runs of empty tiles (`empty(tx)`) of `band` (`TILE` image rows of `w` RGB pixels,
-/// or fewer at the bottom) with `background` (one image row of it); returns whether every
-/// tile was empty. (Tile by tile, the 1080p Phong sphere spent 7% of its frame in `memmove`,
-/// a call per 192-byte tile row.)
-fn fill_empty_runs(band: &mut [u8], w: usize, background: &[u8], empty: impl Fn(usize) -> bool) -> bool {
-    let tiles_x = w.div_ceil(TILE);
+/// Fills the runs of empty tiles (`empty[tx]`, one per tile across) of `band` (`TILE` image
+/// rows of `w` RGB pixels, or fewer at the bottom) with `background` (one image row of it);
+/// returns whether every tile was empty. (Tile by tile, the 1080p Phong sphere spent 7% of
+/// its frame in `memmove`, a call per 192-byte tile row.)
+fn fill_empty_runs(band: &mut [u8], w: usize, background: &[u8], empty: &[bool]) -> bool {
     let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
     let mut tx = 0;
-    while tx < tiles_x {
-        if empty(tx) {
-            let start = tx;
-            while tx < tiles_x && empty(tx) {
-                tx += 1;
-            }
+    while tx < empty.len() {
+        let start = tx;
+        while tx < empty.len() && empty[tx] {
+            tx += 1;
+        }
+        if tx > start {
             runs.push(start * TILE * 3..(tx * TILE).min(w) * 3);
         } else {
             tx += 1;
@@ -427,7 +427,7 @@ mod tests {
         let (w, rows) = (2 * TILE + TILE / 2, 3);
         let background: Vec<u8> = [7u8, 8, 9].repeat(w);
         let mut band = vec![0u8; w * 3 * rows];
-        assert!(!fill_empty_runs(&mut band, w, &background, |tx| tx != 1));
+        assert!(!fill_empty_runs(&mut band, w, &background, &[true, false, true]));
         for (y, row) in band.chunks_exact(w * 3).enumerate() {
             for x in 0..w {
                 let want: &[u8] = if x / TILE == 1 { &[0, 0, 0] } else { &[7, 8, 9] };
@@ -436,11 +436,11 @@ mod tests {
         }
         // All empty: one run over the whole row, and the band says so.
         let mut band = vec![0u8; w * 3 * rows];
-        assert!(fill_empty_runs(&mut band, w, &background, |_| true));
+        assert!(fill_empty_runs(&mut band, w, &background, &[true; 3]));
         assert!(band.chunks_exact(3).all(|p| p == [7, 8, 9]));
         // Nothing empty: nothing written.
         let mut band = vec![0u8; w * 3 * rows];
-        assert!(!fill_empty_runs(&mut band, w, &background, |_| false));
+        assert!(!fill_empty_runs(&mut band, w, &background, &[false; 3]));
         assert!(band.iter().all(|&b| b == 0));
     }
 

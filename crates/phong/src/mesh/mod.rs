@@ -118,12 +118,15 @@ impl Format {
     /// `bytes`: Z for STL, unless its header says phong wrote it; Y for the others.
     #[must_use]
     pub fn up(self, bytes: &[u8]) -> Up {
+        if self != Self::Stl {
+            return Up::Y;
+        }
         let header = &bytes[..bytes.len().min(80)];
         let ours = header.windows(STL_BY_PHONG.len()).any(|w| w == STL_BY_PHONG.as_bytes());
-        if self == Self::Stl && !ours {
-            Up::Z
-        } else {
+        if ours {
             Up::Y
+        } else {
+            Up::Z
         }
     }
 
