@@ -240,6 +240,7 @@ pub(crate) fn target(options: &RenderOptions) -> Target {
 /// The fragment stage for a frame's set-up triangles.
 pub(crate) fn shader<'a>(
     transformed: &'a Transformed,
+    (objects, light): (&'a [DrawObject<'a>], &'a crate::light::Light),
     triangles: &'a [[u32; 3]],
     setups: &'a Setups,
     options: &RenderOptions,
@@ -247,6 +248,8 @@ pub(crate) fn shader<'a>(
 ) -> Shader<'a> {
     Shader {
         transformed,
+        objects,
+        light,
         triangles,
         setups,
         shading: options.shading,
@@ -278,7 +281,8 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     let bin_done = std::time::Instant::now();
     let (setups, bins) = (&*setups_out, &*bins_out);
 
-    let shader = shader(transformed, triangles, setups, options, options.encoding.encode(scene.background));
+    let background = options.encoding.encode(scene.background);
+    let shader = shader(transformed, (&objects, &light), triangles, setups, options, background);
     let (label, paint) = (shader.label(), shader.paint());
     let (w, h) = (width as usize, height as usize);
     // Each tile shades or fills all its pixels.

@@ -74,7 +74,8 @@ impl<'a> Stages<'a> {
     /// The fragment stage for this frame.
     fn shader(&self) -> Shader<'_> {
         let triangles = self.transformed.triangles(&self.inputs.objects);
-        shader(&self.transformed, triangles, &self.setups, &self.options, self.background)
+        let i = &self.inputs;
+        shader(&self.transformed, (&i.objects, &i.light), triangles, &self.setups, &self.options, self.background)
     }
 
     /// Rasterises every tile (coverage and depth), in parallel, keeping each visibility buffer.

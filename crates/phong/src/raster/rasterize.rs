@@ -136,7 +136,8 @@ impl PaintRow {
 /// nearer, it and `slot` replace what the buffer held. Lanes outside `covered` are read and
 /// written back unchanged. With `TIE` (the back faces' pass, drawn after front faces that may
 /// come later in draw order), `z` also wins at equal depth where `slot` is smaller. With
-/// `PAINT`, the colours of `paint` at `fx` replace the buffer's where `slot` does.
+/// `PAINT`, the colours of `paint` at `fx` replace the buffer's where `slot` does. Returns
+/// whether any lane may have been written (with `TIE`, exactly whether one was).
 #[inline]
 fn test8<const TIE: bool, const PAINT: bool>(
     vis: &mut Visibility,
@@ -146,7 +147,7 @@ fn test8<const TIE: bool, const PAINT: bool>(
     slot: u32,
     paint: &PaintRow,
     fx: f32x8,
-) {
+) -> bool {
     let depth: &mut [f32; 8] = (&mut vis.depth[at..at + 8]).try_into().unwrap();
     let slots: &mut [u32; 8] = (&mut vis.slot[at..at + 8]).try_into().unwrap();
     let old = f32x8::from(*depth);
@@ -161,7 +162,7 @@ fn test8<const TIE: bool, const PAINT: bool>(
     }
     let nearer = nearer & covered;
     if TIE && nearer.none() {
-        return;
+        return false;
     }
     *depth = nearer.blend(z, old).to_array();
     // Slots as float lanes' bits: blends move bits, they do no arithmetic.
@@ -172,12 +173,14 @@ fn test8<const TIE: bool, const PAINT: bool>(
         let old = f32x8::from(colors.map(f32::from_bits));
         *colors = nearer.blend(paint.color(fx), old).to_array().map(f32::to_bits);
     }
+    true
 }
 
 /// Depth-tests the pixels `start .. start + len` of `vis` against the plane `z_row + dz fx`,
 /// `fx = fx0, fx0 + 1, ...` (clamped at 0: depth never goes below the near plane), writing
 /// `slot` where it is nearer (and with `PAINT`, the colours of `paint` at `fx`): eight lanes
-/// at a time, the last group masked.
+/// at a time, the last group masked. Returns whether it may have written a pixel (see
+/// [`test8`]).
 #[expect(clippy::too_many_arguments, reason = "a span's place, its depth plane, and what it writes")]
 #[inline]
 fn span<const TIE: bool, const PAINT: bool>(
@@ -189,15 +192,17 @@ fn span<const TIE: bool, const PAINT: bool>(
     fx0: f32,
     slot: u32,
     paint: &PaintRow,
-) {
+) -> bool {
     let (z_row, dz) = (f32x8::splat(z_row), f32x8::splat(dz));
+    let mut wrote = false;
     let mut i = 0;
     while i < len {
         let fx = f32x8::splat(fx0 + i as f32) + LANE;
         let z = (z_row + dz * fx).fast_max(f32x8::ZERO);
-        test8::<TIE, PAINT>(vis, start + i, z, LANES_BELOW[(len - i).min(8)], slot, paint, fx);
+        wrote |= test8::<TIE, PAINT>(vis, start + i, z, LANES_BELOW[(len - i).min(8)], slot, paint, fx);
         i += 8;
     }
+    wrote
 }
 
 /// `floor(n / d)` for `d > 0`, exactly. A 64-bit integer division costs 40 to 90 cycles on
@@ -259,8 +264,9 @@ impl EdgeWalk {
 /// Writes `s` over the pixel candidates `[x0, y0, x1, y1]`, at most `8 G` columns, testing
 /// eight candidates of a row at once: the three edge values in `i32` lanes, one addition
 /// each per row, no divisions and no branches (`G`, fixed, unrolls a row's groups). Returns
-/// `false`, having written nothing, when an edge value over the block might not fit in an
-/// `i32` (a long edge far from the block); the caller then walks the edges.
+/// `None`, having written nothing, when an edge value over the block might not fit in an
+/// `i32` (a long edge far from the block); the caller then walks the edges. Otherwise,
+/// whether it may have written a pixel (see [`test8`]).
 ///
 /// Measured on one thread, best of 5 alternating medians. Instead of walking these edges:
 /// 100k torus at 1080p 36.7 -> 32.0 ms, 20k sphere at 512x512 5.4 -> 4.7 ms (flat). Instead
@@ -277,7 +283,7 @@ fn narrow<const G: usize, const TIE: bool, const PAINT: bool>(
     [bx0, by0, bx1, by1]: [i32; 4],
     x0: i32,
     y0: i32,
-) -> bool {
+) -> Option<bool> {
     let (fx, fy) = (i64::from(bx0) * ONE + ONE / 2, i64::from(by0) * ONE + ONE / 2);
     let rows = i64::from(by1 - by0);
     let mut e = [0i32; 3];
@@ -289,7 +295,7 @@ fn narrow<const G: usize, const TIE: bool, const PAINT: bool>(
         let (a, b) = (i64::from(s.a[k]) * ONE, i64::from(s.b[k]) * ONE);
         // The largest value over the block, with room for the last row's step.
         if first.abs() + (8 * G as i64 - 1) * a.abs() + (rows + 1) * b.abs() >= i64::from(i32::MAX) {
-            return false;
+            return None;
         }
         e[k] = first as i32;
         let a = a as i32;
@@ -304,6 +310,7 @@ fn narrow<const G: usize, const TIE: bool, const PAINT: bool>(
     let fx = f32x8::splat((bx0 - s.bounds[0]) as f32) + LANE;
     let fx: [f32x8; G] = std::array::from_fn(|g| fx + f32x8::splat(8.0 * g as f32));
     let dz_fx: [f32x8; G] = std::array::from_fn(|g| f32x8::splat(s.z.dx) * fx[g]);
+    let mut wrote = false;
     for py in by0..=by1 {
         let row = ((py - y0) as usize) * TILE + (bx0 - x0) as usize;
         let fy = (py - s.bounds[1]) as f32;
@@ -315,20 +322,21 @@ fn narrow<const G: usize, const TIE: bool, const PAINT: bool>(
             // All three non-negative: the sign bit of their OR is clear.
             let inside = (e0 | e1 | e2).cmp_gt(i32x8::splat(-1)).to_array().map(|m| f32::from_bits(m as u32));
             let z = (z_row + dz_fx[g]).fast_max(f32x8::ZERO);
-            test8::<TIE, PAINT>(vis, at, z, f32x8::from(inside) & columns[g], slot, &paint, fx[g]);
+            wrote |= test8::<TIE, PAINT>(vis, at, z, f32x8::from(inside) & columns[g], slot, &paint, fx[g]);
         }
         for k in 0..3 {
             e[k] += down[k];
         }
     }
-    true
+    Some(wrote)
 }
 
 /// Writes `s` (a triangle with no horizontal edge) over the rows `by0 ..= by1` and columns
 /// `bx0 ..= bx1`, walking only the two edges that bound each row: the long edge, and the
 /// upper short edge above the split row, the lower one from it on. (The three-edge walk chose
 /// the bounding edges row by row. 1080p flat sphere, one thread, with the 8-wide spans: tiles
-/// 16.4 -> 13.7 ms, median of 5 alternating runs.)
+/// 16.4 -> 13.7 ms, median of 5 alternating runs.) Returns whether it may have written a
+/// pixel (see [`test8`]).
 #[inline]
 fn two_edges<const TIE: bool, const PAINT: bool>(
     vis: &mut Visibility,
@@ -336,7 +344,8 @@ fn two_edges<const TIE: bool, const PAINT: bool>(
     [bx0, by0, bx1, by1]: [i32; 4],
     x0: i32,
     y0: i32,
-) {
+) -> bool {
+    let mut wrote = false;
     let mut long = EdgeWalk::new(s, usize::from(s.long), by0);
     let halves = [(s.short[0], by0, by1.min(s.split - 1)), (s.short[1], by0.max(s.split), by1)];
     for (short, first, last) in halves {
@@ -360,7 +369,7 @@ fn two_edges<const TIE: bool, const PAINT: bool>(
             let fy = (py - s.bounds[1]) as f32;
             let z_row = s.z.at + s.z.dy * fy;
             let len = (hi - lo + 1) as usize;
-            span::<TIE, PAINT>(
+            wrote |= span::<TIE, PAINT>(
                 vis,
                 row + (lo as i32 - x0) as usize,
                 len,
@@ -373,12 +382,15 @@ fn two_edges<const TIE: bool, const PAINT: bool>(
         }
         long = if s.long_left { left } else { right };
     }
+    wrote
 }
 
 /// Rasterises the setups in `lists` (ids into `setups`, in draw order, list after list) over
 /// the tile whose top-left pixel is `(x0, y0)` and whose size is `w x h` (at most `TILE`).
-/// Each pixel keeps the slot of its nearest setup, and each slot `label(id, setup)`: the id
-/// itself, or whatever else the shading needs of the triangle (never [`EMPTY`]). With
+/// Each pixel keeps the slot of its nearest setup, and each slot that a pixel keeps
+/// `label(id, setup)`: the id itself, or whatever else the shading needs of the triangle
+/// (never [`EMPTY`]). A back face is labelled only once it has written a pixel: flat
+/// shading's label may light the face then. With
 /// `paint`, each pixel also gets its colour from the [`ColorPlanes`] `paint(id, setup)` of
 /// the setup that wins it, in [`Visibility::color`].
 #[expect(clippy::too_many_arguments, reason = "a tile's place and size, its lists, and what pixels keep")]
@@ -424,10 +436,12 @@ fn rasterize<'a, const PAINT: bool>(
         let s = setups.get(id);
         let Some(block) = candidates(s, tile) else { continue };
         let slot = vis.labels.len() as u32;
-        vis.labels.push(label(id, s));
         if !s.front {
+            // Labelled only if drawn: flat shading may light the face for its label.
+            vis.labels.push(0);
             vis.backs.push((slot, id, block));
         } else {
+            vis.labels.push(label(id, s));
             drawn = true;
             draw::<false, PAINT>(vis, (s, slot, &paint(id, s)), block, x0, y0);
         }
@@ -438,11 +452,15 @@ fn rasterize<'a, const PAINT: bool>(
     let farthest = (drawn && !backs.is_empty()).then(|| block_max(&vis.depth));
     for &(slot, id, block) in &backs {
         let s = setups.get(id);
-        match &farthest {
+        let wrote = match &farthest {
             None => draw::<false, PAINT>(vis, (s, slot, &paint(id, s)), block, x0, y0),
             // Behind everything drawn wherever it could be.
-            Some(f) if nearest(s, block) > farthest_over(f, block, x0, y0) => {}
+            Some(f) if nearest(s, block) > farthest_over(f, block, x0, y0) => false,
             Some(_) => draw::<true, PAINT>(vis, (s, slot, &paint(id, s)), block, x0, y0),
+        };
+        // A slot no pixel shows is never asked for its label.
+        if wrote {
+            vis.labels[slot as usize] = label(id, s);
         }
     }
     vis.backs = backs;
@@ -457,7 +475,8 @@ fn candidates(s: &Setup, tile: [i32; 4]) -> Option<[i32; 4]> {
 }
 
 /// Writes the setup `s` as `slot` over its pixel candidates `block` (see [`test8`] for `TIE`
-/// and `PAINT`, and its colours `paint`).
+/// and `PAINT`, and its colours `paint`). Returns whether it may have written a pixel (with
+/// `TIE`, exactly whether it did).
 #[inline]
 fn draw<const TIE: bool, const PAINT: bool>(
     vis: &mut Visibility,
@@ -465,20 +484,20 @@ fn draw<const TIE: bool, const PAINT: bool>(
     block: [i32; 4],
     x0: i32,
     y0: i32,
-) {
+) -> bool {
     let [bx0, by0, bx1, by1] = block;
     let done = match bx1 - bx0 {
         0..8 => narrow::<1, TIE, PAINT>(vis, (s, slot, paint), block, x0, y0),
         8..16 => narrow::<2, TIE, PAINT>(vis, (s, slot, paint), block, x0, y0),
-        _ => false,
+        _ => None,
     };
-    if done {
-        return;
+    if let Some(wrote) = done {
+        return wrote;
     }
     if s.long != NO_WALK {
-        two_edges::<TIE, PAINT>(vis, (s, slot, paint), block, x0, y0);
-        return;
+        return two_edges::<TIE, PAINT>(vis, (s, slot, paint), block, x0, y0);
     }
+    let mut wrote = false;
     let mut edges = [EdgeWalk::new(s, 0, by0), EdgeWalk::new(s, 1, by0), EdgeWalk::new(s, 2, by0)];
     // Which edges bound the span on the left (`x >= -q`), which on the right (`x <= q`),
     // and which are horizontal (`q >= 0` keeps the whole row), decided once.
@@ -502,8 +521,9 @@ fn draw<const TIE: bool, const PAINT: bool>(
         let z_row = s.z.at + s.z.dy * fy;
         let start = row + (sx0 - x0) as usize;
         let (len, fx0) = ((sx1 - sx0 + 1) as usize, (sx0 - s.bounds[0]) as f32);
-        span::<TIE, PAINT>(vis, start, len, z_row, s.z.dx, fx0, slot, &PaintRow::new(paint, fy));
+        wrote |= span::<TIE, PAINT>(vis, start, len, z_row, s.z.dx, fx0, slot, &PaintRow::new(paint, fy));
     }
+    wrote
 }
 
 /// Blocks of `HIZ x HIZ` pixels keep their farthest depth between the two passes.

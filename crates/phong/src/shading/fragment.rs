@@ -10,13 +10,17 @@
 use super::illumination::{illuminate_groups, illuminate_x8, Vec3x8};
 use super::{ShadingModel, SpecularModel};
 use crate::color::{srgb_from_linear, to_rgb8_x8, Encoding};
+use crate::light::Light;
 use crate::raster::{Barycentrics, ColorPlanes, Plane, Planes, Setup, Setups, Visibility, EMPTY, LANE, TILE};
-use crate::shading::vertex::Transformed;
+use crate::shading::vertex::{DrawObject, Transformed};
 use wide::{f32x8, i32x8, CmpEq};
 
 /// What shading a tile needs, shared by every tile of a frame.
 pub(crate) struct Shader<'a> {
     pub transformed: &'a Transformed,
+    /// The objects and the light the vertex stage had, for faces it left unlit.
+    pub objects: &'a [DrawObject<'a>],
+    pub light: &'a Light,
     pub triangles: &'a [[u32; 3]],
     pub setups: &'a Setups,
     pub shading: ShadingModel,
@@ -248,7 +252,14 @@ impl Shader<'_> {
     /// were mispredicted branches.)
     pub(crate) fn label(&self) -> impl Fn(u32, &Setup) -> u32 + '_ {
         let flat = self.shading == ShadingModel::Flat;
-        move |id, s| if flat { pack(self.transformed.face_rgb8[s.prim as usize]) } else { id }
+        move |id, s| {
+            if flat {
+                let t = self.transformed;
+                t.light_face(self.objects, self.light, self.specular, self.encoding, s.prim)
+            } else {
+                id
+            }
+        }
     }
 
     /// Shades the tile at `(x0, y0)` whose rows are `rows` (each `w` RGB pixels, straight in

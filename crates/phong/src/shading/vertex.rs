@@ -34,8 +34,12 @@ pub(crate) struct Transformed {
     /// With more than one object, their triangles, indexing the per-vertex arrays (see
     /// [`Transformed::triangles`]).
     triangles: Vec<[u32; 3]>,
-    /// Lit colour per triangle (flat), as written to the image.
-    pub face_rgb8: Vec<[u8; 3]>,
+    /// Lit colour per triangle (flat), as written to the image, packed `0x00bbggrr`; or
+    /// [`UNLIT`] for a face the vertex stage took for a back face (see [`light_faces`]).
+    pub face_color: Vec<u32>,
+    /// Per object, its view and normal matrices in f32, for faces lit later
+    /// ([`Transformed::light_face`]).
+    views: Vec<(Mat4, Mat3)>,
     /// Per object, the index of its first triangle in `triangles`.
     pub first_triangle: Vec<u32>,
     /// The objects' materials under the light.
@@ -65,6 +69,30 @@ impl Transformed {
         self.first_triangle.partition_point(|&first| first <= prim) - 1
     }
 
+    /// The colour of flat-shaded triangle `prim`, packed as in [`Transformed::face_color`]:
+    /// the one stored, or for an [`UNLIT`] face, lit now, by the same eight-wide kernel (in
+    /// every lane), so the same bits as if the vertex stage had lit it. `objects`, `light`,
+    /// `specular` and `encoding` must be the ones this frame was filled with.
+    pub(crate) fn light_face(
+        &self,
+        objects: &[DrawObject<'_>],
+        light: &Light,
+        specular: SpecularModel,
+        encoding: Encoding,
+        prim: u32,
+    ) -> u32 {
+        let stored = self.face_color[prim as usize];
+        if stored != UNLIT {
+            return stored;
+        }
+        let o = self.object_of(prim);
+        let mesh = objects[o].mesh;
+        let (view, nm) = &self.views[o];
+        let face = mesh.triangles[(prim - self.first_triangle[o]) as usize];
+        let lighting = Lighting { light, material: &objects[o].material, lit: &self.lit[o], specular, encoding };
+        light_x8(mesh, &[face; 8], view, nm, &lighting)[0]
+    }
+
     /// Fills these buffers with the scene's vertices and triangles (keeping their memory
     /// from frame to frame: fresh pages cost a fifth of a 1M-triangle frame in page faults).
     pub(crate) fn fill(
@@ -82,7 +110,8 @@ impl Transformed {
         }
         out.clip.clear();
         out.triangles.clear();
-        out.face_rgb8.clear();
+        out.face_color.clear();
+        out.views.clear();
         out.first_triangle.clear();
         out.lit.clear();
         let mut first = 0;
@@ -121,10 +150,11 @@ impl Transformed {
                 ShadingModel::Flat => {
                     out.clip.par_extend(mesh.positions.par_iter().map(|p| proj * (view * p.extend(1.0))));
                     let lighting = Lighting { light, material: m, lit: &lit, specular, encoding };
-                    light_faces(mesh, &view, &nm, &lighting, &mut out.face_rgb8);
+                    light_faces(mesh, &out.clip[base as usize..], &view, &nm, &lighting, &mut out.face_color);
                 }
             }
             out.first_triangle.push(first);
+            out.views.push((view, nm));
             first += mesh.triangles.len() as u32;
             if objects.len() > 1 {
                 out.triangles.par_extend(mesh.triangles.par_iter().map(|t| [t[0] + base, t[1] + base, t[2] + base]));
@@ -139,6 +169,7 @@ impl Transformed {
 /// transform that keeps orientation this is the eye-space cross product; under a mirror it
 /// still points out of the surface.) Centroid and normal in f64, as the references compute
 /// them. Returns the eye-space point and normal.
+#[cfg(test)]
 fn flat_point(mesh: &Mesh, t: &[u32; 3], view: &Mat4, nm: &Mat3) -> (Vec3, Vec3) {
     // Indexed one by one: `t.map` with its bounds checks was an out-of-line call per triangle.
     let p = &mesh.positions;
@@ -253,43 +284,85 @@ fn light_vertices(
     );
 }
 
-/// Flat shading's colour per triangle of `mesh`, encoded, appended to `into`: [`flat_point`]
-/// and the illumination eight triangles at a time, in parallel, straight from the triangles
-/// (as [`light_vertices`]: groups of eight on the 8-wide kernel, a last partial group scalar).
-/// (Collecting points and normals into two arrays first, lighting them, then encoding them in
-/// a pass of its own took 9.2 ms of the 100k torus's frame at 512x512 on one thread; 6.5 ms
-/// once the points came straight from the triangles.)
-fn light_faces(mesh: &Mesh, view: &Mat4, nm: &Mat3, lit: &Lighting<'_>, into: &mut Vec<[u8; 3]>) {
+/// Marks, in [`Transformed::face_color`], a face not lit yet.
+pub(crate) const UNLIT: u32 = u32::MAX;
+
+/// Flat shading's colour per triangle of `mesh` (whose vertices' clip-space positions are
+/// `clip`), packed, appended to `into`: [`flat_point`] and the illumination eight triangles
+/// at a time, in parallel, straight from the triangles (as [`light_vertices`]). Only the
+/// faces that may face the camera are lit here: a face counter-clockwise in clip space is
+/// [`UNLIT`], and lit only if the rasteriser draws some pixel of it
+/// ([`Transformed::light_face`]). On a closed mesh that is never, and half of a mesh's faces
+/// or more face away (the 100k torus at 512x512: 52k of 95k). A face's colour is the same
+/// whichever group of eight it is lit in, so it does not depend on the guess: a face guessed
+/// wrongly is only lit later. (Collecting points and normals into two arrays first, lighting
+/// them, then encoding them in a pass of its own took 9.2 ms of the 100k torus's frame at
+/// 512x512 on one thread; 6.5 ms once the points came straight from the triangles.)
+fn light_faces(mesh: &Mesh, clip: &[Vec4], view: &Mat4, nm: &Mat3, lighting: &Lighting<'_>, into: &mut Vec<u32>) {
     const CHUNK: usize = 8 * 512;
-    let Lighting { light, material: m, lit, specular, encoding } = *lit;
     let start = into.len();
-    into.resize(start + mesh.triangles.len(), [0; 3]);
+    into.resize(start + mesh.triangles.len(), UNLIT);
     into[start..].par_chunks_mut(CHUNK).zip(mesh.triangles.par_chunks(CHUNK)).for_each(|(out, tris)| {
-        for (out, tris) in out.chunks_mut(8).zip(tris.chunks(8)) {
-            if tris.len() < 8 {
-                for (o, t) in out.iter_mut().zip(tris) {
-                    let (p, n) = flat_point(mesh, t, view, nm);
-                    *o = encoding.encode(illuminate(p, n, light, m, specular));
-                }
+        // Faces to light, gathered eight at a time; `at` says where each goes in `out`.
+        let mut group = [[0u32; 3]; 8];
+        let mut at = [0usize; 8];
+        let mut n = 0;
+        for (i, t) in tris.iter().enumerate() {
+            if faces_away(clip, t) {
+                out[i] = UNLIT;
                 continue;
             }
-            let tris: &[[u32; 3]; 8] = tris.try_into().expect("a group of eight");
-            let (p, n) = flat_points_x8(mesh, tris, view, nm);
-            let c = illuminate_x8(p, n, lit, specular);
-            // Branching once, outside the loop (see `Shader::shade_tile` on speculated powf).
-            if encoding == Encoding::Linear {
-                let q = crate::color::to_rgb8_x8(c);
-                for (k, o) in out.iter_mut().enumerate() {
-                    *o = [q[0][k] as u8, q[1][k] as u8, q[2][k] as u8];
+            (group[n], at[n]) = (*t, i);
+            n += 1;
+            if n == 8 {
+                let c = light_x8(mesh, &group, view, nm, lighting);
+                for k in 0..8 {
+                    out[at[k]] = c[k];
                 }
-            } else {
-                let c = c.map(|c| c.to_array());
-                for (k, o) in out.iter_mut().enumerate() {
-                    *o = encoding.encode(Vec3::new(c[0][k], c[1][k], c[2][k]));
-                }
+                n = 0;
+            }
+        }
+        if n > 0 {
+            // The last group's empty lanes repeat its first face.
+            let first = group[0];
+            group[n..].fill(first);
+            let c = light_x8(mesh, &group, view, nm, lighting);
+            for k in 0..n {
+                out[at[k]] = c[k];
             }
         }
     });
+}
+
+/// Whether the triangle `t` surely faces away from the camera: all three vertices in front of
+/// it (`w > 0`) and clockwise in normalised device coordinates (a negative determinant of
+/// the clip-space `(x, y, w)`, which has the sign of the NDC area then). A guess: setup's
+/// snapped area decides, and a face guessed wrongly is lit when drawn.
+#[inline]
+fn faces_away(clip: &[Vec4], t: &[u32; 3]) -> bool {
+    let (a, b, c) = (clip[t[0] as usize], clip[t[1] as usize], clip[t[2] as usize]);
+    let det = a.x * (b.y * c.w - c.y * b.w) - a.y * (b.x * c.w - c.x * b.w) + a.w * (b.x * c.y - c.x * b.y);
+    a.w > 0.0 && b.w > 0.0 && c.w > 0.0 && det < 0.0
+}
+
+/// The packed colours of the eight faces `tris` of `mesh`.
+#[inline]
+fn light_x8(mesh: &Mesh, tris: &[[u32; 3]; 8], view: &Mat4, nm: &Mat3, lighting: &Lighting<'_>) -> [u32; 8] {
+    let Lighting { lit, specular, encoding, .. } = *lighting;
+    let (p, n) = flat_points_x8(mesh, tris, view, nm);
+    let c = illuminate_x8(p, n, lit, specular);
+    let pack = |r: u32, g: u32, b: u32| r | g << 8 | b << 16;
+    // Branching once, outside the loop (see `Shader::shade_tile` on speculated powf).
+    if encoding == Encoding::Linear {
+        let q = crate::color::to_rgb8_x8(c);
+        std::array::from_fn(|k| pack(q[0][k] as u32, q[1][k] as u32, q[2][k] as u32))
+    } else {
+        let c = c.map(|c| c.to_array());
+        std::array::from_fn(|k| {
+            let [r, g, b] = encoding.encode(Vec3::new(c[0][k], c[1][k], c[2][k]));
+            pack(r.into(), g.into(), b.into())
+        })
+    }
 }
 
 #[cfg(test)]
@@ -352,6 +425,52 @@ mod tests {
             }
         }
         assert_eq!(flat_point(&mesh, &mesh.triangles[2], &view, &nm).1, Vec3::ZERO, "the degenerate one has no normal");
+    }
+
+    /// A face left unlit by the vertex stage and lit when drawn gets the colour it would have
+    /// had, bit for bit, in whatever group of eight: every face of a sphere seen from outside
+    /// and from inside, in both encodings.
+    #[test]
+    fn faces_lit_late_get_the_colours_they_would_have_had() {
+        let mesh = crate::mesh::builtin("sphere:24x12").unwrap();
+        let light = Light::default();
+        let proj = crate::camera::Camera::default().clip_from_view(1.0);
+        for (eye_z, encoding) in [(-3.0, Encoding::Linear), (0.0, Encoding::Srgb), (-3.0, Encoding::Srgb)] {
+            let objects = [DrawObject {
+                mesh: &mesh,
+                view_from_object: DMat4::from_translation(DVec3::new(0.1, -0.2, eye_z)),
+                material: Material::named("jade").unwrap(),
+            }];
+            let mut t = Transformed::default();
+            t.fill(&objects, &proj, &light, ShadingModel::Flat, SpecularModel::Phong, encoding);
+            let unlit = t.face_color.iter().filter(|&&c| c == UNLIT).count();
+            let n = mesh.triangles.len();
+            // From 3 away a unit sphere shows a third of itself; from inside, the faces
+            // ahead (whose backs it sees) face away, those behind the eye are lit anyway.
+            let expected = if eye_z == 0.0 { n / 4..3 * n / 4 } else { n / 2..4 * n / 5 };
+            assert!(expected.contains(&unlit), "{unlit} of {n} unlit, from z = {eye_z}");
+            // Each face alone in its group of eight (lit late), against the frame's colours
+            // of the lit faces and against groups of its neighbours.
+            let lit = t.face_color.clone();
+            let (view, nm) = t.views[0];
+            let lighting = Lighting {
+                light: &light,
+                material: &objects[0].material,
+                lit: &t.lit[0],
+                specular: SpecularModel::Phong,
+                encoding,
+            };
+            for (prim, &color) in lit.iter().enumerate() {
+                t.face_color[prim] = UNLIT;
+                let late = t.light_face(&objects, &light, SpecularModel::Phong, encoding, prim as u32);
+                t.face_color[prim] = color;
+                if color != UNLIT {
+                    assert_eq!(late, color, "face {prim}");
+                }
+                let group: [[u32; 3]; 8] = std::array::from_fn(|k| mesh.triangles[(prim + k * 7) % n]);
+                assert_eq!(light_x8(&mesh, &group, &view, &nm, &lighting)[0], late, "face {prim} among others");
+            }
+        }
     }
 
     #[test]
