@@ -309,7 +309,7 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
             let t = first + tx;
             TILE_BUFFERS.with_borrow_mut(|(vis, batch)| {
                 let (x0, tw, th) = ((tx * TILE) as i32, rows[0].len() as i32 / 3, rows.len() as i32);
-                rasterize_tile(vis, setups, bins.lists(t), x0, y0 as i32, tw, th, &label, paint.as_ref());
+                rasterize_tile(vis, (setups, triangles), bins.lists(t), x0, y0 as i32, tw, th, &label, paint.as_ref());
                 shader.shade_tile(vis, batch, x0, y0 as i32, rows);
             });
         });

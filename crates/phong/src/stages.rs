@@ -90,7 +90,18 @@ impl<'a> Stages<'a> {
             let (label, paint) = (shader.label(), shader.paint());
             tiles.par_iter_mut().enumerate().for_each(|(t, vis)| {
                 let (x0, y0, w, h) = self.tile(t);
-                rasterize_tile(vis, &self.setups, self.bins.lists(t), x0, y0, w, h, &label, paint.as_ref());
+                let triangles = self.transformed.triangles(&self.inputs.objects);
+                rasterize_tile(
+                    vis,
+                    (&self.setups, triangles),
+                    self.bins.lists(t),
+                    x0,
+                    y0,
+                    w,
+                    h,
+                    &label,
+                    paint.as_ref(),
+                );
             });
         }
         self.tiles = tiles;

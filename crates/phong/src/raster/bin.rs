@@ -6,7 +6,7 @@
 //! own; a tile's triangles are its lists group by group, which is still the draw order. (One
 //! thread binning everything was 1 ms of the 100k torus's 11 ms frame on 2 threads.)
 
-use super::setup::Setup;
+use super::setup::Part;
 use super::{Setups, TILE};
 use rayon::prelude::*;
 
@@ -28,7 +28,7 @@ impl Bins {
         let tiles_x = (width as usize).div_ceil(TILE);
         let tiles = tiles_x * (height as usize).div_ceil(TILE);
         (self.tiles_x, self.tiles) = (tiles_x, tiles);
-        let chunks: Vec<(u32, &[Setup])> = setups.chunks().collect();
+        let chunks: Vec<([u32; 2], &Part)> = setups.chunks().collect();
         // Two groups per thread, so a slow group does not hold the other thread up; never
         // more groups than chunks (each group's lists cost a vector per tile).
         let groups = (2 * rayon::current_num_threads()).clamp(1, chunks.len().max(1));
@@ -43,8 +43,8 @@ impl Bins {
             for list in lists.iter_mut() {
                 list.clear();
             }
-            for &(first, chunk) in chunks {
-                bin_chunk(chunk, first, tiles_x, lists);
+            for &(first, part) in chunks {
+                bin_chunk(part, first, tiles_x, lists);
             }
         });
     }
@@ -60,11 +60,27 @@ impl Bins {
     }
 }
 
-/// Appends the ids of `chunk` (the first is `first`, the others follow by one) to the lists
-/// of the tiles their bounds touch.
-fn bin_chunk(chunk: &[Setup], first: u32, tiles_x: usize, lists: &mut [Vec<u32>]) {
-    for (id, s) in (first..).zip(chunk) {
-        let [x0, y0, x1, y1] = s.bounds.map(|v| v as usize / TILE);
+/// Appends the ids of `part`'s whole setups and backs (the first of each is `first`, the
+/// others follow by one) to the lists of the tiles their bounds touch, in draw order: the
+/// two lists merged by source triangle (a triangle's pieces are all whole, or it is one back).
+fn bin_chunk(part: &Part, [first, first_back]: [u32; 2], tiles_x: usize, lists: &mut [Vec<u32>]) {
+    let (tris, backs) = (&part.tris, &part.backs);
+    let (mut i, mut j) = (0, 0);
+    loop {
+        let back = match (tris.get(i), backs.get(j)) {
+            (Some(s), Some(b)) => b.prim < s.prim,
+            (Some(_), None) => false,
+            (None, Some(_)) => true,
+            (None, None) => break,
+        };
+        let (id, bounds) = if back {
+            j += 1;
+            (first_back + j as u32 - 1, backs[j - 1].bounds)
+        } else {
+            i += 1;
+            (first + i as u32 - 1, tris[i - 1].bounds)
+        };
+        let [x0, y0, x1, y1] = bounds.map(|v| v as usize / TILE);
         if x0 == x1 && y0 == y1 {
             // Most triangles of a dense mesh lie in one tile.
             lists[y0 * tiles_x + x0].push(id);

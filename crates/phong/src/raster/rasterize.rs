@@ -7,14 +7,17 @@
 //! as drawing them all in draw order, because a pixel keeps the least (depth, draw order) and
 //! the second pass breaks depth ties by draw order. Between the passes each 8 x 8 block
 //! records its farthest depth, and a back face nearer nowhere in its blocks is skipped: on a
-//! closed mesh seen from outside, nearly all of them.
+//! closed mesh seen from outside, nearly all of them. Setup made most back faces only in part
+//! (`setup::Back`: bounds and a lower bound of their depth); those the bound does not
+//! skip are set up whole here, judged again on their plane, and kept for shading if they
+//! write a pixel.
 //!
 //! Each row of a triangle is one span: the three edge functions are solved for the first and
 //! last covered pixel centre with exact integer division, so the per-pixel loop is only the
 //! depth test. (Measured on the 20k-triangle sphere at 1920x1080: per-pixel edge tests over
 //! the bounding box spent 27% of the frame here; spans cost about a third of that.)
 
-use super::setup::{Planes, Setup, Setups};
+use super::setup::{Barycentrics, Planes, Setup, Setups};
 use super::{NO_WALK, ONE, TILE};
 use wide::{f32x8, i32x8, CmpEq, CmpGt, CmpLt};
 
@@ -41,6 +44,9 @@ pub(crate) struct Visibility {
     pub color: Vec<u32>,
     /// Back faces held for the second pass: their slot, setup id and pixel candidates.
     backs: Vec<(u32, u32, [i32; 4])>,
+    /// The [`Back`](super::setup::Back)s this tile resolved and that wrote a pixel, by slot (in slot order), for
+    /// the shading.
+    resolved: Vec<(u32, Setup, Barycentrics)>,
 }
 
 /// Lanes of slack after the last row: a span's last group of eight may reach past its row's
@@ -55,6 +61,7 @@ impl Visibility {
             labels: Vec::new(),
             color: Vec::new(),
             backs: Vec::new(),
+            resolved: Vec::new(),
         }
     }
 
@@ -63,6 +70,14 @@ impl Visibility {
         self.slot.fill(EMPTY);
         self.labels.clear();
         self.backs.clear();
+        self.resolved.clear();
+    }
+
+    /// The whole setup and barycentrics of the [`Back`](super::setup::Back) in `slot`, if this tile resolved it.
+    pub(crate) fn resolved(&self, slot: u32) -> Option<(&Setup, &Barycentrics)> {
+        let i = self.resolved.binary_search_by_key(&slot, |r| r.0).ok()?;
+        let (_, s, b) = &self.resolved[i];
+        Some((s, b))
     }
 
     /// The label of the triangle visible at `at`, or [`EMPTY`].
@@ -391,12 +406,13 @@ fn two_edges<const TIE: bool, const PAINT: bool>(
 /// `label(id, setup)`: the id itself, or whatever else the shading needs of the triangle
 /// (never [`EMPTY`]). A back face is labelled only once it has written a pixel: flat
 /// shading's label may light the face then. With
-/// `paint`, each pixel also gets its colour from the [`ColorPlanes`] `paint(id, setup)` of
-/// the setup that wins it, in [`Visibility::color`].
+/// `paint`, each pixel also gets its colour from the [`ColorPlanes`] `paint(id, setup,
+/// barycentrics)` of the setup that wins it, in [`Visibility::color`]. `triangles` are the
+/// frame's, as set up: deferred back faces are resolved from them.
 #[expect(clippy::too_many_arguments, reason = "a tile's place and size, its lists, and what pixels keep")]
-pub(crate) fn rasterize_tile<'a, P: Fn(u32, &Setup) -> ColorPlanes>(
+pub(crate) fn rasterize_tile<'a, P: Fn(u32, &Setup, &Barycentrics) -> ColorPlanes>(
     vis: &mut Visibility,
-    setups: &Setups,
+    (setups, triangles): (&Setups, &[[u32; 3]]),
     lists: impl IntoIterator<Item = &'a [u32]>,
     x0: i32,
     y0: i32,
@@ -407,25 +423,33 @@ pub(crate) fn rasterize_tile<'a, P: Fn(u32, &Setup) -> ColorPlanes>(
 ) {
     let tile = [x0, y0, x0 + w - 1, y0 + h - 1];
     match paint {
-        Some(paint) => rasterize::<true>(vis, setups, lists, tile, label, paint),
-        None => rasterize::<false>(vis, setups, lists, tile, label, |_, _| ColorPlanes::default()),
+        Some(paint) => rasterize::<true>(vis, (setups, triangles), lists, tile, label, paint),
+        None => rasterize::<false>(vis, (setups, triangles), lists, tile, label, |_, _, _| ColorPlanes::default()),
     }
 }
 
 /// No colours to paint, for [`rasterize_tile`].
 #[cfg(test)]
-pub(crate) const NO_PAINT: Option<fn(u32, &Setup) -> ColorPlanes> = None;
+pub(crate) const NO_PAINT: Option<fn(u32, &Setup, &Barycentrics) -> ColorPlanes> = None;
 
 /// [`rasterize_tile`] over the pixels `tile` (`[x0, y0, x1, y1]`, inclusive), painting with
 /// `PAINT`.
 fn rasterize<'a, const PAINT: bool>(
     vis: &mut Visibility,
-    setups: &Setups,
+    (setups, triangles): (&Setups, &[[u32; 3]]),
     lists: impl IntoIterator<Item = &'a [u32]>,
     tile: [i32; 4],
     label: impl Fn(u32, &Setup) -> u32,
-    paint: impl Fn(u32, &Setup) -> ColorPlanes,
+    paint: impl Fn(u32, &Setup, &Barycentrics) -> ColorPlanes,
 ) {
+    // Only painting reads the barycentrics (flat shading has none).
+    let planes = |id: u32, s: &Setup, b: Option<&Barycentrics>| {
+        if PAINT {
+            paint(id, s, b.unwrap_or_else(|| setups.bary(id)))
+        } else {
+            ColorPlanes::default()
+        }
+    };
     vis.clear();
     if PAINT && vis.color.len() < TILE * TILE + SLACK {
         vis.color.resize(TILE * TILE + SLACK, 0);
@@ -433,44 +457,70 @@ fn rasterize<'a, const PAINT: bool>(
     let [x0, y0, ..] = tile;
     let mut drawn = false;
     for &id in lists.into_iter().flatten() {
-        let s = setups.get(id);
-        let Some(block) = candidates(s, tile) else { continue };
         let slot = vis.labels.len() as u32;
-        if !s.front {
+        if let Some(b) = setups.back(id) {
+            let Some(block) = candidates(b.bounds, tile) else { continue };
             // Labelled only if drawn: flat shading may light the face for its label.
+            vis.labels.push(0);
+            vis.backs.push((slot, id, block));
+            continue;
+        }
+        let s = setups.get(id);
+        let Some(block) = candidates(s.bounds, tile) else { continue };
+        if !s.front {
             vis.labels.push(0);
             vis.backs.push((slot, id, block));
         } else {
             vis.labels.push(label(id, s));
             drawn = true;
-            draw::<false, PAINT>(vis, (s, slot, &paint(id, s)), block, x0, y0);
+            draw::<false, PAINT>(vis, (s, slot, &planes(id, s, None)), block, x0, y0);
         }
     }
     let backs = std::mem::take(&mut vis.backs);
     // With nothing drawn yet, the back faces in draw order are the whole tile: no blocks to
     // check, no ties to break.
     let farthest = (drawn && !backs.is_empty()).then(|| block_max(&vis.depth));
+    // Behind everything drawn wherever it could be: the least depth it could write, against
+    // the farthest of the blocks it touches.
+    let hidden = |least: f32, block| farthest.as_ref().is_some_and(|f| least > farthest_over(f, block, x0, y0));
     for &(slot, id, block) in &backs {
-        let s = setups.get(id);
-        let wrote = match &farthest {
-            None => draw::<false, PAINT>(vis, (s, slot, &paint(id, s)), block, x0, y0),
-            // Behind everything drawn wherever it could be.
-            Some(f) if nearest(s, block) > farthest_over(f, block, x0, y0) => false,
-            Some(_) => draw::<true, PAINT>(vis, (s, slot, &paint(id, s)), block, x0, y0),
+        // A back set up in part is first judged on its depth's lower bound, then set up
+        // whole and judged again on its plane.
+        let resolved = match setups.back(id) {
+            Some(b) if hidden(b.z.max(0.0), block) => continue,
+            Some(b) => {
+                let Some(r) = setups.resolve(b, triangles) else { continue };
+                Some(r)
+            }
+            None => None,
         };
-        // A slot no pixel shows is never asked for its label.
+        let s = resolved.as_ref().map_or_else(|| setups.get(id), |r| &r.0);
+        if hidden(nearest(s, block), block) {
+            continue;
+        }
+        let planes = planes(id, s, resolved.as_ref().map(|r| &r.1));
+        let wrote = if farthest.is_some() {
+            draw::<true, PAINT>(vis, (s, slot, &planes), block, x0, y0)
+        } else {
+            draw::<false, PAINT>(vis, (s, slot, &planes), block, x0, y0)
+        };
+        // A slot no pixel shows is never asked for its label, or its setup.
         if wrote {
             vis.labels[slot as usize] = label(id, s);
+            if let Some((whole, b)) = resolved {
+                vis.resolved.push((slot, whole, b));
+            }
         }
     }
     vis.backs = backs;
 }
 
-/// The pixel candidates of `s` in `tile` (both `[x0, y0, x1, y1]`, inclusive), if any.
+/// The pixel candidates of a triangle whose bounds are `bounds` in `tile` (both `[x0, y0,
+/// x1, y1]`, inclusive), if any.
 #[inline]
-fn candidates(s: &Setup, tile: [i32; 4]) -> Option<[i32; 4]> {
-    let (bx0, by0) = (s.bounds[0].max(tile[0]), s.bounds[1].max(tile[1]));
-    let (bx1, by1) = (s.bounds[2].min(tile[2]), s.bounds[3].min(tile[3]));
+fn candidates(bounds: [i32; 4], tile: [i32; 4]) -> Option<[i32; 4]> {
+    let (bx0, by0) = (bounds[0].max(tile[0]), bounds[1].max(tile[1]));
+    let (bx1, by1) = (bounds[2].min(tile[2]), bounds[3].min(tile[3]));
     (bx0 <= bx1 && by0 <= by1).then_some([bx0, by0, bx1, by1])
 }
 

@@ -54,8 +54,27 @@ pub(crate) struct Setup {
     /// Index of the source triangle.
     pub prim: u32,
     /// For a piece of a clipped triangle: index into [`Part::clipped`] of its vertices'
-    /// barycentrics in the source triangle; `u32::MAX` otherwise.
+    /// barycentrics in the source triangle; [`NOT_CLIPPED`] otherwise.
     pub clipped: u32,
+}
+
+/// [`Setup::clipped`] of a whole triangle.
+pub(crate) const NOT_CLIPPED: u32 = u32::MAX;
+
+/// A back face set up only in part, until a tile needs it whole ([`Setups::resolve`]): its
+/// pixel bounds, a lower bound of the depths it would write, and its source triangle.
+///
+/// Half of a closed mesh's faces or more face away, and behind the front faces a tile
+/// draws first nearly all of them are skipped on their bounds and depth alone
+/// (`rasterize`): the 20k sphere at 512x512 sets up 19.8k triangles, 16.3k back-face tile
+/// entries, of which the tiles resolve the 2.6k that the silhouette crosses. A quarter of a
+/// whole setup's size, it is also a quarter of the memory for setup to write and for
+/// binning and the tiles to read.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Back {
+    pub bounds: [i32; 4],
+    pub z: f32,
+    pub prim: u32,
 }
 
 /// A setup's perspective-correct barycentrics: `b_k = num[k] / den` (k = 1, 2; `b_0 = 1 - b_1 -
@@ -101,8 +120,9 @@ impl<const N: usize> Planes<N> {
 
 /// The set-up triangles of a frame, in draw order, as the per-chunk lists setup made them
 /// (not concatenated: copying 100k 120-byte setups into one list cost a fifth of setup on the
-/// 100k torus). A setup's id is `chunk << ID_SHIFT | index in the chunk`, which orders like the draw
-/// order, as the depth test's ties need.
+/// 100k torus). A setup's id is `chunk << ID_SHIFT | index in the chunk`, or for a [`Back`]
+/// `chunk << ID_SHIFT | (BACKS + index)`. Within a chunk, whole setups and backs each keep
+/// the draw order, and binning merges them by source triangle.
 #[derive(Default)]
 pub(crate) struct Setups {
     parts: Vec<Part>,
@@ -110,6 +130,8 @@ pub(crate) struct Setups {
     /// Per-frame scratch kept for the next frame: outcode and window position per vertex.
     codes: Vec<u8>,
     screen: Vec<Screen>,
+    /// What the frame was set up for (for [`Setups::resolve`]).
+    target: Target,
 }
 
 /// One chunk's setups, and the barycentrics (in their source triangle) of the vertices of its
@@ -117,6 +139,8 @@ pub(crate) struct Setups {
 #[derive(Default)]
 pub(crate) struct Part {
     pub tris: Vec<Setup>,
+    /// The back faces set up in part, in draw order.
+    pub backs: Vec<Back>,
     pub clipped: Vec<[Vec3; 3]>,
     /// Each setup's barycentrics, where the target wants them.
     pub bary: Vec<Barycentrics>,
@@ -127,16 +151,33 @@ pub(crate) struct Part {
 /// spread evenly over two threads; with 8192 it had three.)
 const CHUNK: usize = 2048;
 const ID_SHIFT: u32 = 14;
+/// Where a chunk's [`Back`]s' indices start: past its at most `7 CHUNK` whole setups, so the
+/// `CHUNK` backs end at `1 << ID_SHIFT`.
+const BACKS: u32 = 7 * CHUNK as u32;
+const _: () = assert!(BACKS as usize + CHUNK == 1 << ID_SHIFT);
 
 /// The most triangles one frame takes: the chunk number must leave the id `u32::MAX` free,
 /// which marks empty pixels.
 pub(crate) const MAX_TRIANGLES: usize = CHUNK * ((1 << (32 - ID_SHIFT)) - 1);
 
 impl Setups {
-    /// The setup with id `id`.
+    /// The setup with id `id` (a whole one: see [`Setups::back`]).
     #[inline]
     pub fn get(&self, id: u32) -> &Setup {
         &self.parts[(id >> ID_SHIFT) as usize].tris[(id & ((1 << ID_SHIFT) - 1)) as usize]
+    }
+
+    /// Whether `id` is a [`Back`]'s.
+    #[inline]
+    pub fn is_back(id: u32) -> bool {
+        id & ((1 << ID_SHIFT) - 1) >= BACKS
+    }
+
+    /// The [`Back`] with id `id`, if it is one.
+    #[inline]
+    pub fn back(&self, id: u32) -> Option<&Back> {
+        let index = id & ((1 << ID_SHIFT) - 1);
+        (index >= BACKS).then(|| &self.parts[(id >> ID_SHIFT) as usize].backs[(index - BACKS) as usize])
     }
 
     /// The barycentrics of the setup `id` (set up for a target that wanted them).
@@ -145,15 +186,29 @@ impl Setups {
         &self.parts[(id >> ID_SHIFT) as usize].bary[(id & ((1 << ID_SHIFT) - 1)) as usize]
     }
 
-    /// The chunks' setups in draw order, each with the id of its first setup (the others
-    /// follow by one).
-    pub fn chunks(&self) -> impl Iterator<Item = (u32, &[Setup])> {
-        self.parts[..self.used].iter().enumerate().map(|(c, p)| ((c as u32) << ID_SHIFT, p.tris.as_slice()))
+    /// The chunks in draw order, each with the id of its first whole setup (the others
+    /// follow by one) and of its first [`Back`] (likewise).
+    pub fn chunks(&self) -> impl Iterator<Item = ([u32; 2], &Part)> {
+        self.parts[..self.used].iter().enumerate().map(|(c, p)| {
+            let first = (c as u32) << ID_SHIFT;
+            ([first, first + BACKS], p)
+        })
     }
 
-    /// How many setups there are.
+    /// How many setups there are, whole or [`Back`].
     pub fn len(&self) -> usize {
-        self.parts[..self.used].iter().map(|p| p.tris.len()).sum()
+        self.parts[..self.used].iter().map(|p| p.tris.len() + p.backs.len()).sum()
+    }
+
+    /// The whole setup of the back face `b` (and its barycentrics), the one setup would have
+    /// made: `triangles` are the frame's, as set up.
+    pub fn resolve(&self, b: &Back, triangles: &[[u32; 3]]) -> Option<(Setup, Barycentrics)> {
+        let [i0, i1, i2] = triangles[b.prim as usize].map(|i| i as usize);
+        let v = [self.screen[i0], self.screen[i1], self.screen[i2]];
+        match setup_one(v, b.prim, NOT_CLIPPED, &self.target, false)? {
+            Made::Whole(s, bary) => Some((s, bary)),
+            Made::Back(_) => None,
+        }
     }
 
     /// A vertex attribute of the piece `s` (whose id is `id`) as `[v0, v1 - v0, v2 - v0]`, so
@@ -165,7 +220,7 @@ impl Setups {
     where
         T: Copy + std::ops::Mul<f32, Output = T> + std::ops::Add<Output = T> + std::ops::Sub<Output = T>,
     {
-        let v = if s.clipped == u32::MAX {
+        let v = if s.clipped == NOT_CLIPPED {
             values
         } else {
             self.parts[(id >> ID_SHIFT) as usize].clipped[s.clipped as usize]
@@ -177,7 +232,7 @@ impl Setups {
 
 /// What setup is for: the image size, which faces to skip, whether the fragment stage will
 /// need perspective-correct barycentrics (Gouraud and Phong do, flat does not).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Target {
     pub width: u32,
     pub height: u32,
@@ -195,6 +250,7 @@ pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Tar
     setups.codes.par_extend(clip.par_iter().map(|&p| outcode(p)));
     setups.screen.clear();
     setups.screen.par_extend(clip.par_iter().map(|&p| Screen::of(p, &target)));
+    setups.target = target;
     let (codes, screen) = (&setups.codes, &setups.screen);
     let chunks = triangles.len().div_ceil(CHUNK);
     assert!(triangles.len() <= MAX_TRIANGLES, "render checks the triangle count");
@@ -219,11 +275,15 @@ fn setup_chunk(
     screen: &[Screen],
     target: &Target,
 ) {
-    let Part { tris: out, clipped, bary } = part;
+    let Part { tris: out, clipped, bary, backs } = part;
     out.clear();
+    backs.clear();
     out.reserve(tris.len());
     clipped.clear();
     bary.clear();
+    // Back faces of whole triangles are set up in part (unless culling picks a side: then
+    // what is left is drawn anyway).
+    let defer = target.cull == Cull::None;
     for (i, &[i0, i1, i2]) in tris.iter().enumerate() {
         let prim = first + i as u32;
         let (i0, i1, i2) = (i0 as usize, i1 as usize, i2 as usize);
@@ -233,11 +293,15 @@ fn setup_chunk(
         }
         // Inside every plane (nearly all triangles): no clip-space positions needed.
         if c[0] | c[1] | c[2] == 0 {
-            if let Some((s, b)) = setup_one([screen[i0], screen[i1], screen[i2]], prim, u32::MAX, target) {
-                out.push(s);
-                if target.barycentrics {
-                    bary.push(b);
+            match setup_one([screen[i0], screen[i1], screen[i2]], prim, NOT_CLIPPED, target, defer) {
+                Some(Made::Whole(s, b)) => {
+                    out.push(s);
+                    if target.barycentrics {
+                        bary.push(b);
+                    }
                 }
+                Some(Made::Back(b)) => backs.push(b),
+                None => {}
             }
             continue;
         }
@@ -245,7 +309,9 @@ fn setup_chunk(
             for k in 1..poly.len() - 1 {
                 let v = [poly[0], poly[k], poly[k + 1]];
                 let index = clipped.len() as u32;
-                if let Some((s, b)) = setup_one(v.map(|v| Screen::of(v.pos, target)), prim, index, target) {
+                if let Some(Made::Whole(s, b)) =
+                    setup_one(v.map(|v| Screen::of(v.pos, target)), prim, index, target, false)
+                {
                     clipped.push(v.map(|v| v.bary));
                     out.push(s);
                     if target.barycentrics {
@@ -304,11 +370,36 @@ fn round_to_i64(v: f32) -> i64 {
     (v + 0.5f32.copysign(v)) as i64
 }
 
+/// A lower bound of the depths the rasteriser writes for a triangle with window depths `z`
+/// at its vertices, snapped extents `x` and `y` and twice its area `area2` (fixed point),
+/// from these alone, without its planes.
+///
+/// At a covered pixel the exact plane lies between the least and the greatest `z`. The
+/// float plane differs from it by the rounding of its coefficients to f32 and of its
+/// evaluation `(at + dy fy) + dx fx`: at most `4.1 u S`, `u = 2^-24`, `S = |at| + |dx| fx +
+/// |dy| fy`, with `fx, fy` at most the extents in pixels. `|dx| = |(z1 - z0) a1 + (z2 - z0)
+/// a2| ONE / area2 <= 2 dz y ONE / area2` (`a_k` are differences of y), the same for `dy`
+/// with x, and `|at| <= max |z| + |dx| x + |dy| y` (the plane's origin and the vertices lie
+/// in the bounds), so `S <= max |z| + 8 dz (x y + ONE (x + y)) / area2`. Taken as
+/// `5 u S + 2 u` below the least `z`, which also covers this function's own rounding.
+/// Slivers, whose `S` is large, get a low bound: they are then resolved and checked
+/// exactly. (`tests::a_deferred_back_faces_depth_floor_is_below_every_depth_it_writes`.)
+#[inline]
+fn depth_floor(z: [f32; 3], x: i64, y: i64, area2: i64) -> f32 {
+    let (lo, hi) = (z[0].min(z[1]).min(z[2]), z[0].max(z[1]).max(z[2]));
+    let (x, y) = (x as f64, y as f64);
+    let dz = f64::from(hi) - f64::from(lo);
+    let s = f64::from(lo.abs().max(hi.abs())) + 8.0 * dz * (x * y + ONE as f64 * (x + y)) / area2 as f64;
+    let u = f64::from(f32::EPSILON) / 2.0;
+    (f64::from(lo) - (5.0 * s + 2.0) * u) as f32
+}
+
 /// Always inlined: called, it took its vertices through memory, and a 16-byte load of them
 /// across two of the caller's 16-byte stores failed to forward (16% of its `perf` samples on
-/// the 100k torus; 20.1 -> 19.2 ms per frame at 512x512 on one thread).
+/// the 100k torus; 20.1 -> 19.2 ms per frame at 512x512 on one thread). With `defer`, a back
+/// face is set up only in part, as a [`Back`].
 #[inline(always)]
-fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target) -> Option<(Setup, Barycentrics)> {
+fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target, defer: bool) -> Option<Made> {
     // Written out index by index: with `[_; 3].map` and loops over k, LLVM called
     // `array::map` out of line through the stack and spilled most of the rest (the 100k
     // torus at 512x512, one thread: setup 8.2 -> 5.5 ms, best of 200).
@@ -345,6 +436,13 @@ fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target) -> Option
         Cull::Back if !front => return None,
         Cull::Front if front => return None,
         _ => {}
+    }
+    if defer && !front {
+        let bounds = [x0 as i32, y0 as i32, x1 as i32, y1 as i32];
+        let x = x0v.max(x1v).max(x2v) - x0v.min(x1v).min(x2v);
+        let y = y0v.max(y1v).max(y2v) - y0v.min(y1v).min(y2v);
+        let z = depth_floor([v[0].z, v[1].z, v[2].z], x, y, area2.abs());
+        return Some(Made::Back(Back { bounds, z, prim }));
     }
     if front {
         a = [-a[0], -a[1], -a[2]];
@@ -428,5 +526,11 @@ fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target) -> Option
         prim,
         clipped,
     };
-    Some((setup, Barycentrics { num, den }))
+    Some(Made::Whole(setup, Barycentrics { num, den }))
+}
+
+/// What [`setup_one`] makes of a triangle.
+enum Made {
+    Whole(Setup, Barycentrics),
+    Back(Back),
 }

@@ -1,9 +1,10 @@
 //! Properties of the rasteriser, checked on the real stages (clip, setup, bin, rasterise):
 //! triangles that share edges cover every pixel exactly once, with or without clipping.
 
+use super::setup::Back;
 use super::{
-    by_id, rasterize_tile, setup_triangles, Bins, Cull, Planes, Setup, Setups, Target, Visibility, EMPTY, NO_PAINT,
-    TILE,
+    by_id, rasterize_tile, setup_triangles, Barycentrics, Bins, Cull, Planes, Setup, Setups, Target, Visibility, EMPTY,
+    NO_PAINT, TILE,
 };
 
 fn setups_of(clip: &[Vec4], triangles: &[[u32; 3]], t: Target) -> Setups {
@@ -14,6 +15,14 @@ fn setups_of(clip: &[Vec4], triangles: &[[u32; 3]], t: Target) -> Setups {
 
 fn target(width: u32, height: u32, cull: Cull) -> Target {
     Target { width, height, cull, barycentrics: true }
+}
+
+/// Every setup's id of an image of at most one tile, in draw order (as binning lists them).
+fn ids_of(setups: &Setups) -> Vec<u32> {
+    let mut bins = Bins::default();
+    bins.fill(setups, TILE as u32, TILE as u32);
+    assert_eq!(bins.tiles, 1);
+    bins.lists(0).flatten().copied().collect()
 }
 use glam::{Vec3, Vec4};
 
@@ -40,7 +49,7 @@ fn coverage(clip: &[Vec4], triangles: &[[u32; 3]], w: u32, h: u32) -> Vec<u32> {
         let (x0, y0) = ((ti % bins.tiles_x * TILE) as i32, (ti / bins.tiles_x * TILE) as i32);
         let (tw, th) = ((w as i32 - x0).min(TILE as i32), (h as i32 - y0).min(TILE as i32));
         for &s in bins.lists(ti).flatten() {
-            rasterize_tile(&mut vis, &setups, [&[s][..]], x0, y0, tw, th, by_id, NO_PAINT);
+            rasterize_tile(&mut vis, (&setups, triangles), [&[s][..]], x0, y0, tw, th, by_id, NO_PAINT);
             for y in 0..th {
                 for x in 0..tw {
                     if vis.label((y as usize) * TILE + x as usize) != EMPTY {
@@ -198,10 +207,10 @@ fn at_equal_depth_the_first_drawn_wins_whichever_way_it_faces() {
         let (front, back) = ([0, 1, 2], [0, 2, 1]);
         for order in [[back, front], [front, back]] {
             let setups = setups_of(&clip, &order, target(w, h, Cull::None));
-            let ids: Vec<u32> = setups.chunks().flat_map(|(first, c)| (first..).take(c.len())).collect();
+            let ids = ids_of(&setups);
             assert_eq!(ids.len(), 2);
             let mut vis = Visibility::new();
-            rasterize_tile(&mut vis, &setups, [&ids[..]], 0, 0, w as i32, h as i32, by_id, NO_PAINT);
+            rasterize_tile(&mut vis, (&setups, &order), [&ids[..]], 0, 0, w as i32, h as i32, by_id, NO_PAINT);
             let labels: Vec<u32> = (0..TILE * TILE).map(|at| vis.label(at)).filter(|&l| l != EMPTY).collect();
             assert!(!labels.is_empty(), "size {s}: nothing drawn");
             assert!(labels.iter().all(|&l| l == ids[0]), "size {s}, order {order:?}: a later triangle won a tie");
@@ -221,10 +230,10 @@ fn a_back_face_level_with_the_front_faces_over_it_is_not_skipped() {
     for (order, small_wins) in [([small_back, [0, 1, 2], [0, 2, 3]], true), ([[0, 1, 2], [0, 2, 3], small_back], false)]
     {
         let setups = setups_of(&clip, &order, target(w, h, Cull::None));
-        let ids: Vec<u32> = setups.chunks().flat_map(|(first, c)| (first..).take(c.len())).collect();
+        let ids = ids_of(&setups);
         let small = ids[if small_wins { 0 } else { 2 }];
         let mut vis = Visibility::new();
-        rasterize_tile(&mut vis, &setups, [&ids[..]], 0, 0, w as i32, h as i32, by_id, NO_PAINT);
+        rasterize_tile(&mut vis, (&setups, &order), [&ids[..]], 0, 0, w as i32, h as i32, by_id, NO_PAINT);
         let shown = (0..TILE * TILE).filter(|&at| vis.label(at) == small).count();
         assert!((0..TILE * TILE).all(|at| vis.label(at) != EMPTY), "the quad covers the tile");
         if small_wins {
@@ -254,10 +263,9 @@ fn painting_leaves_each_pixel_the_colour_of_the_triangle_that_wins_it() {
     }
     let tris: Vec<[u32; 3]> = (0..120).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
     let setups = setups_of(&clip, &tris, target(w, h, Cull::None));
-    let ids: Vec<u32> = setups.chunks().flat_map(|(first, c)| (first..).take(c.len())).collect();
-    assert!(ids.len() > 100, "{} set up", ids.len());
+    assert!(setups.len() > 100, "{} set up", setups.len());
     let red = |id: u32| (id * 37 + 11) % 250;
-    let paint = |id: u32, _: &Setup| Planes {
+    let paint = |id: u32, _: &Setup, _: &Barycentrics| Planes {
         at: [red(id) as f32 + 0.5, 0.5, 0.5, 1.0],
         dx: [0.0, 1.0, 0.0, 0.0],
         dy: [0.0, 0.0, 1.0, 0.0],
@@ -269,14 +277,15 @@ fn painting_leaves_each_pixel_the_colour_of_the_triangle_that_wins_it() {
     for ti in 0..bins.tiles {
         let (x0, y0) = ((ti % bins.tiles_x * TILE) as i32, (ti / bins.tiles_x * TILE) as i32);
         let (tw, th) = ((w as i32 - x0).min(TILE as i32), (h as i32 - y0).min(TILE as i32));
-        rasterize_tile(&mut vis, &setups, bins.lists(ti), x0, y0, tw, th, by_id, Some(paint));
+        rasterize_tile(&mut vis, (&setups, &tris), bins.lists(ti), x0, y0, tw, th, by_id, Some(paint));
         for (y, x) in (0..th).flat_map(|y| (0..tw).map(move |x| (y, x))) {
             let at = y as usize * TILE + x as usize;
             let id = vis.label(at);
             if id == EMPTY {
                 continue;
             }
-            let s = setups.get(id);
+            // A back face set up in part and drawn is the tile's to keep.
+            let s = if Setups::is_back(id) { vis.resolved(vis.slot[at]).expect("resolved").0 } else { setups.get(id) };
             let (gx, gy) = ((x0 + x - s.bounds[0]).min(255) as u32, (y0 + y - s.bounds[1]).min(255) as u32);
             let want = red(id) | gx << 8 | gy << 16;
             assert_eq!(vis.color[at], want, "pixel ({}, {}), setup {id}", x0 + x, y0 + y);
@@ -284,4 +293,70 @@ fn painting_leaves_each_pixel_the_colour_of_the_triangle_that_wins_it() {
         }
     }
     assert!(painted.iter().all(|&n| n > 1000), "pixels won by back and front faces: {painted:?}");
+}
+
+#[test]
+fn a_back_faces_depth_floor_is_below_every_depth_it_writes() {
+    // Back faces set up in part keep a lower bound of their depths, from their vertices'
+    // depths and extents alone; the tiles skip them on it. Random back faces, small, large,
+    // slivers, steep in depth and off the image's edge, each drawn alone once set up whole:
+    // every depth written is at or above the bound, and for triangles that are not slivers the
+    // bound is within 1e-5 of the least vertex depth (so it is worth having).
+    let (w, h) = (256u32, 256u32);
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let (mut checked, mut tight, mut fair) = (0, 0, 0);
+    for i in 0..600 {
+        let size = [0.01, 0.05, 0.3, 2.5][i % 4];
+        let (cx, cy) = (rng.next() * 2.4 - 1.2, rng.next() * 2.4 - 1.2);
+        let mut p: Vec<Vec4> = (0..3)
+            .map(|_| {
+                let z = if i % 3 == 0 { rng.next() * 2.0 - 1.0 } else { 0.9 + 0.05 * rng.next() };
+                Vec4::new(cx + (rng.next() - 0.5) * size, cy + (rng.next() - 0.5) * size, z, 1.0)
+            })
+            .collect();
+        if i % 2 == 0 {
+            // Vertices on pixel centres, where the plane is evaluated at the vertices' depths.
+            for v in &mut p {
+                let centre =
+                    |c: f32, size: u32| (((c * 0.5 + 0.5) * size as f32).floor() + 0.5) / size as f32 * 2.0 - 1.0;
+                (v.x, v.y) = (centre(v.x, w), centre(v.y, h));
+            }
+        }
+        if i % 5 == 0 {
+            // A sliver: the third vertex nearly on the line through the first two.
+            let t = rng.next();
+            p[2] = p[0] + (p[1] - p[0]) * t + Vec4::new(1e-4, -1e-4, rng.next() - 0.5, 0.0);
+            p[2].z = p[2].z.clamp(-1.0, 1.0);
+        }
+        let area = (p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[2].x - p[0].x) * (p[1].y - p[0].y);
+        let tri = if area < 0.0 { [0u32, 1, 2] } else { [0, 2, 1] }; // clockwise in NDC: a back face
+        let setups = setups_of(&p, &[tri], target(w, h, Cull::None));
+        let mut bins = Bins::default();
+        bins.fill(&setups, w, h);
+        let Some(&id) = (0..bins.tiles).flat_map(|t| bins.lists(t).flatten()).next() else { continue };
+        // (Clipped ones, and slivers that snap to a front face, are set up whole.)
+        let Some(&Back { z: floor, .. }) = setups.back(id) else { continue };
+        let mut least = f32::INFINITY;
+        let mut vis = Visibility::new();
+        for ti in 0..bins.tiles {
+            let (x0, y0) = ((ti % bins.tiles_x * TILE) as i32, (ti / bins.tiles_x * TILE) as i32);
+            rasterize_tile(&mut vis, (&setups, &[tri]), bins.lists(ti), x0, y0, 64, 64, by_id, NO_PAINT);
+            for at in 0..TILE * TILE {
+                if vis.label(at) == id {
+                    assert!(vis.depth[at] >= floor, "triangle {i}: depth {} under the floor {floor}", vis.depth[at]);
+                    least = least.min(vis.depth[at]);
+                }
+            }
+        }
+        if least.is_finite() {
+            checked += 1;
+            if i % 5 != 0 {
+                let nearest_vertex = p.iter().map(|v| v.z * 0.5 + 0.5).fold(f32::INFINITY, f32::min);
+                fair += 1;
+                tight += usize::from(nearest_vertex - floor < 1e-5);
+            }
+        }
+    }
+    assert!(checked > 200, "{checked} drawn");
+    assert!(tight * 10 >= fair * 9, "the floor is within 1e-5 of the depths for {tight} of {fair}");
 }

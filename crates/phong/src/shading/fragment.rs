@@ -300,10 +300,10 @@ impl Shader<'_> {
                     row[3 * x..3 * end].copy_from_slice(&background[3 * x..3 * end]);
                     continue;
                 };
-                let s = self.setups.get(id);
+                let (s, b) = self.setup_of(vis, slot, id);
                 let tri = self.triangles[s.prim as usize].map(|v| v as usize);
                 let [c0, d1, d2] = self.setups.corners(id, s, tri.map(|v| t.vertex_color[v]));
-                let planes = Self::run_planes(s, self.setups.bary(id), x0, y0, x, y);
+                let planes = Self::run_planes(s, b, x0, y0, x, y);
                 for (i, rgb) in row[3 * x..3 * end].chunks_exact_mut(3).enumerate() {
                     let (b1, b2) = planes.at(i);
                     rgb.copy_from_slice(&self.encoding.encode(c0 + d1 * b1 + d2 * b2));
@@ -322,15 +322,15 @@ impl Shader<'_> {
     /// by one where `255 c + 1/2` lies that close to a whole number (12 pixels of the 1080p
     /// sphere, 3 of the 1080p torus); the value depends only on the triangle and the pixel,
     /// never on the tile.
-    pub(crate) fn paint(&self) -> Option<impl Fn(u32, &Setup) -> ColorPlanes + '_> {
+    pub(crate) fn paint(&self) -> Option<impl Fn(u32, &Setup, &Barycentrics) -> ColorPlanes + '_> {
         let paints = self.shading == ShadingModel::Gouraud && self.encoding == Encoding::Linear;
-        paints.then_some(move |id, s: &Setup| {
+        paints.then_some(move |id, s: &Setup, b: &Barycentrics| {
             let t = self.transformed;
             let tri = self.triangles[s.prim as usize];
             let v = |k: usize| t.vertex_color[tri[k] as usize];
             let [c0, d1, d2] = self.setups.corners(id, s, [v(0), v(1), v(2)]);
             let (e, f, g) = (c0 * 255.0 + glam::Vec3::splat(0.5), d1 * 255.0, d2 * 255.0);
-            Planes::new(s, self.setups.bary(id), |den, n1, n2| {
+            Planes::new(s, b, |den, n1, n2| {
                 let v = e * den + f * n1 + g * n2;
                 [v.x, v.y, v.z, den]
             })
@@ -351,7 +351,7 @@ impl Shader<'_> {
                     rows[y][3 * x..3 * end].copy_from_slice(&background[3 * x..3 * end]);
                     continue;
                 };
-                let PhongPlanes { planes: g, material } = *batch.phong.get(slot, || self.phong_planes(id));
+                let PhongPlanes { planes: g, material } = *batch.phong.get(slot, || self.phong_planes(vis, slot, id));
                 if material != batch.material {
                     self.light_batch(batch, rows);
                     batch.material = material;
@@ -381,16 +381,27 @@ impl Shader<'_> {
         self.light_batch(batch, rows);
     }
 
-    /// [`PhongPlanes`] of the setup `id`.
-    fn phong_planes(&self, id: u32) -> PhongPlanes {
+    /// The setup `id` in the tile's `slot` and its barycentrics: resolved by the tile if it
+    /// was deferred.
+    #[inline]
+    fn setup_of<'v>(&'v self, vis: &'v Visibility, slot: u32, id: u32) -> (&'v Setup, &'v Barycentrics) {
+        if Setups::is_back(id) {
+            vis.resolved(slot).expect("a back face that shows was resolved")
+        } else {
+            (self.setups.get(id), self.setups.bary(id))
+        }
+    }
+
+    /// [`PhongPlanes`] of the setup `id` in the tile's `slot`.
+    fn phong_planes(&self, vis: &Visibility, slot: u32, id: u32) -> PhongPlanes {
         let t = self.transformed;
-        let s = self.setups.get(id);
+        let (s, b) = self.setup_of(vis, slot, id);
         let prim = s.prim as usize;
         let tri = self.triangles[prim];
         let v = |a: &[glam::Vec3], k: usize| a[tri[k] as usize];
         let [p0, p1, p2] = self.setups.corners(id, s, [v(&t.eye_pos, 0), v(&t.eye_pos, 1), v(&t.eye_pos, 2)]);
         let [q0, q1, q2] = self.setups.corners(id, s, [v(&t.eye_normal, 0), v(&t.eye_normal, 1), v(&t.eye_normal, 2)]);
-        let planes = Planes::new(s, self.setups.bary(id), |den, n1, n2| {
+        let planes = Planes::new(s, b, |den, n1, n2| {
             let (p, q) = (p0 * den + p1 * n1 + p2 * n2, q0 * den + q1 * n1 + q2 * n2);
             [p.x, p.y, p.z, q.x, q.y, q.z, den, 0.0]
         });
