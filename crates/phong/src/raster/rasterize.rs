@@ -482,7 +482,7 @@ fn rasterize<'a, const PAINT: bool>(
     let farthest = (drawn && !backs.is_empty()).then(|| block_max(&vis.depth));
     // Behind everything drawn wherever it could be: the least depth it could write, against
     // the farthest of the blocks it touches.
-    let hidden = |least: f32, block| farthest.as_ref().is_some_and(|f| least > farthest_over(f, block, x0, y0));
+    let hidden = |least: f32, block| hidden_behind(farthest.as_ref(), least, block, x0, y0);
     for &(slot, id, block) in &backs {
         // A back set up in part is first judged on its depth's lower bound, then set up
         // whole and judged again on its plane.
@@ -612,6 +612,21 @@ fn farthest_over(farthest: &[f32; HIZ_BLOCKS * HIZ_BLOCKS], [bx0, by0, bx1, by1]
         }
     }
     m
+}
+
+/// Whether a back face whose least depth over its candidates `block` (in the tile at `(x0,
+/// y0)`) is `least` lies beyond the `farthest` depth of every block it touches (none: the
+/// tile drew no front face, and hides nothing). (A closure at its two uses, it was called
+/// out of line: 4% of the 100k torus's flat frame.)
+#[inline(always)]
+fn hidden_behind(
+    farthest: Option<&[f32; HIZ_BLOCKS * HIZ_BLOCKS]>,
+    least: f32,
+    block: [i32; 4],
+    x0: i32,
+    y0: i32,
+) -> bool {
+    farthest.is_some_and(|f| least > farthest_over(f, block, x0, y0))
 }
 
 /// A lower bound of the depths `s` writes over `block`, exact: the rasteriser's

@@ -73,6 +73,7 @@ impl Transformed {
     /// the one stored, or for an [`UNLIT`] face, lit now, by the same eight-wide kernel (in
     /// every lane), so the same bits as if the vertex stage had lit it. `objects`, `light`,
     /// `specular` and `encoding` must be the ones this frame was filled with.
+    #[inline]
     pub(crate) fn light_face(
         &self,
         objects: &[DrawObject<'_>],
@@ -85,6 +86,19 @@ impl Transformed {
         if stored != UNLIT {
             return stored;
         }
+        self.light_late(objects, light, specular, encoding, prim)
+    }
+
+    /// [`Transformed::light_face`] of a face not lit yet (out of line: it is rare).
+    #[inline(never)]
+    fn light_late(
+        &self,
+        objects: &[DrawObject<'_>],
+        light: &Light,
+        specular: SpecularModel,
+        encoding: Encoding,
+        prim: u32,
+    ) -> u32 {
         let o = self.object_of(prim);
         let mesh = objects[o].mesh;
         let (view, nm) = &self.views[o];
