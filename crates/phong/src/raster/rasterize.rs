@@ -152,9 +152,10 @@ impl PaintRow {
 /// written back unchanged. With `TIE` (the back faces' pass, drawn after front faces that may
 /// come later in draw order), `z` also wins at equal depth where `slot` is smaller. With
 /// `PAINT`, the colours of `paint` at `fx` replace the buffer's where `slot` does. Returns
-/// whether any lane may have been written (with `TIE`, exactly whether one was).
+/// whether any lane may have been written (with `TIE`, exactly whether one was). Without
+/// `WRITE`, only says so (with `TIE`), writing nothing.
 #[inline]
-fn test8<const TIE: bool, const PAINT: bool>(
+fn test8<const TIE: bool, const PAINT: bool, const WRITE: bool>(
     vis: &mut Visibility,
     at: usize,
     z: f32x8,
@@ -179,6 +180,9 @@ fn test8<const TIE: bool, const PAINT: bool>(
     if TIE && nearer.none() {
         return false;
     }
+    if !WRITE {
+        return true;
+    }
     *depth = nearer.blend(z, old).to_array();
     // Slots as float lanes' bits: blends move bits, they do no arithmetic.
     let old_slots = f32x8::from(slots.map(f32::from_bits));
@@ -198,7 +202,7 @@ fn test8<const TIE: bool, const PAINT: bool>(
 /// [`test8`]).
 #[expect(clippy::too_many_arguments, reason = "a span's place, its depth plane, and what it writes")]
 #[inline]
-fn span<const TIE: bool, const PAINT: bool>(
+fn span<const TIE: bool, const PAINT: bool, const WRITE: bool>(
     vis: &mut Visibility,
     start: usize,
     len: usize,
@@ -214,7 +218,7 @@ fn span<const TIE: bool, const PAINT: bool>(
     while i < len {
         let fx = f32x8::splat(fx0 + i as f32) + LANE;
         let z = (z_row + dz * fx).fast_max(f32x8::ZERO);
-        wrote |= test8::<TIE, PAINT>(vis, start + i, z, LANES_BELOW[(len - i).min(8)], slot, paint, fx);
+        wrote |= test8::<TIE, PAINT, WRITE>(vis, start + i, z, LANES_BELOW[(len - i).min(8)], slot, paint, fx);
         i += 8;
     }
     wrote
@@ -292,7 +296,7 @@ impl EdgeWalk {
 /// 108 -> 111 M) and still gain 1-7% on the 1080p sphere and torus (best of 9 alternating
 /// medians, 2 threads); three, for up to 24, lost 2-3%.
 #[inline]
-fn narrow<const G: usize, const TIE: bool, const PAINT: bool>(
+fn narrow<const G: usize, const TIE: bool, const PAINT: bool, const WRITE: bool>(
     vis: &mut Visibility,
     (s, slot, paint): (&Setup, u32, &ColorPlanes),
     [bx0, by0, bx1, by1]: [i32; 4],
@@ -337,7 +341,7 @@ fn narrow<const G: usize, const TIE: bool, const PAINT: bool>(
             // All three non-negative: the sign bit of their OR is clear.
             let inside = (e0 | e1 | e2).cmp_gt(i32x8::splat(-1)).to_array().map(|m| f32::from_bits(m as u32));
             let z = (z_row + dz_fx[g]).fast_max(f32x8::ZERO);
-            wrote |= test8::<TIE, PAINT>(vis, at, z, f32x8::from(inside) & columns[g], slot, &paint, fx[g]);
+            wrote |= test8::<TIE, PAINT, WRITE>(vis, at, z, f32x8::from(inside) & columns[g], slot, &paint, fx[g]);
         }
         for k in 0..3 {
             e[k] += down[k];
@@ -353,7 +357,7 @@ fn narrow<const G: usize, const TIE: bool, const PAINT: bool>(
 /// 16.4 -> 13.7 ms, median of 5 alternating runs.) Returns whether it may have written a
 /// pixel (see [`test8`]).
 #[inline]
-fn two_edges<const TIE: bool, const PAINT: bool>(
+fn two_edges<const TIE: bool, const PAINT: bool, const WRITE: bool>(
     vis: &mut Visibility,
     (s, slot, paint): (&Setup, u32, &ColorPlanes),
     [bx0, by0, bx1, by1]: [i32; 4],
@@ -384,7 +388,7 @@ fn two_edges<const TIE: bool, const PAINT: bool>(
             let fy = (py - s.bounds[1]) as f32;
             let z_row = s.z.at + s.z.dy * fy;
             let len = (hi - lo + 1) as usize;
-            wrote |= span::<TIE, PAINT>(
+            wrote |= span::<TIE, PAINT, WRITE>(
                 vis,
                 row + (lo as i32 - x0) as usize,
                 len,
@@ -473,7 +477,7 @@ fn rasterize<'a, const PAINT: bool>(
         } else {
             vis.labels.push(label(id, s));
             drawn = true;
-            draw::<false, PAINT>(vis, (s, slot, &planes(id, s, None)), block, x0, y0);
+            draw::<false, PAINT, true>(vis, (s, slot, &planes(id, s, None)), block, x0, y0);
         }
     }
     let backs = std::mem::take(&mut vis.backs);
@@ -482,27 +486,39 @@ fn rasterize<'a, const PAINT: bool>(
     let farthest = (drawn && !backs.is_empty()).then(|| block_max(&vis.depth));
     // Behind everything drawn wherever it could be: the least depth it could write, against
     // the farthest of the blocks it touches.
-    let hidden = |least: f32, block| hidden_behind(farthest.as_ref(), least, block, x0, y0);
+    let farthest = farthest.as_ref();
     for &(slot, id, block) in &backs {
-        // A back set up in part is first judged on its depth's lower bound, then set up
-        // whole and judged again on its plane.
+        // A back set up in part is first judged on its depth's lower bound; then set up
+        // whole but for its barycentrics and judged on its plane and on its pixels (a draw
+        // that writes nothing): on a closed mesh none of them writes a pixel, and none needs
+        // its barycentrics or colours (the 512x512 sphere resolves 2590 per frame). Only one
+        // that will write is set up with them.
         let resolved = match setups.back(id) {
-            Some(b) if hidden(b.z.max(0.0), block) => continue,
-            Some(b) => {
-                let Some(r) = setups.resolve(b, triangles) else { continue };
-                Some(r)
-            }
             None => None,
+            Some(b) if hidden_behind(farthest, b.z.max(0.0), block, x0, y0) => continue,
+            Some(b) => {
+                if farthest.is_some() {
+                    let Some((edges, _)) = setups.resolve(b, triangles, false) else { continue };
+                    let nowhere = |vis: &mut Visibility| {
+                        !draw::<true, false, false>(vis, (&edges, slot, &ColorPlanes::default()), block, x0, y0)
+                    };
+                    if hidden_behind(farthest, nearest(&edges, block), block, x0, y0) || nowhere(vis) {
+                        continue;
+                    }
+                }
+                let Some(whole) = setups.resolve(b, triangles, true) else { continue };
+                Some(whole)
+            }
         };
         let s = resolved.as_ref().map_or_else(|| setups.get(id), |r| &r.0);
-        if hidden(nearest(s, block), block) {
+        if hidden_behind(farthest, nearest(s, block), block, x0, y0) {
             continue;
         }
         let planes = planes(id, s, resolved.as_ref().map(|r| &r.1));
         let wrote = if farthest.is_some() {
-            draw::<true, PAINT>(vis, (s, slot, &planes), block, x0, y0)
+            draw::<true, PAINT, true>(vis, (s, slot, &planes), block, x0, y0)
         } else {
-            draw::<false, PAINT>(vis, (s, slot, &planes), block, x0, y0)
+            draw::<false, PAINT, true>(vis, (s, slot, &planes), block, x0, y0)
         };
         // A slot no pixel shows is never asked for its label, or its setup.
         if wrote {
@@ -528,7 +544,7 @@ fn candidates(bounds: [i32; 4], tile: [i32; 4]) -> Option<[i32; 4]> {
 /// and `PAINT`, and its colours `paint`). Returns whether it may have written a pixel (with
 /// `TIE`, exactly whether it did).
 #[inline]
-fn draw<const TIE: bool, const PAINT: bool>(
+fn draw<const TIE: bool, const PAINT: bool, const WRITE: bool>(
     vis: &mut Visibility,
     (s, slot, paint): (&Setup, u32, &ColorPlanes),
     block: [i32; 4],
@@ -537,15 +553,15 @@ fn draw<const TIE: bool, const PAINT: bool>(
 ) -> bool {
     let [bx0, by0, bx1, by1] = block;
     let done = match bx1 - bx0 {
-        0..8 => narrow::<1, TIE, PAINT>(vis, (s, slot, paint), block, x0, y0),
-        8..16 => narrow::<2, TIE, PAINT>(vis, (s, slot, paint), block, x0, y0),
+        0..8 => narrow::<1, TIE, PAINT, WRITE>(vis, (s, slot, paint), block, x0, y0),
+        8..16 => narrow::<2, TIE, PAINT, WRITE>(vis, (s, slot, paint), block, x0, y0),
         _ => None,
     };
     if let Some(wrote) = done {
         return wrote;
     }
     if s.long != NO_WALK {
-        return two_edges::<TIE, PAINT>(vis, (s, slot, paint), block, x0, y0);
+        return two_edges::<TIE, PAINT, WRITE>(vis, (s, slot, paint), block, x0, y0);
     }
     let mut wrote = false;
     let mut edges = [EdgeWalk::new(s, 0, by0), EdgeWalk::new(s, 1, by0), EdgeWalk::new(s, 2, by0)];
@@ -571,7 +587,7 @@ fn draw<const TIE: bool, const PAINT: bool>(
         let z_row = s.z.at + s.z.dy * fy;
         let start = row + (sx0 - x0) as usize;
         let (len, fx0) = ((sx1 - sx0 + 1) as usize, (sx0 - s.bounds[0]) as f32);
-        wrote |= span::<TIE, PAINT>(vis, start, len, z_row, s.z.dx, fx0, slot, &PaintRow::new(paint, fy));
+        wrote |= span::<TIE, PAINT, WRITE>(vis, start, len, z_row, s.z.dx, fx0, slot, &PaintRow::new(paint, fy));
     }
     wrote
 }
@@ -602,7 +618,7 @@ fn block_max(depth: &[f32]) -> [f32; HIZ_BLOCKS * HIZ_BLOCKS] {
 
 /// The farthest depth over the blocks that `block` (pixels, in the tile at `(x0, y0)`)
 /// touches.
-#[inline]
+#[inline(always)]
 fn farthest_over(farthest: &[f32; HIZ_BLOCKS * HIZ_BLOCKS], [bx0, by0, bx1, by1]: [i32; 4], x0: i32, y0: i32) -> f32 {
     let cols = (bx0 - x0) as usize / HIZ..=(bx1 - x0) as usize / HIZ;
     let mut m = 0.0f32;
@@ -616,8 +632,8 @@ fn farthest_over(farthest: &[f32; HIZ_BLOCKS * HIZ_BLOCKS], [bx0, by0, bx1, by1]
 
 /// Whether a back face whose least depth over its candidates `block` (in the tile at `(x0,
 /// y0)`) is `least` lies beyond the `farthest` depth of every block it touches (none: the
-/// tile drew no front face, and hides nothing). (A closure at its two uses, it was called
-/// out of line: 4% of the 100k torus's flat frame.)
+/// tile drew no front face, and hides nothing). (A closure called at its two uses, it was
+/// not inlined: 4% of the 100k torus's flat frame, 6% of the 512x512 Gouraud sphere's.)
 #[inline(always)]
 fn hidden_behind(
     farthest: Option<&[f32; HIZ_BLOCKS * HIZ_BLOCKS]>,
@@ -626,7 +642,10 @@ fn hidden_behind(
     x0: i32,
     y0: i32,
 ) -> bool {
-    farthest.is_some_and(|f| least > farthest_over(f, block, x0, y0))
+    match farthest {
+        Some(f) => least > farthest_over(f, block, x0, y0),
+        None => false,
+    }
 }
 
 /// A lower bound of the depths `s` writes over `block`, exact: the rasteriser's

@@ -200,12 +200,13 @@ impl Setups {
         self.parts[..self.used].iter().map(|p| p.tris.len() + p.backs.len()).sum()
     }
 
-    /// The whole setup of the back face `b` (and its barycentrics), the one setup would have
-    /// made: `triangles` are the frame's, as set up.
-    pub fn resolve(&self, b: &Back, triangles: &[[u32; 3]]) -> Option<(Setup, Barycentrics)> {
+    /// The whole setup of the back face `b` (and its barycentrics if the frame wants them and
+    /// `barycentrics`), the one setup would have made: `triangles` are the frame's, as set up.
+    pub fn resolve(&self, b: &Back, triangles: &[[u32; 3]], barycentrics: bool) -> Option<(Setup, Barycentrics)> {
         let [i0, i1, i2] = triangles[b.prim as usize].map(|i| i as usize);
         let v = [self.screen[i0], self.screen[i1], self.screen[i2]];
-        match setup_one(v, b.prim, NOT_CLIPPED, &self.target, false)? {
+        let target = Target { barycentrics: barycentrics && self.target.barycentrics, ..self.target };
+        match setup_one(v, b.prim, NOT_CLIPPED, &target, false)? {
             Made::Whole(s, bary) => Some((s, bary)),
             Made::Back(_) => None,
         }
