@@ -14,7 +14,7 @@ use super::clip::{clip_triangle, outcode, Clipped};
 use super::{Cull, ONE};
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
-use wide::f64x4;
+use wide::{f32x8, f64x4};
 
 /// An affine function of the pixel position, `at + dx (x - x0) + dy (y - y0)`, where
 /// `(x0, y0)` is the top-left pixel of the triangle's bounds (so values stay small and f32
@@ -247,10 +247,7 @@ pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Tar
     // Chunks keep the output order independent of the thread count.
     // Outcodes once per vertex rather than once per corner (a third of the work on a mesh
     // where each vertex has six triangles).
-    setups.codes.clear();
-    setups.codes.par_extend(clip.par_iter().map(|&p| outcode(p)));
-    setups.screen.clear();
-    setups.screen.par_extend(clip.par_iter().map(|&p| Screen::of(p, &target)));
+    codes_and_screen(clip, &target, &mut setups.codes, &mut setups.screen);
     setups.target = target;
     let (codes, screen) = (&setups.codes, &setups.screen);
     let chunks = triangles.len().div_ceil(CHUNK);
@@ -354,6 +351,52 @@ impl Screen {
             inv_w,
         }
     }
+
+    /// [`Screen::of`] for eight vertices, with the same operations in lanes, so the same
+    /// values (rounding half away from zero; truncation to `i32` is the `i64` one's for every
+    /// vertex inside the guard band, the only ones whose window position is used).
+    #[inline]
+    fn of_x8(v: &[Vec4; 8], target: &Target) -> [Self; 8] {
+        let lane = |f: fn(&Vec4) -> f32| f32x8::from(std::array::from_fn::<f32, 8, _>(|k| f(&v[k])));
+        let (x, y, z, w) = (lane(|v| v.x), lane(|v| v.y), lane(|v| v.z), lane(|v| v.w));
+        let (w2, h2) = (f32x8::splat(target.width as f32 * 0.5), f32x8::splat(target.height as f32 * 0.5));
+        let inv_w = f32x8::ONE / w;
+        let (x, y) = (x * inv_w, y * inv_w);
+        let (xw, yw) = (x * w2 + w2, h2 - y * h2);
+        let half = f32x8::splat(0.5);
+        let snap = |v: f32x8| {
+            let v = v * f32x8::splat(ONE as f32);
+            (v + half.copysign(v)).fast_trunc_int().to_array()
+        };
+        let (sx, sy) = (snap(xw), snap(yw));
+        let z = (z * inv_w * half + half).to_array();
+        let inv_w = inv_w.to_array();
+        std::array::from_fn(|k| Self { x: sx[k], y: sy[k], z: z[k], inv_w: inv_w[k] })
+    }
+}
+
+/// Each vertex's outcode and window position ([`Screen::of`]), into `codes` and `screen`:
+/// in parallel, eight window positions at a time. (Through `par_extend(map)`, a call and a
+/// division per vertex: 0.40 ms of the 100k torus's setup at 512x512, 2 threads.)
+fn codes_and_screen(clip: &[Vec4], target: &Target, codes: &mut Vec<u8>, screen: &mut Vec<Screen>) {
+    const CHUNK: usize = 4096;
+    // Same sizes from frame to frame keep the old contents: no clearing.
+    codes.resize(clip.len(), 0);
+    screen.resize(clip.len(), Screen::default());
+    let outputs = codes.par_chunks_mut(CHUNK).zip(screen.par_chunks_mut(CHUNK));
+    outputs.zip(clip.par_chunks(CHUNK)).for_each(|((codes, screen), clip)| {
+        for (c, &p) in codes.iter_mut().zip(clip) {
+            *c = outcode(p);
+        }
+        let mut groups = screen.chunks_exact_mut(8).zip(clip.chunks_exact(8));
+        for (s, p) in &mut groups {
+            s.copy_from_slice(&Screen::of_x8(p.try_into().expect("eight"), target));
+        }
+        let rest = screen.len() / 8 * 8;
+        for (s, &p) in screen[rest..].iter_mut().zip(&clip[rest..]) {
+            *s = Screen::of(p, target);
+        }
+    });
 }
 
 /// Whether an edge with inward normal `(a, b)` is a top or a left edge (y grows downwards):
@@ -534,4 +577,45 @@ fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target, defer: bo
 enum Made {
     Whole(Setup, Barycentrics),
     Back(Back),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Screen, Target, Vec4};
+
+    /// Eight window positions at a time are the scalar ones, bit for bit: random vertices over
+    /// the guard band at several image sizes, and vertices whose snapped coordinates fall on
+    /// halves of 1/256 pixel (where rounding away from zero shows).
+    #[test]
+    fn window_positions_in_lanes_are_the_scalar_ones() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for (width, height) in [(512, 512), (1920, 1080), (7, 3), (16384, 16384)] {
+            let target = Target { width, height, ..Target::default() };
+            for round in 0..200 {
+                let v: [Vec4; 8] = std::array::from_fn(|k| {
+                    let w = 0.1 + 10.0 * rnd();
+                    if round % 4 == 0 {
+                        // x on a half step: x_ndc = 2 (m + 1/2) / (256 width) - 1.
+                        let m = (rnd() * 256.0 * width as f32) as i64 - k as i64;
+                        let x = 2.0 * (m as f32 + 0.5) / (256.0 * width as f32) - 1.0;
+                        Vec4::new(x * w, -x * w, (2.0 * rnd() - 1.0) * w, w)
+                    } else {
+                        Vec4::new((4.0 * rnd() - 2.0) * w, (4.0 * rnd() - 2.0) * w, (2.0 * rnd() - 1.0) * w, w)
+                    }
+                });
+                let lanes = Screen::of_x8(&v, &target);
+                for (k, v) in v.iter().enumerate() {
+                    let (a, b) = (Screen::of(*v, &target), lanes[k]);
+                    assert_eq!((a.x, a.y), (b.x, b.y), "{v} at {width}x{height}");
+                    assert_eq!((a.z.to_bits(), a.inv_w.to_bits()), (b.z.to_bits(), b.inv_w.to_bits()), "{v}");
+                }
+            }
+        }
+    }
 }
