@@ -271,7 +271,8 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     let FrameInputs { objects, clip_from_view, light } = FrameInputs::new(scene, options);
 
     let Renderer { transformed, setups, bins, stats, .. } = renderer;
-    transformed.fill(&objects, &clip_from_view, &light, options.shading, options.specular, options.encoding);
+    let (shading, specular, encoding) = (options.shading, options.specular, options.encoding);
+    transformed.fill(&objects, &clip_from_view, &light, shading, specular, encoding, options.cull);
     let vertex_done = std::time::Instant::now();
     let (transformed, setups_out, bins_out) = (&*transformed, setups, bins);
     let triangles = transformed.triangles(&objects);

@@ -50,7 +50,7 @@ impl<'a> Stages<'a> {
     /// Transforms and (flat, Gouraud) lights the vertices.
     pub fn vertex(&mut self) {
         let (o, i) = (&self.options, &self.inputs);
-        self.transformed.fill(&i.objects, &i.clip_from_view, &i.light, o.shading, o.specular, o.encoding);
+        self.transformed.fill(&i.objects, &i.clip_from_view, &i.light, o.shading, o.specular, o.encoding, o.cull);
     }
 
     /// Clips and sets up the triangles; returns how many reached the rasteriser.

@@ -109,6 +109,9 @@ impl Transformed {
 
     /// Fills these buffers with the scene's vertices and triangles (keeping their memory
     /// from frame to frame: fresh pages cost a fifth of a 1M-triangle frame in page faults).
+    /// `cull` is the frame's: with front faces culled, what shows faces away, and flat
+    /// shading lights every face here.
+    #[expect(clippy::too_many_arguments, reason = "the objects, the camera, the light and the frame's options")]
     pub(crate) fn fill(
         &mut self,
         objects: &[DrawObject<'_>],
@@ -117,6 +120,7 @@ impl Transformed {
         shading: ShadingModel,
         specular: SpecularModel,
         encoding: Encoding,
+        cull: crate::raster::Cull,
     ) {
         let out = self;
         for v in [&mut out.eye_pos, &mut out.eye_normal, &mut out.vertex_color] {
@@ -164,7 +168,8 @@ impl Transformed {
                 ShadingModel::Flat => {
                     out.clip.par_extend(mesh.positions.par_iter().map(|p| proj * (view * p.extend(1.0))));
                     let lighting = Lighting { light, material: m, lit: &lit, specular, encoding };
-                    light_faces(mesh, &out.clip[base as usize..], &view, &nm, &lighting, &mut out.face_color);
+                    let every = cull == crate::raster::Cull::Front;
+                    light_faces(mesh, (&out.clip[base as usize..], every), &view, &nm, &lighting, &mut out.face_color);
                 }
             }
             out.first_triangle.push(first);
@@ -309,10 +314,18 @@ pub(crate) const UNLIT: u32 = u32::MAX;
 /// ([`Transformed::light_face`]). On a closed mesh that is never, and half of a mesh's faces
 /// or more face away (the 100k torus at 512x512: 52k of 95k). A face's colour is the same
 /// whichever group of eight it is lit in, so it does not depend on the guess: a face guessed
-/// wrongly is only lit later. (Collecting points and normals into two arrays first, lighting
+/// wrongly is only lit later. With `every`, every face is lit here (front faces culled).
+/// (Collecting points and normals into two arrays first, lighting
 /// them, then encoding them in a pass of its own took 9.2 ms of the 100k torus's frame at
 /// 512x512 on one thread; 6.5 ms once the points came straight from the triangles.)
-fn light_faces(mesh: &Mesh, clip: &[Vec4], view: &Mat4, nm: &Mat3, lighting: &Lighting<'_>, into: &mut Vec<u32>) {
+fn light_faces(
+    mesh: &Mesh,
+    (clip, every): (&[Vec4], bool),
+    view: &Mat4,
+    nm: &Mat3,
+    lighting: &Lighting<'_>,
+    into: &mut Vec<u32>,
+) {
     const CHUNK: usize = 8 * 512;
     let start = into.len();
     into.resize(start + mesh.triangles.len(), UNLIT);
@@ -322,7 +335,7 @@ fn light_faces(mesh: &Mesh, clip: &[Vec4], view: &Mat4, nm: &Mat3, lighting: &Li
         let mut at = [0usize; 8];
         let mut n = 0;
         for (i, t) in tris.iter().enumerate() {
-            if faces_away(clip, t) {
+            if !every && faces_away(clip, t) {
                 out[i] = UNLIT;
                 continue;
             }
@@ -456,13 +469,26 @@ mod tests {
                 material: Material::named("jade").unwrap(),
             }];
             let mut t = Transformed::default();
-            t.fill(&objects, &proj, &light, ShadingModel::Flat, SpecularModel::Phong, encoding);
+            t.fill(
+                &objects,
+                &proj,
+                &light,
+                ShadingModel::Flat,
+                SpecularModel::Phong,
+                encoding,
+                crate::raster::Cull::None,
+            );
             let unlit = t.face_color.iter().filter(|&&c| c == UNLIT).count();
             let n = mesh.triangles.len();
             // From 3 away a unit sphere shows a third of itself; from inside, the faces
             // ahead (whose backs it sees) face away, those behind the eye are lit anyway.
             let expected = if eye_z == 0.0 { n / 4..3 * n / 4 } else { n / 2..4 * n / 5 };
             assert!(expected.contains(&unlit), "{unlit} of {n} unlit, from z = {eye_z}");
+            // With front faces culled, what shows faces away: every face is lit at once.
+            let mut every = Transformed::default();
+            let cull = crate::raster::Cull::Front;
+            every.fill(&objects, &proj, &light, ShadingModel::Flat, SpecularModel::Phong, encoding, cull);
+            assert!(every.face_color.iter().all(|&c| c != UNLIT), "culling front faces, a face is unlit");
             // Each face alone in its group of eight (lit late), against the frame's colours
             // of the lit faces and against groups of its neighbours.
             let lit = t.face_color.clone();
