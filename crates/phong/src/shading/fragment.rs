@@ -12,7 +12,7 @@ use super::{ShadingModel, SpecularModel};
 use crate::color::{srgb_from_linear, to_rgb8_x8, Encoding};
 use crate::light::Light;
 use crate::raster::{Barycentrics, ColorPlanes, Plane, Planes, Setup, Setups, Visibility, EMPTY, LANE, TILE};
-use crate::shading::vertex::{DrawObject, Transformed};
+use crate::shading::vertex::{DrawObject, LateLight, Transformed};
 use wide::{f32x8, i32x8, CmpEq};
 
 /// What shading a tile needs, shared by every tile of a frame.
@@ -252,14 +252,9 @@ impl Shader<'_> {
     /// were mispredicted branches.)
     pub(crate) fn label(&self) -> impl Fn(u32, &Setup) -> u32 + '_ {
         let flat = self.shading == ShadingModel::Flat;
-        move |id, s| {
-            if flat {
-                let t = self.transformed;
-                t.light_face(self.objects, self.light, self.specular, self.encoding, s.prim)
-            } else {
-                id
-            }
-        }
+        let frame =
+            LateLight { objects: self.objects, light: self.light, specular: self.specular, encoding: self.encoding };
+        move |id, s| if flat { self.transformed.light_face(&frame, s.prim) } else { id }
     }
 
     /// Shades the tile at `(x0, y0)` whose rows are `rows` (each `w` RGB pixels, straight in

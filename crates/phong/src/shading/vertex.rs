@@ -71,34 +71,20 @@ impl Transformed {
 
     /// The colour of flat-shaded triangle `prim`, packed as in [`Transformed::face_color`]:
     /// the one stored, or for an [`UNLIT`] face, lit now, by the same eight-wide kernel (in
-    /// every lane), so the same bits as if the vertex stage had lit it. `objects`, `light`,
-    /// `specular` and `encoding` must be the ones this frame was filled with.
+    /// every lane), so the same bits as if the vertex stage had lit it. `frame` must be what
+    /// this frame was filled with.
     #[inline]
-    pub(crate) fn light_face(
-        &self,
-        objects: &[DrawObject<'_>],
-        light: &Light,
-        specular: SpecularModel,
-        encoding: Encoding,
-        prim: u32,
-    ) -> u32 {
+    pub(crate) fn light_face(&self, frame: &LateLight<'_>, prim: u32) -> u32 {
         let stored = self.face_color[prim as usize];
         if stored != UNLIT {
             return stored;
         }
-        self.light_late(objects, light, specular, encoding, prim)
+        self.light_late(frame, prim)
     }
 
     /// [`Transformed::light_face`] of a face not lit yet (out of line: it is rare).
     #[inline(never)]
-    fn light_late(
-        &self,
-        objects: &[DrawObject<'_>],
-        light: &Light,
-        specular: SpecularModel,
-        encoding: Encoding,
-        prim: u32,
-    ) -> u32 {
+    fn light_late(&self, &LateLight { objects, light, specular, encoding }: &LateLight<'_>, prim: u32) -> u32 {
         let o = self.object_of(prim);
         let mesh = objects[o].mesh;
         let (view, nm) = &self.views[o];
@@ -303,6 +289,15 @@ fn light_vertices(
     );
 }
 
+/// What lighting a face late takes of its frame: the objects and the light the vertex stage
+/// had, and the frame's specular term and encoding.
+pub(crate) struct LateLight<'a> {
+    pub objects: &'a [DrawObject<'a>],
+    pub light: &'a Light,
+    pub specular: SpecularModel,
+    pub encoding: Encoding,
+}
+
 /// Marks, in [`Transformed::face_color`], a face not lit yet.
 pub(crate) const UNLIT: u32 = u32::MAX;
 
@@ -502,7 +497,8 @@ mod tests {
             };
             for (prim, &color) in lit.iter().enumerate() {
                 t.face_color[prim] = UNLIT;
-                let late = t.light_face(&objects, &light, SpecularModel::Phong, encoding, prim as u32);
+                let frame = LateLight { objects: &objects, light: &light, specular: SpecularModel::Phong, encoding };
+                let late = t.light_face(&frame, prim as u32);
                 t.face_color[prim] = color;
                 if color != UNLIT {
                     assert_eq!(late, color, "face {prim}");
