@@ -494,6 +494,7 @@ fn rasterize<'a, const PAINT: bool>(
         // its barycentrics or colours (the 512x512 sphere resolves 2590 per frame). Only one
         // that will write is set up with them.
         let resolved = match setups.back(id) {
+            None if hidden_behind(farthest, nearest(setups.get(id), block), block, x0, y0) => continue,
             None => None,
             Some(b) if hidden_behind(farthest, b.z.max(0.0), block, x0, y0) => continue,
             Some(b) => {
@@ -510,10 +511,8 @@ fn rasterize<'a, const PAINT: bool>(
                 Some(whole)
             }
         };
+        // (A resolved back was judged on its plane above, or there is nothing to judge it by.)
         let s = resolved.as_ref().map_or_else(|| setups.get(id), |r| &r.0);
-        if hidden_behind(farthest, nearest(s, block), block, x0, y0) {
-            continue;
-        }
         let planes = planes(id, s, resolved.as_ref().map(|r| &r.1));
         let wrote = if farthest.is_some() {
             draw::<true, PAINT, true>(vis, (s, slot, &planes), block, x0, y0)

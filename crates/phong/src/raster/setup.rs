@@ -176,8 +176,8 @@ impl Setups {
     /// The [`Back`] with id `id`, if it is one.
     #[inline]
     pub fn back(&self, id: u32) -> Option<&Back> {
-        let index = id & ((1 << ID_SHIFT) - 1);
-        (index >= BACKS).then(|| &self.parts[(id >> ID_SHIFT) as usize].backs[(index - BACKS) as usize])
+        let index = (id & ((1 << ID_SHIFT) - 1)).checked_sub(BACKS)?;
+        Some(&self.parts[(id >> ID_SHIFT) as usize].backs[index as usize])
     }
 
     /// The barycentrics of the setup `id` (set up for a target that wanted them).

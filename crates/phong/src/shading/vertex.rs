@@ -323,6 +323,7 @@ fn light_faces(
 ) {
     const CHUNK: usize = 8 * 512;
     let start = into.len();
+    // Every face starts UNLIT (resizing fills the new entries); the loop lights the others.
     into.resize(start + mesh.triangles.len(), UNLIT);
     into[start..].par_chunks_mut(CHUNK).zip(mesh.triangles.par_chunks(CHUNK)).for_each(|(out, tris)| {
         // Faces to light, gathered eight at a time; `at` says where each goes in `out`.
@@ -331,7 +332,6 @@ fn light_faces(
         let mut n = 0;
         for (i, t) in tris.iter().enumerate() {
             if !every && faces_away(clip, t) {
-                out[i] = UNLIT;
                 continue;
             }
             (group[n], at[n]) = (*t, i);
