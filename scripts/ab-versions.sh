@@ -5,9 +5,10 @@
 # MESH is sphere or torus (the gl_ref.py meshes of the benchmark matrix, as speed-check.sh
 # makes them) or a mesh file; the default cases are the matrix's 512x512 and 1080p Gouraud and
 # Phong. Each case renders FRAMES (default 150) pairs of frames on THREADS (default 2)
-# threads, one frame of each version in turn, checks that the two images are byte-identical
-# (or says how many channel values differ, and by how much), and prints the median of the
-# per-pair ratios new/old. On these shared machines timings of separate processes swing by up
+# threads, one frame of each version in turn (called from outside the pool, as `phong
+# bench` calls them; with INSIDE=1 from one of its threads), checks that the two images are
+# byte-identical (or says how many channel values differ, and by how much), and prints the
+# median of the per-pair ratios new/old. On these shared machines timings of separate processes swing by up
 # to 2x within minutes; the ratio of frames rendered side by side repeats within about 2%.
 # Both versions build into a scratch crate under TMPDIR (a few minutes the first time), with
 # this repository's Cargo.lock and for this CPU, as the release build is.
@@ -72,16 +73,20 @@ fn main() {
     let (frames, threads): (usize, usize) = (a[5].parse().unwrap(), a[6].parse().unwrap());
     let (w, h) = size.split_once('x').unwrap();
     let (w, h): (u32, u32) = (w.parse().unwrap(), h.parse().unwrap());
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    // The global pool, frames called from outside it as `phong bench` calls them, or with
+    // INSIDE set, from one of its threads.
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build_global().unwrap();
+    let inside = std::env::var_os("INSIDE").is_some();
+    let call = |f: &mut (dyn FnMut() + Send)| if inside { rayon::scope(|_| f()) } else { f() };
     let mut o = version!(old, mesh, w, h, shading, specular);
     let mut n = version!(new, mesh, w, h, shading, specular);
     let (mut old_ms, mut new_ms) = (Vec::new(), Vec::new());
     for frame in 0..frames + 5 {
         let t = Instant::now();
-        pool.install(|| o.2.render_into(&o.0, &o.1, &mut o.3).unwrap());
+        call(&mut || o.2.render_into(&o.0, &o.1, &mut o.3).unwrap());
         let a = t.elapsed().as_secs_f64() * 1e3;
         let t = Instant::now();
-        pool.install(|| n.2.render_into(&n.0, &n.1, &mut n.3).unwrap());
+        call(&mut || n.2.render_into(&n.0, &n.1, &mut n.3).unwrap());
         let b = t.elapsed().as_secs_f64() * 1e3;
         if frame >= 5 {
             old_ms.push(a);

@@ -11,6 +11,8 @@ use crate::shading::fragment::{Batch, Shader};
 use crate::shading::vertex::{DrawObject, Transformed};
 use crate::shading::{ShadingModel, SpecularModel};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
 
 /// The largest width or height accepted.
 pub const MAX_SIZE: u32 = 16384;
@@ -165,7 +167,13 @@ impl Renderer {
         // (six stages: 66 against 14 us on 2 threads). Frames alternating in one process,
         // 2 threads: the 512x512 sphere 0.97-0.98 of the time, the 1080p sphere and torus
         // 0.98-0.99.
-        rayon::scope(|_| self.render_here(scene, options, image))
+        let done = AtomicBool::new(false);
+        rayon::scope(|s| {
+            keep_awake(s, &done);
+            let result = self.render_here(scene, options, image);
+            done.store(true, Ordering::Release);
+            result
+        })
     }
 
     /// [`Renderer::render_into`] on the calling thread.
@@ -199,6 +207,42 @@ impl Renderer {
         self.stats
     }
 }
+
+/// Keeps the pool's other threads awake and looking for the frame's work until `done`.
+///
+/// A rayon thread with nothing to do sleeps after some 30 rounds of looking (tens of us),
+/// and a frame has gaps that long: between its stages, and where one thread finishes its
+/// share before the other. Each sleep costs a wake-up when work comes (a system call and
+/// the wake-up's delay, in these VMs tens of us): `perf stat` counted 12 context switches a
+/// frame on the 512x512 sphere, 2 threads, and 11% of the time in the kernel. Here each
+/// other thread runs one job that takes the frame's work as it comes (`rayon::yield_now`)
+/// and otherwise spins. Frames alternating in one process, 2 threads, 150 pairs: the
+/// 512x512 sphere 0.92-0.97 of the time, the torus 0.94-1.00, the 1080p ones 0.94-1.00.
+///
+/// When frames are drawn in parallel (a batch of files, a contact sheet's cells), the
+/// keepers take the other frames' work too. A keeper gives up after 1 ms with nothing to
+/// take, so that no nesting of frames can hold a thread in it for long.
+fn keep_awake<'s>(s: &rayon::Scope<'s>, done: &'s AtomicBool) {
+    let here = rayon::current_thread_index();
+    s.spawn_broadcast(move |_, thread| {
+        if Some(thread.index()) == here {
+            return;
+        }
+        let mut idle_since: Option<Instant> = None;
+        while !done.load(Ordering::Acquire) {
+            if rayon::yield_now() == Some(rayon::Yield::Executed) {
+                idle_since = None;
+            } else if idle_since.get_or_insert_with(Instant::now).elapsed() > KEEP_AWAKE_IDLE {
+                return;
+            } else {
+                std::hint::spin_loop();
+            }
+        }
+    });
+}
+
+/// How long [`keep_awake`]'s threads wait with nothing to take before they give up.
+const KEEP_AWAKE_IDLE: Duration = Duration::from_millis(1);
 
 /// What the vertex stage takes from the scene: the objects in eye space, the projection and
 /// the light in eye space.

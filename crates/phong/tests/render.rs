@@ -52,6 +52,42 @@ fn the_image_does_not_depend_on_the_thread_count() {
     }
 }
 
+/// A frame keeps the pool's other threads awake while it runs (`keep_awake`). Frames drawn
+/// at once, nested in the pool's own parallel loops and from several threads outside it,
+/// must all still finish (none may hold a thread another waits on), with the same image.
+#[test]
+fn frames_drawn_at_once_all_finish_with_the_same_image() {
+    let scene = Arc::new(Scene::single(Mesh::load("torus:48x32").unwrap(), Material::default()));
+    let opts = options(96, 80, ShadingModel::Phong);
+    let alone = render(&scene, &opts).unwrap();
+    let (sent, finished) = std::sync::mpsc::channel();
+    let work = {
+        let scene = Arc::clone(&scene);
+        move || {
+            use rayon::prelude::*;
+            let nested = |threads| {
+                in_pool(threads, || (0..24).into_par_iter().map(|_| render(&scene, &opts).unwrap()).collect::<Vec<_>>())
+            };
+            let outside: Vec<_> = (0..4)
+                .map(|_| {
+                    let scene = Arc::clone(&scene);
+                    std::thread::spawn(move || (0..6).map(|_| render(&scene, &opts).unwrap()).collect::<Vec<_>>())
+                })
+                .collect();
+            let mut images = nested(2);
+            images.extend(nested(3));
+            for t in outside {
+                images.extend(t.join().unwrap());
+            }
+            sent.send(images).unwrap();
+        }
+    };
+    std::thread::spawn(work);
+    let images = finished.recv_timeout(std::time::Duration::from_secs(120)).expect("the frames finish");
+    assert_eq!(images.len(), 24 + 24 + 24);
+    assert!(images.iter().all(|i| *i == alone), "a frame drawn at once with others differs");
+}
+
 #[test]
 fn any_size_from_one_pixel_and_any_aspect() {
     let scene = Scene::single(Mesh::load("sphere:16x8").unwrap(), Material::default());
