@@ -244,6 +244,53 @@ fn pack([r, g, b]: [u8; 3]) -> u32 {
     u32::from_le_bytes([r, g, b, 0])
 }
 
+/// Flat shading's pixels: the tile rows `rows` (RGB), from the tile's `slots` (row stride
+/// `TILE`) and each slot's `labels` (packed colours); an [`EMPTY`] slot shows `background`.
+fn write_flat(slots: &[u32], labels: &[u32], background: [u8; 3], rows: &mut [&mut [u8]]) {
+    let Some(&first) = labels.first() else {
+        for row in rows.iter_mut() {
+            for rgb in row.chunks_exact_mut(3) {
+                rgb.copy_from_slice(&background);
+            }
+        }
+        return;
+    };
+    let background = pack(background);
+    // Without branches: an [`EMPTY`] slot reads the first label and then keeps the
+    // background (a bounds check's branch mispredicted along every silhouette).
+    let color = |slot: u32| {
+        let known = (slot as usize) < labels.len();
+        let label = *labels.get(slot as usize).unwrap_or(&first);
+        if known {
+            label
+        } else {
+            background
+        }
+    };
+    for (y, row) in rows.iter_mut().enumerate() {
+        let w = row.len() / 3;
+        let slots = &slots[y * TILE..y * TILE + w];
+        // Eight pixels, 24 bytes, as three 64-bit words (pixel by pixel, with a 4-byte
+        // store each, this was 12% of the 512x512 flat sphere's samples on one thread).
+        let mut groups = row.chunks_exact_mut(24);
+        for (out, slots) in groups.by_ref().zip(slots.chunks_exact(8)) {
+            let c: [u64; 8] = std::array::from_fn(|k| u64::from(color(slots[k])));
+            let words = [
+                c[0] | c[1] << 24 | c[2] << 48,
+                c[2] >> 16 | c[3] << 8 | c[4] << 32 | c[5] << 56,
+                c[5] >> 8 | c[6] << 16 | c[7] << 40,
+            ];
+            for (out, word) in out.chunks_exact_mut(8).zip(words) {
+                out.copy_from_slice(&word.to_le_bytes());
+            }
+        }
+        let done = w / 8 * 8;
+        for (out, &slot) in groups.into_remainder().chunks_exact_mut(3).zip(&slots[done..]) {
+            out.copy_from_slice(&color(slot).to_le_bytes()[..3]);
+        }
+    }
+}
+
 impl Shader<'_> {
     /// What the rasteriser keeps per pixel for this shading (see `rasterize_tile`): the
     /// setup's id, or for flat shading the face's colour, packed. Flat shading then needs
@@ -465,18 +512,7 @@ impl Shader<'_> {
     /// Flat shading's tile: each slot's label is its triangle's colour, packed; an
     /// `EMPTY` slot has none, and shows the background.
     fn shade_flat(&self, vis: &Visibility, rows: &mut [&mut [u8]]) {
-        let background = pack(self.background);
-        let color = |slot: u32| vis.labels.get(slot as usize).copied().unwrap_or(background).to_le_bytes();
-        for (y, row) in rows.iter_mut().enumerate() {
-            let w = row.len() / 3;
-            let (&last, slots) = vis.slot[y * TILE..y * TILE + w].split_last().expect("a tile row has a pixel");
-            // Four bytes per pixel, left to right: a pixel's fourth byte is its right
-            // neighbour's first, written next. The last pixel writes three.
-            for (x, &slot) in slots.iter().enumerate() {
-                row[3 * x..3 * x + 4].copy_from_slice(&color(slot));
-            }
-            row[3 * (w - 1)..].copy_from_slice(&color(last)[..3]);
-        }
+        write_flat(&vis.slot, &vis.labels, self.background, rows);
     }
 
     /// A tile row of background pixels.
@@ -532,6 +568,43 @@ impl Shader<'_> {
             b.shift();
         } else {
             b.len = 0;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{write_flat, EMPTY, TILE};
+
+    #[test]
+    fn flat_pixels_are_their_slots_colours_at_every_row_width() {
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let background = [7, 8, 9];
+        for w in 1..=TILE {
+            for labels_len in [0, 1, 5] {
+                let labels: Vec<u32> = (0..labels_len).map(|_| next() as u32 & 0x00ff_ffff).collect();
+                let slots: Vec<u32> = (0..TILE * 3)
+                    .map(|_| if labels_len == 0 || next() % 3 == 0 { EMPTY } else { (next() % labels_len) as u32 })
+                    .collect();
+                let mut image = vec![0u8; 3 * w * 3];
+                let mut rows: Vec<&mut [u8]> = image.chunks_exact_mut(3 * w).collect();
+                write_flat(&slots, &labels, background, &mut rows);
+                for y in 0..3 {
+                    for px in 0..w {
+                        let slot = slots[y * TILE + px] as usize;
+                        let want = labels
+                            .get(slot)
+                            .map_or(background, |c| <[u8; 3]>::try_from(&c.to_le_bytes()[..3]).unwrap());
+                        assert_eq!(image[3 * (y * w + px)..][..3], want, "width {w}, row {y}, pixel {px}");
+                    }
+                }
+            }
         }
     }
 }
