@@ -107,17 +107,27 @@ fn run_bench(b: args::BenchArgs) -> Result<()> {
     let (o, threads) = (&job.options, rayon::current_num_threads());
     let size = format!("{}x{}", o.width, o.height);
     if b.json {
-        println!(
-            "{{\"mesh\": \"{name}\", \"triangles\": {triangles}, \"size\": \"{size}\", \"shading\": \"{:?}\", \"specular\": \"{:?}\", \"threads\": {threads}, \"frames\": {}, \"ms_median\": {median:.3}, \"ms_min\": {min:.3}, \"ms_max\": {max:.3}, \"ms_vertex\": {vertex:.3}, \"ms_setup\": {setup:.3}, \"ms_bin\": {bin:.3}, \"ms_tiles\": {tiles:.3}, \"set_up\": {set_up}}}",
+        print_out(&format!(
+            "{{\"mesh\": \"{name}\", \"triangles\": {triangles}, \"size\": \"{size}\", \"shading\": \"{:?}\", \"specular\": \"{:?}\", \"threads\": {threads}, \"frames\": {}, \"ms_median\": {median:.3}, \"ms_min\": {min:.3}, \"ms_max\": {max:.3}, \"ms_vertex\": {vertex:.3}, \"ms_setup\": {setup:.3}, \"ms_bin\": {bin:.3}, \"ms_tiles\": {tiles:.3}, \"set_up\": {set_up}}}\n",
             o.shading, o.specular, b.frames
-        );
+        ))?;
     } else {
-        println!(
-            "{name} ({triangles} tris) {size} {:?}/{:?}, {threads} threads: {median:.2} ms/frame median over {} (min {min:.2}, max {max:.2})\n  stages (medians): vertex {vertex:.2} ms, setup {setup:.2} ms, bin {bin:.2} ms, raster+shade {tiles:.2} ms; {set_up} triangles set up",
+        print_out(&format!(
+            "{name} ({triangles} tris) {size} {:?}/{:?}, {threads} threads: {median:.2} ms/frame median over {} (min {min:.2}, max {max:.2})\n  stages (medians): vertex {vertex:.2} ms, setup {setup:.2} ms, bin {bin:.2} ms, raster+shade {tiles:.2} ms; {set_up} triangles set up\n",
             o.shading, o.specular, b.frames
-        );
+        ))?;
     }
     Ok(())
+}
+
+/// Writes `text` to standard output. A reader that has gone (`phong bench | head -1`) is no
+/// error: it wanted no more (`println!` panicked there).
+fn print_out(text: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        done => done.context("writing to standard output"),
+    }
 }
 
 fn secs(since: Instant) -> f64 {
@@ -379,10 +389,7 @@ fn run(cli: args::Cli) -> Result<()> {
             Ok(())
         }
         args::Command::Materials(m) => match &m.sheet {
-            None => {
-                print!("{}", args::materials_table(m.lecture));
-                Ok(())
-            }
+            None => print_out(&args::materials_table(m.lecture)),
             Some(path) => {
                 set_threads(m.threads)?;
                 let start = Instant::now();

@@ -2,7 +2,7 @@
 //! bad input, which must give one clear line on stderr, a non-zero exit and no output file.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
 
 fn phong(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_phong")).current_dir(dir).args(args).output().unwrap()
@@ -43,6 +43,26 @@ fn materials_lists_the_library() {
     assert!(text.lines().any(|l| l.starts_with("emerald") && l.contains("esmeralda") && l.contains("76.8")));
     let o = phong(Path::new("."), &["materials", "--lecture"]);
     assert_eq!(String::from_utf8(o.stdout).unwrap().lines().count(), 1 + 12);
+}
+
+/// `phong bench ... | head -1`: a reader that goes away before phong writes is no panic and
+/// no error (the reader's end is closed before phong has even started rendering).
+#[test]
+fn a_closed_standard_output_is_no_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    for args in [&["bench", "sphere:8x4", "--size", "16x16", "--frames", "3"][..], &["materials"]] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_phong"))
+            .args(args)
+            .current_dir(dir.path())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"), "{args:?}: {}", stderr(&o));
+    }
 }
 
 #[test]
