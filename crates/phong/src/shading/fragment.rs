@@ -12,7 +12,7 @@ use super::{ShadingModel, SpecularModel};
 use crate::color::{srgb_from_linear, to_rgb8_x8, Encoding};
 use crate::light::Light;
 use crate::raster::{Barycentrics, ColorPlanes, Plane, Planes, Setup, Setups, Visibility, EMPTY, LANE, TILE};
-use crate::shading::vertex::{DrawObject, LateLight, Transformed};
+use crate::shading::vertex::{DrawObject, LateLight, Transformed, LATE};
 use wide::{f32x8, i32x8, CmpEq};
 
 /// What shading a tile needs, shared by every tile of a frame.
@@ -44,6 +44,8 @@ pub(crate) struct Batch {
     len: usize,
     /// Phong's planes per slot.
     phong: SlotPlanes<PhongPlanes>,
+    /// Flat shading's labels, with the faces lit late lit.
+    labels: Vec<u32>,
 }
 
 impl Batch {
@@ -55,6 +57,7 @@ impl Batch {
             material: 0,
             len: 0,
             phong: SlotPlanes::default(),
+            labels: Vec::new(),
         }
     }
 
@@ -296,19 +299,18 @@ impl Shader<'_> {
     /// setup's id, or for flat shading the face's colour, packed. Flat shading then needs
     /// no runs or lookups, only a store per pixel. (1080p flat sphere, one thread, best of 5
     /// alternating medians: 14.5 -> 12.6 ms, for only 86 -> 82 M instructions: the run ends
-    /// were mispredicted branches.)
+    /// were mispredicted branches.) A face the vertex stage left unlit is labelled to be lit
+    /// with the tile's others ([`Transformed::flat_label`]).
     pub(crate) fn label(&self) -> impl Fn(u32, &Setup) -> u32 + '_ {
         let flat = self.shading == ShadingModel::Flat;
-        let frame =
-            LateLight { objects: self.objects, light: self.light, specular: self.specular, encoding: self.encoding };
-        move |id, s| if flat { self.transformed.light_face(&frame, s.prim) } else { id }
+        move |id, s| if flat { self.transformed.flat_label(s.prim) } else { id }
     }
 
     /// Shades the tile at `(x0, y0)` whose rows are `rows` (each `w` RGB pixels, straight in
     /// the image), from its visibility `vis`, labelled by [`Shader::label`].
     pub(crate) fn shade_tile(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
         match self.shading {
-            ShadingModel::Flat => self.shade_flat(vis, rows),
+            ShadingModel::Flat => self.shade_flat(vis, batch, rows),
             ShadingModel::Gouraud => self.shade_gouraud(vis, x0, y0, rows),
             ShadingModel::Phong => self.shade_phong(vis, batch, x0, y0, rows),
         }
@@ -509,10 +511,21 @@ impl Shader<'_> {
         }
     }
 
-    /// Flat shading's tile: each slot's label is its triangle's colour, packed; an
-    /// `EMPTY` slot has none, and shows the background.
-    fn shade_flat(&self, vis: &Visibility, rows: &mut [&mut [u8]]) {
-        write_flat(&vis.slot, &vis.labels, self.background, rows);
+    /// Flat shading's tile: each slot's label is its triangle's colour, packed, or says the
+    /// face is still to light (those are lit first, together); an `EMPTY` slot has none, and
+    /// shows the background.
+    fn shade_flat(&self, vis: &Visibility, batch: &mut Batch, rows: &mut [&mut [u8]]) {
+        if !vis.labels.iter().any(|&l| l & LATE != 0) {
+            write_flat(&vis.slot, &vis.labels, self.background, rows);
+            return;
+        }
+        // Faces to light first: in a copy of the labels (the visibility is shared).
+        batch.labels.clear();
+        batch.labels.extend_from_slice(&vis.labels);
+        let frame =
+            LateLight { objects: self.objects, light: self.light, specular: self.specular, encoding: self.encoding };
+        self.transformed.light_late(&frame, &mut batch.labels);
+        write_flat(&vis.slot, &batch.labels, self.background, rows);
     }
 
     /// A tile row of background pixels.

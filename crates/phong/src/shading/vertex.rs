@@ -38,7 +38,7 @@ pub(crate) struct Transformed {
     /// [`UNLIT`] for a face the vertex stage took for a back face (see [`light_faces`]).
     pub face_color: Vec<u32>,
     /// Per object, its view and normal matrices in f32, for faces lit later
-    /// ([`Transformed::light_face`]).
+    /// ([`Transformed::light_late`]).
     views: Vec<(Mat4, Mat3)>,
     /// Per object, the index of its first triangle in `triangles`.
     pub first_triangle: Vec<u32>,
@@ -69,28 +69,60 @@ impl Transformed {
         self.first_triangle.partition_point(|&first| first <= prim) - 1
     }
 
-    /// The colour of flat-shaded triangle `prim`, packed as in [`Transformed::face_color`]:
-    /// the one stored, or for an [`UNLIT`] face, lit now, by the same eight-wide kernel (in
-    /// every lane), so the same bits as if the vertex stage had lit it. `frame` must be what
-    /// this frame was filled with.
+    /// Flat shading's label of triangle `prim`: its colour, packed as in
+    /// [`Transformed::face_color`], or for an [`UNLIT`] face `LATE | prim`, to be lit by
+    /// [`Transformed::light_late`] once its tile is drawn.
     #[inline]
-    pub(crate) fn light_face(&self, frame: &LateLight<'_>, prim: u32) -> u32 {
+    pub(crate) fn flat_label(&self, prim: u32) -> u32 {
         let stored = self.face_color[prim as usize];
         if stored != UNLIT {
-            return stored;
+            stored
+        } else {
+            LATE | prim
         }
-        self.light_late(frame, prim)
     }
 
-    /// [`Transformed::light_face`] of a face not lit yet (out of line: it is rare).
-    #[inline(never)]
-    fn light_late(&self, &LateLight { objects, light, specular, encoding }: &LateLight<'_>, prim: u32) -> u32 {
-        let o = self.object_of(prim);
-        let mesh = objects[o].mesh;
-        let (view, nm) = &self.views[o];
-        let face = mesh.triangles[(prim - self.first_triangle[o]) as usize];
-        let lighting = Lighting { light, material: &objects[o].material, lit: &self.lit[o], specular, encoding };
-        light_x8(mesh, &[face; 8], view, nm, &lighting)[0]
+    /// Replaces each label `LATE | prim` of `labels` by the colour of face `prim`, lit now by
+    /// the same eight-wide kernel, eight faces of one object at a time (the last group's
+    /// empty lanes repeat its first face), so the same bits as if the vertex stage had lit
+    /// it. `frame` must be what this frame was filled with. (Every visible face of a mesh
+    /// wound inside out is lit here. One face per kernel call, its 512x512 flat frames took
+    /// 1.09 to 1.18 times as long as now, frames alternating: sphere and torus.)
+    pub(crate) fn light_late(
+        &self,
+        &LateLight { objects, light, specular, encoding }: &LateLight<'_>,
+        labels: &mut [u32],
+    ) {
+        let mut group = [[0u32; 3]; 8];
+        let mut at = [0usize; 8];
+        let (mut n, mut object) = (0, 0);
+        let flush = |group: &mut [[u32; 3]; 8], at: &[usize; 8], n: usize, o: usize, labels: &mut [u32]| {
+            let first = group[0];
+            group[n..].fill(first);
+            let lighting = Lighting { light, material: &objects[o].material, lit: &self.lit[o], specular, encoding };
+            let (view, nm) = &self.views[o];
+            let c = light_x8(objects[o].mesh, group, view, nm, &lighting);
+            for k in 0..n {
+                labels[at[k]] = c[k];
+            }
+        };
+        for i in 0..labels.len() {
+            if labels[i] & LATE == 0 {
+                continue;
+            }
+            let prim = labels[i] & !LATE;
+            let o = self.object_of(prim);
+            if n == 8 || (n > 0 && o != object) {
+                flush(&mut group, &at, n, object, labels);
+                n = 0;
+            }
+            object = o;
+            (group[n], at[n]) = (objects[o].mesh.triangles[(prim - self.first_triangle[o]) as usize], i);
+            n += 1;
+        }
+        if n > 0 {
+            flush(&mut group, &at, n, object, labels);
+        }
     }
 
     /// Fills these buffers with the scene's vertices and triangles (keeping their memory
@@ -301,12 +333,17 @@ pub(crate) struct LateLight<'a> {
 /// Marks, in [`Transformed::face_color`], a face not lit yet.
 pub(crate) const UNLIT: u32 = u32::MAX;
 
+/// The bit of a flat label that says its face is still to be lit (a colour has its top byte
+/// clear, and a triangle's index fits in the other bits: see [`Transformed::flat_label`]).
+pub(crate) const LATE: u32 = 1 << 31;
+const _: () = assert!(crate::raster::MAX_TRIANGLES <= LATE as usize);
+
 /// Flat shading's colour per triangle of `mesh` (whose vertices' clip-space positions are
 /// `clip`), packed, appended to `into`: [`flat_point`] and the illumination eight triangles
 /// at a time, in parallel, straight from the triangles (as [`light_vertices`]). Only the
 /// faces that may face the camera are lit here: a face counter-clockwise in clip space is
 /// [`UNLIT`], and lit only if the rasteriser draws some pixel of it
-/// ([`Transformed::light_face`]). On a closed mesh that is never, and half of a mesh's faces
+/// ([`Transformed::light_late`]). On a closed mesh that is never, and half of a mesh's faces
 /// or more face away (the 100k torus at 512x512: 52k of 95k). A face's colour is the same
 /// whichever group of eight it is lit in, so it does not depend on the guess: a face guessed
 /// wrongly is only lit later. With `every`, every face is lit here (front faces culled).
@@ -495,16 +532,29 @@ mod tests {
                 specular: SpecularModel::Phong,
                 encoding,
             };
+            let frame = LateLight { objects: &objects, light: &light, specular: SpecularModel::Phong, encoding };
             for (prim, &color) in lit.iter().enumerate() {
                 t.face_color[prim] = UNLIT;
-                let frame = LateLight { objects: &objects, light: &light, specular: SpecularModel::Phong, encoding };
-                let late = t.light_face(&frame, prim as u32);
+                let mut alone = [t.flat_label(prim as u32)];
+                assert_eq!(alone[0], LATE | prim as u32);
+                t.light_late(&frame, &mut alone);
+                let late = alone[0];
                 t.face_color[prim] = color;
                 if color != UNLIT {
                     assert_eq!(late, color, "face {prim}");
                 }
                 let group: [[u32; 3]; 8] = std::array::from_fn(|k| mesh.triangles[(prim + k * 7) % n]);
                 assert_eq!(light_x8(&mesh, &group, &view, &nm, &lighting)[0], late, "face {prim} among others");
+            }
+            // A tile's labels: colours kept, late faces lit in groups of eight (here 21 of
+            // them, with a colour between each), each as it would be alone.
+            let unlit: Vec<usize> = (0..n).filter(|&p| lit[p] == UNLIT).take(21).collect();
+            let mut labels: Vec<u32> = unlit.iter().flat_map(|&p| [t.flat_label(p as u32), 0x0012_3456]).collect();
+            t.light_late(&frame, &mut labels);
+            for (k, &p) in unlit.iter().enumerate() {
+                let mut alone = [LATE | p as u32];
+                t.light_late(&frame, &mut alone);
+                assert_eq!((labels[2 * k], labels[2 * k + 1]), (alone[0], 0x0012_3456), "face {p} in a tile");
             }
         }
     }
