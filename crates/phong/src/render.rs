@@ -8,10 +8,10 @@ use crate::raster::Setups;
 use crate::raster::{rasterize_tile, setup_triangles, Bins, Cull, Target, Visibility, MAX_TRIANGLES, TILE};
 use crate::scene::Scene;
 use crate::shading::fragment::{Batch, Shader};
-use crate::shading::vertex::{DrawObject, Transformed};
+use crate::shading::vertex::{DrawObject, Eager, Transformed};
 use crate::shading::{ShadingModel, SpecularModel};
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 /// The largest width or height accepted.
@@ -118,6 +118,8 @@ pub struct Renderer {
     stats: FrameStats,
     /// The supersampled image of the last anti-aliased frame.
     samples: Image,
+    /// Whether the next frame leads with clockwise faces ([`Target::clockwise_first`]).
+    clockwise_first: bool,
 }
 
 /// Where the last frame's time went, stage by stage (wall time).
@@ -272,12 +274,23 @@ impl<'a> FrameInputs<'a> {
 
 /// What setup needs of the options: the image size, the culling, and whether the fragment
 /// stage will want perspective-correct barycentrics (Gouraud and Phong do, flat does not).
-pub(crate) fn target(options: &RenderOptions) -> Target {
+pub(crate) fn target(options: &RenderOptions, clockwise_first: bool) -> Target {
     Target {
         width: options.width,
         height: options.height,
         cull: options.cull,
         barycentrics: options.shading != ShadingModel::Flat,
+        clockwise_first,
+    }
+}
+
+/// Which faces flat shading lights in the vertex stage: those of the side that leads, or
+/// with front faces culled, all.
+pub(crate) fn eager(target: &Target) -> Eager {
+    match target.cull {
+        Cull::Front => Eager::Every,
+        Cull::None if target.clockwise_first => Eager::Clockwise,
+        _ => Eager::CounterClockwise,
     }
 }
 
@@ -314,13 +327,14 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     let (width, height) = (options.width, options.height);
     let FrameInputs { objects, clip_from_view, light } = FrameInputs::new(scene, options);
 
-    let Renderer { transformed, setups, bins, stats, .. } = renderer;
+    let Renderer { transformed, setups, bins, stats, clockwise_first, .. } = renderer;
     let (shading, specular, encoding) = (options.shading, options.specular, options.encoding);
-    transformed.fill(&objects, &clip_from_view, &light, shading, specular, encoding, options.cull);
+    let target = target(options, *clockwise_first);
+    transformed.fill(&objects, &clip_from_view, &light, shading, specular, encoding, eager(&target));
     let vertex_done = std::time::Instant::now();
     let (transformed, setups_out, bins_out) = (&*transformed, setups, bins);
     let triangles = transformed.triangles(&objects);
-    setup_triangles(&transformed.clip, triangles, target(options), setups_out);
+    setup_triangles(&transformed.clip, triangles, target, setups_out);
     let setup_done = std::time::Instant::now();
     bins_out.fill(setups_out, width, height);
     let bin_done = std::time::Instant::now();
@@ -337,6 +351,7 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     // shade straight into the image, through their rows' slices of the band (a tile-sized
     // buffer and its copy cost 5% of the 1080p flat sphere).
     let background = shader.background_image_row(w);
+    let drawn = [AtomicUsize::new(0), AtomicUsize::new(0)];
     data.par_chunks_mut(TILE * w * 3).enumerate().for_each(|(ty, band)| {
         let first = ty * bins.tiles_x;
         // Tiles nothing touches get no clearing, rasterising or shading (at 1080p most tiles
@@ -356,9 +371,26 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
                 let (x0, tw, th) = ((tx * TILE) as i32, rows[0].len() as i32 / 3, rows.len() as i32);
                 rasterize_tile(vis, (setups, triangles), bins.lists(t), x0, y0 as i32, tw, th, &label, paint.as_ref());
                 shader.shade_tile(vis, batch, x0, y0 as i32, rows);
+                for (all, tile) in drawn.iter().zip(vis.drawn) {
+                    all.fetch_add(tile as usize, Ordering::Relaxed);
+                }
             });
         });
     });
+    // The next frame leads with the other side if this one's showed (the image is the same
+    // either way). Back faces are set up in part, drawn after the front ones and mostly
+    // skipped: right for a closed mesh seen from outside, but on one wound inside out, or
+    // seen from inside, every face that shows is a back face, and the frame took twice as
+    // long (the 20k sphere wound inside out at 512x512, 2 threads: flat 2.4 ms, Gouraud
+    // 2.6 ms, against 1.2 and 1.4 ms for the sphere). Leading with the side that showed,
+    // frames alternating: inside-out sphere 0.56 (512x512 Gouraud) and 0.73 (1080p Phong)
+    // of the time, inside-out torus 0.63. The rule: a quarter as many back faces wrote a
+    // pixel as front faces were drawn (the inside-out sphere: 6052 against 16262 tile
+    // entries, its far side; once turned, 0 against 6446).
+    let [first, second] = drawn.map(AtomicUsize::into_inner);
+    if options.cull == Cull::None && second > first / 4 {
+        *clockwise_first = !*clockwise_first;
+    }
     *stats = FrameStats {
         vertex: vertex_done - start,
         setup: setup_done - vertex_done,
@@ -467,7 +499,64 @@ fn downsample(samples: &Image, k: u32, encoding: Encoding, out: &mut Image) {
 
 #[cfg(test)]
 mod tests {
-    use super::{fill_empty_runs, tile_rows, TILE};
+    use super::{fill_empty_runs, tile_rows, RenderOptions, Renderer, TILE};
+    use crate::color::Encoding;
+    use crate::raster::Cull;
+    use crate::shading::{ShadingModel, SpecularModel};
+    use crate::{Material, Mesh, Scene};
+    use glam::{DMat4, DVec3, Vec3};
+
+    /// Which side leads (`Target::clockwise_first`) changes only the time a frame takes: a
+    /// sphere from outside, wound inside out (mirrored), and seen from inside, a clipped
+    /// torus and a plane seen from behind, in every shading and encoding, come out the
+    /// same either way. And a renderer comes to lead with the side that shows.
+    #[test]
+    fn the_side_that_leads_changes_no_pixel() {
+        let mut scenes = Vec::new();
+        for (mesh, eye) in [
+            ("sphere:24x12", Vec3::new(0.3, 0.4, 3.0)),
+            ("sphere:24x12", Vec3::new(0.1, 0.05, 0.2)),
+            ("torus:32x24", Vec3::new(0.4, 0.9, 1.1)),
+            ("plane", Vec3::new(0.2, 0.3, -2.0)),
+        ] {
+            let mut scene = Scene::single(Mesh::load(mesh).unwrap(), Material::named("ruby").unwrap());
+            scene.camera.eye = eye;
+            scenes.push(scene.clone());
+            // Mirrored in x: every face's winding flips.
+            scene.objects[0].world_from_object =
+                DMat4::from_scale(DVec3::new(-1.0, 1.0, 1.0)) * scene.objects[0].world_from_object;
+            scenes.push(scene);
+        }
+        for (i, scene) in scenes.iter().enumerate() {
+            for shading in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
+                for encoding in [Encoding::Linear, Encoding::Srgb] {
+                    let options = RenderOptions {
+                        width: 97,
+                        height: 75,
+                        shading,
+                        specular: SpecularModel::Blinn,
+                        encoding,
+                        ..RenderOptions::default()
+                    };
+                    let lead = |clockwise_first| {
+                        let mut r = Renderer { clockwise_first, ..Renderer::default() };
+                        r.render(scene, &options).unwrap()
+                    };
+                    assert!(lead(false) == lead(true), "scene {i}, {shading:?}, {encoding:?}");
+                }
+            }
+        }
+        // The mirrored sphere from outside shows its clockwise faces: the renderer turns to
+        // them after a frame, and keeps to them; the sphere's own ones it keeps.
+        let options = RenderOptions { width: 64, height: 64, cull: Cull::None, ..RenderOptions::default() };
+        for (scene, clockwise) in [(&scenes[0], false), (&scenes[1], true)] {
+            let mut r = Renderer::new();
+            for _ in 0..3 {
+                r.render(scene, &options).unwrap();
+                assert_eq!(r.clockwise_first, clockwise);
+            }
+        }
+    }
 
     /// A band 2.5 tiles wide and 3 rows high (the image's last band), tiles 0 and 2 empty:
     /// exactly their pixels get the background, and the band is not all empty.

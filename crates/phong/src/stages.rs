@@ -4,7 +4,7 @@
 
 use crate::error::Result;
 use crate::raster::{rasterize_tile, setup_triangles, Bins, Setups, Visibility, TILE};
-use crate::render::{shader, target, FrameInputs, RenderOptions};
+use crate::render::{eager, shader, target, FrameInputs, RenderOptions};
 use crate::scene::Scene;
 use crate::shading::fragment::{Batch, Shader};
 use crate::shading::vertex::Transformed;
@@ -50,13 +50,14 @@ impl<'a> Stages<'a> {
     /// Transforms and (flat, Gouraud) lights the vertices.
     pub fn vertex(&mut self) {
         let (o, i) = (&self.options, &self.inputs);
-        self.transformed.fill(&i.objects, &i.clip_from_view, &i.light, o.shading, o.specular, o.encoding, o.cull);
+        let eager = eager(&target(o, false));
+        self.transformed.fill(&i.objects, &i.clip_from_view, &i.light, o.shading, o.specular, o.encoding, eager);
     }
 
     /// Clips and sets up the triangles; returns how many reached the rasteriser.
     pub fn setup(&mut self) -> usize {
         let triangles = self.transformed.triangles(&self.inputs.objects);
-        setup_triangles(&self.transformed.clip, triangles, target(&self.options), &mut self.setups);
+        setup_triangles(&self.transformed.clip, triangles, target(&self.options, false), &mut self.setups);
         self.setups.len()
     }
 

@@ -47,6 +47,9 @@ pub(crate) struct Visibility {
     /// The [`Back`](super::setup::Back)s this tile resolved and that wrote a pixel, by slot (in slot order), for
     /// the shading.
     resolved: Vec<(u32, Setup, Barycentrics)>,
+    /// How many front faces this tile drew, and how many back faces wrote a pixel (see
+    /// [`Setup::front`]: many of the second, and the other side should lead).
+    pub drawn: [u32; 2],
 }
 
 /// Lanes of slack after the last row: a span's last group of eight may reach past its row's
@@ -62,6 +65,7 @@ impl Visibility {
             color: Vec::new(),
             backs: Vec::new(),
             resolved: Vec::new(),
+            drawn: [0; 2],
         }
     }
 
@@ -71,6 +75,7 @@ impl Visibility {
         self.labels.clear();
         self.backs.clear();
         self.resolved.clear();
+        self.drawn = [0; 2];
     }
 
     /// The whole setup and barycentrics of the [`Back`](super::setup::Back) in `slot`, if this tile resolved it.
@@ -477,6 +482,7 @@ fn rasterize<'a, const PAINT: bool>(
         } else {
             vis.labels.push(label(id, s));
             drawn = true;
+            vis.drawn[0] += 1;
             draw::<false, PAINT, true>(vis, (s, slot, &planes(id, s, None)), block, x0, y0);
         }
     }
@@ -521,6 +527,7 @@ fn rasterize<'a, const PAINT: bool>(
         };
         // A slot no pixel shows is never asked for its label, or its setup.
         if wrote {
+            vis.drawn[1] += 1;
             vis.labels[slot as usize] = label(id, s);
             if let Some((whole, b)) = resolved {
                 vis.resolved.push((slot, whole, b));

@@ -48,7 +48,9 @@ pub(crate) struct Setup {
     pub long: u8,
     pub short: [u8; 2],
     pub long_left: bool,
-    /// Counter-clockwise in NDC (a front face). The rasteriser draws front faces first.
+    /// On the frame's leading side ([`Target::clockwise_first`]): counter-clockwise in NDC (a
+    /// front face), or clockwise when the frame leads with those. The rasteriser draws the
+    /// leading side first, and the other after it, judged against what the first drew.
     pub front: bool,
     pub split: i32,
     /// Index of the source triangle.
@@ -63,6 +65,8 @@ pub(crate) const NOT_CLIPPED: u32 = u32::MAX;
 
 /// A back face set up only in part, until a tile needs it whole ([`Setups::resolve`]): its
 /// pixel bounds, a lower bound of the depths it would write, and its source triangle.
+/// ("Back" is the side that does not lead, [`Setup::front`]: clockwise faces unless the
+/// frame leads with them.)
 ///
 /// Half of a closed mesh's faces or more face away, and behind the front faces a tile
 /// draws first nearly all of them are skipped on their bounds and depth alone
@@ -239,6 +243,11 @@ pub(crate) struct Target {
     pub height: u32,
     pub cull: Cull,
     pub barycentrics: bool,
+    /// Whether clockwise faces lead ([`Setup::front`]; only without culling). The image is
+    /// the same either way; the frame is faster when the leading side is the one that shows
+    /// (see `Renderer`), which for a mesh wound inside out, or seen from inside, is the
+    /// clockwise one.
+    pub clockwise_first: bool,
 }
 
 /// Sets up every triangle of `clip` (clip-space positions) indexed by `triangles`, in order
@@ -447,7 +456,7 @@ fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target, defer: bo
     // Written out index by index: with `[_; 3].map` and loops over k, LLVM called
     // `array::map` out of line through the stack and spilled most of the rest (the 100k
     // torus at 512x512, one thread: setup 8.2 -> 5.5 ms, best of 200).
-    let Target { width, height, cull, barycentrics } = *target;
+    let Target { width, height, cull, barycentrics, clockwise_first } = *target;
     let (x0v, x1v, x2v) = (i64::from(v[0].x), i64::from(v[1].x), i64::from(v[2].x));
     let (y0v, y1v, y2v) = (i64::from(v[0].y), i64::from(v[1].y), i64::from(v[2].y));
     // Bounds first: most triangles of a dense mesh cover no pixel centre at all and stop here.
@@ -475,12 +484,13 @@ fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target, defer: bo
         return None;
     }
     // Counter-clockwise in NDC is clockwise on screen (y flips): negative area2 here.
-    let front = area2 < 0;
+    let ccw = area2 < 0;
     match cull {
-        Cull::Back if !front => return None,
-        Cull::Front if front => return None,
+        Cull::Back if !ccw => return None,
+        Cull::Front if ccw => return None,
         _ => {}
     }
+    let front = ccw != (clockwise_first && cull == Cull::None);
     if defer && !front {
         let bounds = [x0 as i32, y0 as i32, x1 as i32, y1 as i32];
         let x = x0v.max(x1v).max(x2v) - x0v.min(x1v).min(x2v);
@@ -488,7 +498,7 @@ fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target, defer: bo
         let z = depth_floor([v[0].z, v[1].z, v[2].z], x, y, area2.abs());
         return Some(Made::Back(Back { bounds, z, prim }));
     }
-    if front {
+    if ccw {
         a = [-a[0], -a[1], -a[2]];
         b = [-b[0], -b[1], -b[2]];
         c = [-c[0], -c[1], -c[2]];

@@ -14,7 +14,7 @@ fn setups_of(clip: &[Vec4], triangles: &[[u32; 3]], t: Target) -> Setups {
 }
 
 fn target(width: u32, height: u32, cull: Cull) -> Target {
-    Target { width, height, cull, barycentrics: true }
+    Target { width, height, cull, barycentrics: true, clockwise_first: false }
 }
 
 /// Every setup's id of an image of at most one tile, in draw order (as binning lists them).
@@ -201,12 +201,13 @@ fn at_equal_depth_the_first_drawn_wins_whichever_way_it_faces() {
     // first in draw order only the tie-break keeps it. Three sizes: a block of 8 columns, 16,
     // and a walked triangle that covers whole 8 x 8 blocks (which the back faces' depth check
     // must not skip at a tie).
+    // Either side may lead (`Target::clockwise_first`).
     let (w, h) = (64u32, 64u32);
-    for s in [0.1f32, 0.4, 1.5] {
+    for (s, clockwise_first) in [0.1f32, 0.4, 1.5].into_iter().flat_map(|s| [(s, false), (s, true)]) {
         let clip = [Vec4::new(-s, -s, 0.2, 1.0), Vec4::new(s, -0.8 * s, 0.2, 1.0), Vec4::new(0.1 * s, s, 0.2, 1.0)];
         let (front, back) = ([0, 1, 2], [0, 2, 1]);
         for order in [[back, front], [front, back]] {
-            let setups = setups_of(&clip, &order, target(w, h, Cull::None));
+            let setups = setups_of(&clip, &order, Target { clockwise_first, ..target(w, h, Cull::None) });
             let ids = ids_of(&setups);
             assert_eq!(ids.len(), 2);
             let mut vis = Visibility::new();
@@ -227,9 +228,10 @@ fn a_back_face_level_with_the_front_faces_over_it_is_not_skipped() {
     let p = |x: f32, y: f32| Vec4::new(x, y, 0.2, 1.0);
     let clip = [p(-1.5, -1.5), p(1.5, -1.5), p(1.5, 1.5), p(-1.5, 1.5), p(-0.3, -0.3), p(0.3, 0.3), p(0.3, -0.2)];
     let small_back = [4, 5, 6]; // clockwise in NDC
-    for (order, small_wins) in [([small_back, [0, 1, 2], [0, 2, 3]], true), ([[0, 1, 2], [0, 2, 3], small_back], false)]
-    {
-        let setups = setups_of(&clip, &order, target(w, h, Cull::None));
+    let cases = [([small_back, [0, 1, 2], [0, 2, 3]], true), ([[0, 1, 2], [0, 2, 3], small_back], false)];
+    // Leading with clockwise faces, the quad's are the back faces: the same must hold.
+    for ((order, small_wins), clockwise_first) in cases.into_iter().flat_map(|c| [(c, false), (c, true)]) {
+        let setups = setups_of(&clip, &order, Target { clockwise_first, ..target(w, h, Cull::None) });
         let ids = ids_of(&setups);
         let small = ids[if small_wins { 0 } else { 2 }];
         let mut vis = Visibility::new();

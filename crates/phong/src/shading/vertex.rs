@@ -127,8 +127,7 @@ impl Transformed {
 
     /// Fills these buffers with the scene's vertices and triangles (keeping their memory
     /// from frame to frame: fresh pages cost a fifth of a 1M-triangle frame in page faults).
-    /// `cull` is the frame's: with front faces culled, what shows faces away, and flat
-    /// shading lights every face here.
+    /// `eager` says which faces flat shading lights here ([`Eager`]).
     #[expect(clippy::too_many_arguments, reason = "the objects, the camera, the light and the frame's options")]
     pub(crate) fn fill(
         &mut self,
@@ -138,7 +137,7 @@ impl Transformed {
         shading: ShadingModel,
         specular: SpecularModel,
         encoding: Encoding,
-        cull: crate::raster::Cull,
+        eager: Eager,
     ) {
         let out = self;
         for v in [&mut out.eye_pos, &mut out.eye_normal, &mut out.vertex_color] {
@@ -186,8 +185,7 @@ impl Transformed {
                 ShadingModel::Flat => {
                     out.clip.par_extend(mesh.positions.par_iter().map(|p| proj * (view * p.extend(1.0))));
                     let lighting = Lighting { light, material: m, lit: &lit, specular, encoding };
-                    let every = cull == crate::raster::Cull::Front;
-                    light_faces(mesh, (&out.clip[base as usize..], every), &view, &nm, &lighting, &mut out.face_color);
+                    light_faces(mesh, (&out.clip[base as usize..], eager), &view, &nm, &lighting, &mut out.face_color);
                 }
             }
             out.first_triangle.push(first);
@@ -338,21 +336,34 @@ pub(crate) const UNLIT: u32 = u32::MAX;
 pub(crate) const LATE: u32 = 1 << 31;
 const _: () = assert!(crate::raster::MAX_TRIANGLES <= LATE as usize);
 
+/// Which faces flat shading lights in the vertex stage; the others are lit only if the
+/// rasteriser draws some pixel of them ([`Transformed::light_late`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Eager {
+    /// Every face: front faces are culled, and what shows faces away.
+    Every,
+    /// All but those surely clockwise in NDC: the frame leads with counter-clockwise faces.
+    CounterClockwise,
+    /// All but those surely counter-clockwise: the frame leads with clockwise faces (a mesh
+    /// wound inside out, or seen from inside; see `Renderer`).
+    Clockwise,
+}
+
 /// Flat shading's colour per triangle of `mesh` (whose vertices' clip-space positions are
 /// `clip`), packed, appended to `into`: [`flat_point`] and the illumination eight triangles
 /// at a time, in parallel, straight from the triangles (as [`light_vertices`]). Only the
-/// faces that may face the camera are lit here: a face counter-clockwise in clip space is
+/// faces that may show are lit here, as `eager` says: a face surely of the other side is
 /// [`UNLIT`], and lit only if the rasteriser draws some pixel of it
 /// ([`Transformed::light_late`]). On a closed mesh that is never, and half of a mesh's faces
 /// or more face away (the 100k torus at 512x512: 52k of 95k). A face's colour is the same
 /// whichever group of eight it is lit in, so it does not depend on the guess: a face guessed
-/// wrongly is only lit later. With `every`, every face is lit here (front faces culled).
+/// wrongly is only lit later.
 /// (Collecting points and normals into two arrays first, lighting
 /// them, then encoding them in a pass of its own took 9.2 ms of the 100k torus's frame at
 /// 512x512 on one thread; 6.5 ms once the points came straight from the triangles.)
 fn light_faces(
     mesh: &Mesh,
-    (clip, every): (&[Vec4], bool),
+    (clip, eager): (&[Vec4], Eager),
     view: &Mat4,
     nm: &Mat3,
     lighting: &Lighting<'_>,
@@ -368,7 +379,12 @@ fn light_faces(
         let mut at = [0usize; 8];
         let mut n = 0;
         for (i, t) in tris.iter().enumerate() {
-            if !every && faces_away(clip, t) {
+            let later = match eager {
+                Eager::Every => false,
+                Eager::CounterClockwise => surely_wound(clip, t, true),
+                Eager::Clockwise => surely_wound(clip, t, false),
+            };
+            if later {
                 continue;
             }
             (group[n], at[n]) = (*t, i);
@@ -393,15 +409,16 @@ fn light_faces(
     });
 }
 
-/// Whether the triangle `t` surely faces away from the camera: all three vertices in front of
-/// it (`w > 0`) and clockwise in normalised device coordinates (a negative determinant of
-/// the clip-space `(x, y, w)`, which has the sign of the NDC area then). A guess: setup's
-/// snapped area decides, and a face guessed wrongly is lit when drawn.
+/// Whether the triangle `t` is surely clockwise (or with `clockwise` false, surely
+/// counter-clockwise) in normalised device coordinates: all three vertices in front of the
+/// camera (`w > 0`) and the determinant of the clip-space `(x, y, w)`, which has the sign of
+/// the NDC area then, negative (positive). A guess: setup's snapped area decides, and a face
+/// guessed wrongly is lit when drawn.
 #[inline]
-fn faces_away(clip: &[Vec4], t: &[u32; 3]) -> bool {
+fn surely_wound(clip: &[Vec4], t: &[u32; 3], clockwise: bool) -> bool {
     let (a, b, c) = (clip[t[0] as usize], clip[t[1] as usize], clip[t[2] as usize]);
     let det = a.x * (b.y * c.w - c.y * b.w) - a.y * (b.x * c.w - c.x * b.w) + a.w * (b.x * c.y - c.x * b.y);
-    a.w > 0.0 && b.w > 0.0 && c.w > 0.0 && det < 0.0
+    a.w > 0.0 && b.w > 0.0 && c.w > 0.0 && if clockwise { det < 0.0 } else { det > 0.0 }
 }
 
 /// The packed colours of the eight faces `tris` of `mesh`.
@@ -500,16 +517,12 @@ mod tests {
                 view_from_object: DMat4::from_translation(DVec3::new(0.1, -0.2, eye_z)),
                 material: Material::named("jade").unwrap(),
             }];
-            let mut t = Transformed::default();
-            t.fill(
-                &objects,
-                &proj,
-                &light,
-                ShadingModel::Flat,
-                SpecularModel::Phong,
-                encoding,
-                crate::raster::Cull::None,
-            );
+            let fill = |eager| {
+                let mut t = Transformed::default();
+                t.fill(&objects, &proj, &light, ShadingModel::Flat, SpecularModel::Phong, encoding, eager);
+                t
+            };
+            let mut t = fill(Eager::CounterClockwise);
             let unlit = t.face_color.iter().filter(|&&c| c == UNLIT).count();
             let n = mesh.triangles.len();
             // From 3 away a unit sphere shows a third of itself; from inside, the faces
@@ -517,10 +530,16 @@ mod tests {
             let expected = if eye_z == 0.0 { n / 4..3 * n / 4 } else { n / 2..4 * n / 5 };
             assert!(expected.contains(&unlit), "{unlit} of {n} unlit, from z = {eye_z}");
             // With front faces culled, what shows faces away: every face is lit at once.
-            let mut every = Transformed::default();
-            let cull = crate::raster::Cull::Front;
-            every.fill(&objects, &proj, &light, ShadingModel::Flat, SpecularModel::Phong, encoding, cull);
+            let every = fill(Eager::Every);
             assert!(every.face_color.iter().all(|&c| c != UNLIT), "culling front faces, a face is unlit");
+            // Leading with clockwise faces, the other side is left: each face lit by one of
+            // the two, the same colour, and from outside most faces by the first.
+            let other = fill(Eager::Clockwise);
+            for (prim, (&a, &b)) in t.face_color.iter().zip(&other.face_color).enumerate() {
+                assert!((a == UNLIT) != (b == UNLIT) || a == b && a != UNLIT, "face {prim}: {a:x} {b:x}");
+            }
+            let other_unlit = other.face_color.iter().filter(|&&c| c == UNLIT).count();
+            assert!(eye_z == 0.0 || other_unlit < unlit, "{other_unlit} against {unlit}");
             // Each face alone in its group of eight (lit late), against the frame's colours
             // of the lit faces and against groups of its neighbours.
             let lit = t.face_color.clone();
