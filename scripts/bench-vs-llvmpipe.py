@@ -11,7 +11,10 @@ back to back, case by case (alternating, so load on this shared machine hits bot
 the table keeps each side's lowest median ms/frame over the reps and prints the ratio
 phong / llvmpipe, and beside it "paired": the median over the reps of each rep's ratio,
 whose two runs were back to back (the machine's speed swings by up to 2x between reps, and
-each side's best rep may fall in a different phase). Needs the peers installed (bash ../shared/peers/setup.sh) and a release
+each side's best rep may fall in a different phase). Both time warm frames: gl_ref.py's
+after its context, shaders and first frame (some 75 ms of work, then 3 frames), phong's
+after its default warm-up (3 frames and 0.2 s; from a cold start its first ~30 ms of
+frames ran up to 4 times as long, which llvmpipe's timed frames never showed). Needs the peers installed (bash ../shared/peers/setup.sh) and a release
 build (cargo build --release). --quick: phong specular only, 1 rep. --phong: another phong
 binary (for example one built with RUSTFLAGS="-C target-cpu=native").
 """

@@ -66,7 +66,7 @@ case "${1:-}" in
     out=$(mktemp); trap 'rm -f "$out"' EXIT
     ir() { # FRAMES: total instructions of a run
       valgrind --tool=callgrind --callgrind-out-file="$out" "$bin" bench "$mesh" --size "$size" \
-        --shading "$shading" --frames "$1" --warmup 0 --threads 1 >/dev/null 2>&1
+        --shading "$shading" --frames "$1" --warmup 0 --warmup-ms 0 --threads 1 >/dev/null 2>&1
       # awk reads to the end: closing the pipe early would fail it under pipefail.
       callgrind_annotate "$out" 2>/dev/null | awk '/PROGRAM TOTALS/ && !n++ {gsub(",", "", $1); print $1}'
     }

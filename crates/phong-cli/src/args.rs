@@ -215,9 +215,15 @@ pub struct BenchArgs {
     /// Timed frames.
     #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub frames: u32,
-    /// Untimed frames first.
+    /// Untimed frames first: at least this many, and as many more as start within
+    /// --warmup-ms.
     #[arg(long, default_value_t = 3)]
     pub warmup: u32,
+    /// Keep warming up until this many milliseconds have passed. From a cold start the first
+    /// frames take up to 4 times as long, for some 30 ms on this project's machines (llvmpipe's
+    /// timed frames come after its context and shaders are made, some 75 ms).
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(0..=60_000))]
+    pub warmup_ms: u64,
     /// Print one JSON line (with `ms_median`) instead of text.
     #[arg(long)]
     pub json: bool,

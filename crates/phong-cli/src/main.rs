@@ -74,8 +74,11 @@ fn run_bench(b: args::BenchArgs) -> Result<()> {
     // llvmpipe comparison keeps its framebuffer).
     let mut renderer = phong::Renderer::new();
     let mut image = phong::Image::default();
-    for _ in 0..b.warmup {
+    let warm = Instant::now();
+    let mut warmed = 0;
+    while warmed < b.warmup || warm.elapsed().as_millis() < u128::from(b.warmup_ms) {
         renderer.render_into(&job.scene, &job.options, &mut image)?;
+        warmed += 1;
     }
     let mut ms = Vec::with_capacity(b.frames as usize);
     let mut stages: [Vec<f64>; 4] = Default::default();
@@ -108,12 +111,12 @@ fn run_bench(b: args::BenchArgs) -> Result<()> {
     let size = format!("{}x{}", o.width, o.height);
     if b.json {
         print_out(&format!(
-            "{{\"mesh\": \"{name}\", \"triangles\": {triangles}, \"size\": \"{size}\", \"shading\": \"{:?}\", \"specular\": \"{:?}\", \"threads\": {threads}, \"frames\": {}, \"ms_median\": {median:.3}, \"ms_min\": {min:.3}, \"ms_max\": {max:.3}, \"ms_vertex\": {vertex:.3}, \"ms_setup\": {setup:.3}, \"ms_bin\": {bin:.3}, \"ms_tiles\": {tiles:.3}, \"set_up\": {set_up}}}\n",
+            "{{\"mesh\": \"{name}\", \"triangles\": {triangles}, \"size\": \"{size}\", \"shading\": \"{:?}\", \"specular\": \"{:?}\", \"threads\": {threads}, \"frames\": {}, \"ms_median\": {median:.3}, \"ms_min\": {min:.3}, \"ms_max\": {max:.3}, \"ms_vertex\": {vertex:.3}, \"ms_setup\": {setup:.3}, \"ms_bin\": {bin:.3}, \"ms_tiles\": {tiles:.3}, \"set_up\": {set_up}, \"warmup_frames\": {warmed}}}\n",
             o.shading, o.specular, b.frames
         ))?;
     } else {
         print_out(&format!(
-            "{name} ({triangles} tris) {size} {:?}/{:?}, {threads} threads: {median:.2} ms/frame median over {} (min {min:.2}, max {max:.2})\n  stages (medians): vertex {vertex:.2} ms, setup {setup:.2} ms, bin {bin:.2} ms, raster+shade {tiles:.2} ms; {set_up} triangles set up\n",
+            "{name} ({triangles} tris) {size} {:?}/{:?}, {threads} threads: {median:.2} ms/frame median over {} (min {min:.2}, max {max:.2})\n  stages (medians): vertex {vertex:.2} ms, setup {setup:.2} ms, bin {bin:.2} ms, raster+shade {tiles:.2} ms; {set_up} triangles set up; after {warmed} frames of warm-up\n",
             o.shading, o.specular, b.frames
         ))?;
     }

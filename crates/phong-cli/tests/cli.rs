@@ -65,6 +65,23 @@ fn a_closed_standard_output_is_no_panic() {
     }
 }
 
+/// `bench --json`: one line of JSON; the warm-up is at least `--warmup` frames, and with
+/// `--warmup-ms 0` exactly that many.
+#[test]
+fn bench_prints_one_json_line_after_its_warm_up() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = ["bench", "sphere:8x4", "--size", "16x16", "--frames", "4", "--json"];
+    let o = phong(dir.path(), &[&args[..], &["--warmup", "5", "--warmup-ms", "0"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(out.lines().count(), 1, "{out}");
+    assert!(out.contains("\"frames\": 4,") && out.contains("\"warmup_frames\": 5}"), "{out}");
+    let o = phong(dir.path(), &[&args[..], &["--warmup", "2", "--warmup-ms", "50"]].concat());
+    let out = String::from_utf8(o.stdout).unwrap();
+    let warmed: u32 = out.rsplit("\"warmup_frames\": ").next().unwrap().trim_end_matches(['}', '\n']).parse().unwrap();
+    assert!(warmed >= 2, "{out}");
+}
+
 #[test]
 fn flags_override_the_material_field_by_field() {
     let dir = tempfile::tempdir().unwrap();
