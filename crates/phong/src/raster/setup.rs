@@ -436,7 +436,9 @@ fn round_to_i64(v: f32) -> i64 {
 /// in the bounds), so `S <= max |z| + 8 dz (x y + ONE (x + y)) / area2`. Taken as
 /// `5 u S + 2 u` below the least `z`, which also covers this function's own rounding.
 /// Slivers, whose `S` is large, get a low bound: they are then resolved and checked
-/// exactly. (`tests::a_deferred_back_faces_depth_floor_is_below_every_depth_it_writes`.)
+/// exactly. (`tests::a_back_faces_depth_floor_is_below_every_depth_it_writes`, and
+/// `tests::a_back_faces_depth_floor_holds_where_its_plane_rounds_below_its_vertices`, which
+/// fails without a margin.)
 #[inline]
 fn depth_floor(z: [f32; 3], x: i64, y: i64, area2: i64) -> f32 {
     let (lo, hi) = (z[0].min(z[1]).min(z[2]), z[0].max(z[1]).max(z[2]));

@@ -362,3 +362,42 @@ fn a_back_faces_depth_floor_is_below_every_depth_it_writes() {
     assert!(checked > 200, "{checked} drawn");
     assert!(tight * 10 >= fair * 9, "the floor is within 1e-5 of the depths for {tight} of {fair}");
 }
+
+#[test]
+fn a_back_faces_depth_floor_holds_where_its_plane_rounds_below_its_vertices() {
+    // Vertices on pixel centres with depths across the whole range: the f32 plane, evaluated
+    // at the nearest vertex's pixel, rounds below that vertex's depth for one triangle in
+    // sixty or so (by 1.5e-8 to 3e-8 here), and the floor's margin must cover it. Without the
+    // margin (the least vertex depth alone), this fails.
+    let (w, h) = (64u32, 64u32);
+    let mut rng = Rng(0x1234_5678_9abc_def1);
+    let (mut below, mut drawn) = (0, 0);
+    let centre = |c: f32, size: u32| (((c * 0.5 + 0.5) * size as f32).floor() + 0.5) / size as f32 * 2.0 - 1.0;
+    for i in 0..4000 {
+        let size = [0.05f32, 0.2, 0.8][i % 3];
+        let (cx, cy) = (rng.next() * 1.6 - 0.8, rng.next() * 1.6 - 0.8);
+        let p: Vec<Vec4> = (0..3)
+            .map(|_| {
+                let (x, y) = (cx + (rng.next() - 0.5) * size, cy + (rng.next() - 0.5) * size);
+                Vec4::new(centre(x, w), centre(y, h), rng.next() * 2.0 - 1.0, 1.0)
+            })
+            .collect();
+        let area = (p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[2].x - p[0].x) * (p[1].y - p[0].y);
+        let tri = if area < 0.0 { [0u32, 1, 2] } else { [0, 2, 1] }; // clockwise in NDC: a back face
+        let setups = setups_of(&p, &[tri], target(w, h, Cull::None));
+        let ids = ids_of(&setups);
+        let Some(&id) = ids.first() else { continue };
+        let Some(&Back { z: floor, .. }) = setups.back(id) else { continue };
+        let mut vis = Visibility::new();
+        rasterize_tile(&mut vis, (&setups, &[tri]), [&ids[..]], 0, 0, w as i32, h as i32, by_id, NO_PAINT);
+        let depths = (0..TILE * TILE).filter(|&at| vis.label(at) == id).map(|at| vis.depth[at]);
+        let least = depths.fold(f32::INFINITY, f32::min);
+        if least.is_finite() {
+            drawn += 1;
+            assert!(least >= floor, "triangle {i}: depth {least:e} under the floor {floor:e}");
+            let nearest_vertex = p.iter().map(|v| v.z * 0.5 + 0.5).fold(f32::INFINITY, f32::min);
+            below += usize::from(least < nearest_vertex);
+        }
+    }
+    assert!(drawn > 2000 && below > 10, "{below} of {drawn} drawn below their nearest vertex");
+}
