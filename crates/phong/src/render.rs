@@ -272,15 +272,17 @@ impl<'a> FrameInputs<'a> {
     }
 }
 
-/// What setup needs of the options: the image size, the culling, and whether the fragment
-/// stage will want perspective-correct barycentrics (Gouraud and Phong do, flat does not).
+/// What setup needs of the options: the image size, the culling, whether the fragment
+/// stage will want perspective-correct barycentrics (Gouraud and Phong do, flat does not),
+/// and which side leads (clockwise faces only if asked and nothing is culled: with culling,
+/// the side left is drawn anyway).
 pub(crate) fn target(options: &RenderOptions, clockwise_first: bool) -> Target {
     Target {
         width: options.width,
         height: options.height,
         cull: options.cull,
         barycentrics: options.shading != ShadingModel::Flat,
-        clockwise_first,
+        clockwise_first: clockwise_first && options.cull == Cull::None,
     }
 }
 
@@ -289,7 +291,7 @@ pub(crate) fn target(options: &RenderOptions, clockwise_first: bool) -> Target {
 pub(crate) fn eager(target: &Target) -> Eager {
     match target.cull {
         Cull::Front => Eager::Every,
-        Cull::None if target.clockwise_first => Eager::Clockwise,
+        _ if target.clockwise_first => Eager::Clockwise,
         _ => Eager::CounterClockwise,
     }
 }

@@ -464,7 +464,6 @@ fn rasterize<'a, const PAINT: bool>(
         vis.color.resize(TILE * TILE + SLACK, 0);
     }
     let [x0, y0, ..] = tile;
-    let mut drawn = false;
     for &id in lists.into_iter().flatten() {
         let slot = vis.labels.len() as u32;
         if let Some(b) = setups.back(id) {
@@ -481,7 +480,6 @@ fn rasterize<'a, const PAINT: bool>(
             vis.backs.push((slot, id, block));
         } else {
             vis.labels.push(label(id, s));
-            drawn = true;
             vis.drawn[0] += 1;
             draw::<false, PAINT, true>(vis, (s, slot, &planes(id, s, None)), block, x0, y0);
         }
@@ -489,7 +487,7 @@ fn rasterize<'a, const PAINT: bool>(
     let backs = std::mem::take(&mut vis.backs);
     // With nothing drawn yet, the back faces in draw order are the whole tile: no blocks to
     // check, no ties to break.
-    let farthest = (drawn && !backs.is_empty()).then(|| block_max(&vis.depth));
+    let farthest = (vis.drawn[0] > 0 && !backs.is_empty()).then(|| block_max(&vis.depth));
     // Behind everything drawn wherever it could be: the least depth it could write, against
     // the farthest of the blocks it touches.
     let farthest = farthest.as_ref();

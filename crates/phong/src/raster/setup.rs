@@ -243,7 +243,8 @@ pub(crate) struct Target {
     pub height: u32,
     pub cull: Cull,
     pub barycentrics: bool,
-    /// Whether clockwise faces lead ([`Setup::front`]; only without culling). The image is
+    /// Whether clockwise faces lead ([`Setup::front`]; set only without culling, see
+    /// `render::target`). The image is
     /// the same either way; the frame is faster when the leading side is the one that shows
     /// (see `Renderer`), which for a mesh wound inside out, or seen from inside, is the
     /// clockwise one.
@@ -492,7 +493,7 @@ fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target, defer: bo
         Cull::Front if ccw => return None,
         _ => {}
     }
-    let front = ccw != (clockwise_first && cull == Cull::None);
+    let front = ccw != clockwise_first;
     if defer && !front {
         let bounds = [x0 as i32, y0 as i32, x1 as i32, y1 as i32];
         let x = x0v.max(x1v).max(x2v) - x0v.min(x1v).min(x2v);

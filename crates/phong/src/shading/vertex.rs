@@ -97,14 +97,9 @@ impl Transformed {
         let mut at = [0usize; 8];
         let (mut n, mut object) = (0, 0);
         let flush = |group: &mut [[u32; 3]; 8], at: &[usize; 8], n: usize, o: usize, labels: &mut [u32]| {
-            let first = group[0];
-            group[n..].fill(first);
             let lighting = Lighting { light, material: &objects[o].material, lit: &self.lit[o], specular, encoding };
             let (view, nm) = &self.views[o];
-            let c = light_x8(objects[o].mesh, group, view, nm, &lighting);
-            for k in 0..n {
-                labels[at[k]] = c[k];
-            }
+            light_group(objects[o].mesh, (group, at, n), view, nm, &lighting, labels);
         };
         for i in 0..labels.len() {
             if labels[i] & LATE == 0 {
@@ -390,23 +385,33 @@ fn light_faces(
             (group[n], at[n]) = (*t, i);
             n += 1;
             if n == 8 {
-                let c = light_x8(mesh, &group, view, nm, lighting);
-                for k in 0..8 {
-                    out[at[k]] = c[k];
-                }
+                light_group(mesh, (&mut group, &at, n), view, nm, lighting, out);
                 n = 0;
             }
         }
         if n > 0 {
-            // The last group's empty lanes repeat its first face.
-            let first = group[0];
-            group[n..].fill(first);
-            let c = light_x8(mesh, &group, view, nm, lighting);
-            for k in 0..n {
-                out[at[k]] = c[k];
-            }
+            light_group(mesh, (&mut group, &at, n), view, nm, lighting, out);
         }
     });
+}
+
+/// Lights the first `n` faces of `group` (of `mesh`) and writes their packed colours to
+/// `out` at `at`; the group's empty lanes repeat its first face.
+#[inline]
+fn light_group(
+    mesh: &Mesh,
+    (group, at, n): (&mut [[u32; 3]; 8], &[usize; 8], usize),
+    view: &Mat4,
+    nm: &Mat3,
+    lighting: &Lighting<'_>,
+    out: &mut [u32],
+) {
+    let first = group[0];
+    group[n..].fill(first);
+    let c = light_x8(mesh, group, view, nm, lighting);
+    for k in 0..n {
+        out[at[k]] = c[k];
+    }
 }
 
 /// Whether the triangle `t` is surely clockwise (or with `clockwise` false, surely
