@@ -12,6 +12,7 @@ pub mod camera;
 pub mod color;
 pub mod error;
 pub mod figure;
+pub mod input;
 pub mod light;
 pub mod material;
 pub mod mesh;

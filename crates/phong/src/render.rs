@@ -135,6 +135,10 @@ pub struct FrameStats {
     pub tiles: std::time::Duration,
     /// Triangles that reached the rasteriser (after clipping, culling and empty ones).
     pub triangles_set_up: usize,
+    /// Triangles drawn into a tile, counted once per tile: 0 when nothing of the scene can
+    /// show (a degenerate mesh, or one outside the view), so that a caller can say so rather
+    /// than hand over a blank image in silence.
+    pub drawn: usize,
 }
 
 impl Renderer {
@@ -338,47 +342,75 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     let triangles = transformed.triangles(&objects);
     setup_triangles(&transformed.clip, triangles, target, setups_out);
     let setup_done = std::time::Instant::now();
-    bins_out.fill(setups_out, width, height);
-    let bin_done = std::time::Instant::now();
-    let (setups, bins) = (&*setups_out, &*bins_out);
-
-    let background = options.encoding.encode(scene.background);
-    let shader = shader(transformed, (&objects, &light), triangles, setups, options, background);
-    let (label, paint) = (shader.label(), shader.paint());
+    let passes = Bins::passes(setups_out, height).ok_or_else(|| {
+        Error::invalid(
+            "scene",
+            format!(
+                "{} triangles at {width}x{height} touch over {} tile entries in one row of tiles; render it smaller",
+                setups_out.len(),
+                crate::raster::PASS_ENTRIES
+            ),
+        )
+    })?;
     let (w, h) = (width as usize, height as usize);
     // Each tile shades or fills all its pixels.
     let mut data = reuse_buffer(image, w * h * 3);
-    // One band of tiles per task, a contiguous slice of the image; within a band each tile
-    // is a task too (rayon steals), so a few heavy tiles do not hold a whole band back. Tiles
-    // shade straight into the image, through their rows' slices of the band (a tile-sized
-    // buffer and its copy cost 5% of the 1080p flat sphere).
-    let background = shader.background_image_row(w);
+    let background = options.encoding.encode(scene.background);
     let drawn = [AtomicUsize::new(0), AtomicUsize::new(0)];
-    data.par_chunks_mut(TILE * w * 3).enumerate().for_each(|(ty, band)| {
-        let first = ty * bins.tiles_x;
-        // Tiles nothing touches get no clearing, rasterising or shading (at 1080p most tiles
-        // of a centred mesh are empty): their runs are filled with the background first, a
-        // row of each run at once.
-        let empty: Vec<bool> = (first..first + bins.tiles_x).map(|t| bins.is_empty(t)).collect();
-        if fill_empty_runs(band, w, &background, &empty) {
-            return;
-        }
-        let (y0, rows) = (ty * TILE, band.len() / (w * 3));
-        tile_rows(band, w, bins.tiles_x).par_chunks_mut(rows).enumerate().for_each(|(tx, rows)| {
-            if empty[tx] {
+    let mut bin_time = Duration::ZERO;
+    for rows in passes {
+        let bin_start = Instant::now();
+        bins_out.fill_rows(setups_out, width, h.div_ceil(TILE), rows.clone());
+        bin_time += bin_start.elapsed();
+        let (setups, bins) = (&*setups_out, &*bins_out);
+        let shader = shader(transformed, (&objects, &light), triangles, setups, options, background);
+        let (label, paint) = (shader.label(), shader.paint());
+        // One band of tiles per task, a contiguous slice of the image; within a band each
+        // tile is a task too (rayon steals), so a few heavy tiles do not hold a whole band
+        // back. Tiles shade straight into the image, through their rows' slices of the band
+        // (a tile-sized buffer and its copy cost 5% of the 1080p flat sphere).
+        let background = shader.background_image_row(w);
+        let band_bytes = TILE * w * 3;
+        let part = &mut data[rows.start * band_bytes..(rows.end * band_bytes).min(w * h * 3)];
+        part.par_chunks_mut(band_bytes).enumerate().for_each(|(ty, band)| {
+            let ty = rows.start + ty;
+            let first = ty * bins.tiles_x;
+            // Tiles nothing touches get no clearing, rasterising or shading (at 1080p most
+            // tiles of a centred mesh are empty): their runs are filled with the background
+            // first, a row of each run at once.
+            let empty: Vec<bool> = (first..first + bins.tiles_x).map(|t| bins.is_empty(t)).collect();
+            if fill_empty_runs(band, w, &background, &empty) {
                 return;
             }
-            let t = first + tx;
-            TILE_BUFFERS.with_borrow_mut(|(vis, batch)| {
-                let (x0, tw, th) = ((tx * TILE) as i32, rows[0].len() as i32 / 3, rows.len() as i32);
-                rasterize_tile(vis, (setups, triangles), bins.lists(t), x0, y0 as i32, tw, th, &label, paint.as_ref());
-                shader.shade_tile(vis, batch, x0, y0 as i32, rows);
-                for (all, tile) in drawn.iter().zip(vis.drawn) {
-                    all.fetch_add(tile as usize, Ordering::Relaxed);
+            let (y0, rows) = (ty * TILE, band.len() / (w * 3));
+            tile_rows(band, w, bins.tiles_x).par_chunks_mut(rows).enumerate().for_each(|(tx, rows)| {
+                if empty[tx] {
+                    return;
                 }
+                let t = first + tx;
+                TILE_BUFFERS.with_borrow_mut(|(vis, batch)| {
+                    let (x0, tw, th) = ((tx * TILE) as i32, rows[0].len() as i32 / 3, rows.len() as i32);
+                    rasterize_tile(
+                        vis,
+                        (setups, triangles),
+                        bins.lists(t),
+                        x0,
+                        y0 as i32,
+                        tw,
+                        th,
+                        &label,
+                        paint.as_ref(),
+                    );
+                    shader.shade_tile(vis, batch, x0, y0 as i32, rows);
+                    for (all, tile) in drawn.iter().zip(vis.drawn) {
+                        all.fetch_add(tile as usize, Ordering::Relaxed);
+                    }
+                });
             });
         });
-    });
+    }
+    let bin_done = setup_done + bin_time;
+    let setups = &*setups_out;
     // The next frame leads with the other side if this one's showed (the image is the same
     // either way). Back faces are set up in part, drawn after the front ones and mostly
     // skipped: right for a closed mesh seen from outside, but on one wound inside out, or
@@ -399,6 +431,7 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
         bin: bin_done - setup_done,
         tiles: bin_done.elapsed(),
         triangles_set_up: setups.len(),
+        drawn: first + second,
     };
     *image = Image { width, height, data };
     Ok(())

@@ -113,5 +113,5 @@ fn the_triangle_guard_refuses_big_files_before_reading_them() {
     std::fs::write(&path, binary_stl(100, &[TRI; 100])).unwrap();
     let options = LoadOptions { max_triangles: Some(99), ..LoadOptions::default() };
     let e = Mesh::load_file(&path, &options).unwrap_err().to_string();
-    assert!(e.contains("100 triangles, over the limit of 99"), "{e}");
+    assert!(e.contains("100 triangles, over the triangle budget of 99"), "{e}");
 }

@@ -1,135 +1,592 @@
 //! glTF 2.0, `.gltf` (JSON, with buffers in data URIs or files beside it) and `.glb`
-//! (binary), read by the `gltf` crate: every triangle primitive of every mesh in the default
+//! (binary): every triangle primitive (lists, strips and fans) of every mesh in the default
 //! scene, placed by its nodes' transforms, in one mesh. Primitives without normals get
 //! crease-angle normals; lines and points are skipped with a warning; materials and textures
 //! are not read (phong's materials are the lecture's).
+//!
+//! The JSON is read with serde_json into the few fields phong uses, and every accessor is
+//! read here, each offset, stride, count and type checked against its buffer before a byte
+//! is touched: a file is an error or a mesh, never a panic (the `gltf` crate's reader
+//! asserted on a stride shorter than its element) nor a silently short one.
 
 use super::{crease_normals, LoadOptions, Mesh};
 use crate::error::{Error, Result};
 use base64::Engine;
-use glam::{Mat3, Mat4, Vec3};
+use glam::{Mat3, Mat4, Quat, Vec3};
+use serde::Deserialize;
+use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
-/// Whether `bytes` are glTF: the GLB magic, or JSON with an `asset` object.
+/// Whether `bytes` are glTF: the GLB magic, or a JSON object (whatever order its keys come
+/// in; no other format phong reads starts with `{`).
 pub(crate) fn is_gltf(bytes: &[u8]) -> bool {
-    bytes.starts_with(b"glTF") || {
-        let head = String::from_utf8_lossy(&bytes[..bytes.len().min(4096)]);
-        head.trim_start().starts_with('{') && head.contains("\"asset\"")
+    let text = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
+    bytes.starts_with(b"glTF") || text.trim_ascii_start().starts_with(b"{")
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct Root {
+    asset: Option<Asset>,
+    scene: Option<usize>,
+    #[serde(default)]
+    scenes: Vec<SceneJson>,
+    #[serde(default)]
+    nodes: Vec<Node>,
+    #[serde(default)]
+    meshes: Vec<MeshJson>,
+    #[serde(default)]
+    accessors: Vec<Accessor>,
+    #[serde(default)]
+    buffer_views: Vec<BufferView>,
+    #[serde(default)]
+    buffers: Vec<Buffer>,
+    #[serde(default)]
+    extensions_used: Vec<String>,
+    #[serde(default)]
+    extensions_required: Vec<String>,
+}
+
+#[derive(Deserialize)]
+struct Asset {
+    version: String,
+}
+
+#[derive(Deserialize)]
+struct SceneJson {
+    #[serde(default)]
+    nodes: Vec<usize>,
+}
+
+#[derive(Deserialize)]
+struct Node {
+    #[serde(default)]
+    children: Vec<usize>,
+    mesh: Option<usize>,
+    matrix: Option<[f32; 16]>,
+    translation: Option<[f32; 3]>,
+    rotation: Option<[f32; 4]>,
+    scale: Option<[f32; 3]>,
+}
+
+#[derive(Deserialize)]
+struct MeshJson {
+    #[serde(default)]
+    primitives: Vec<Primitive>,
+}
+
+#[derive(Deserialize)]
+struct Primitive {
+    #[serde(default)]
+    attributes: BTreeMap<String, usize>,
+    indices: Option<usize>,
+    mode: Option<u32>,
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct Accessor {
+    buffer_view: Option<usize>,
+    #[serde(default)]
+    byte_offset: u64,
+    component_type: u32,
+    #[serde(default)]
+    normalized: bool,
+    count: u64,
+    #[serde(rename = "type")]
+    kind: String,
+    sparse: Option<Sparse>,
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct Sparse {
+    count: u64,
+    indices: SparseIndices,
+    values: SparseValues,
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct SparseIndices {
+    buffer_view: usize,
+    #[serde(default)]
+    byte_offset: u64,
+    component_type: u32,
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct SparseValues {
+    buffer_view: usize,
+    #[serde(default)]
+    byte_offset: u64,
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct BufferView {
+    buffer: usize,
+    #[serde(default)]
+    byte_offset: u64,
+    byte_length: u64,
+    byte_stride: Option<u64>,
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct Buffer {
+    uri: Option<String>,
+    byte_length: u64,
+}
+
+/// A GLB container's JSON and BIN chunks.
+fn split_glb(bytes: &[u8]) -> std::result::Result<(&[u8], Option<&[u8]>), String> {
+    let word =
+        |at: usize| -> Option<u32> { bytes.get(at..at + 4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]])) };
+    let version = word(4).ok_or("a GLB header shorter than 12 bytes")?;
+    if version != 2 {
+        return Err(format!("GLB version {version}; phong reads glTF 2.0"));
     }
+    let total = word(8).ok_or("a GLB header shorter than 12 bytes")? as usize;
+    if total > bytes.len() {
+        return Err(format!("the GLB header says {total} bytes; the file has {}", bytes.len()));
+    }
+    let chunk = |at: usize| -> std::result::Result<Option<(u32, &[u8])>, String> {
+        if at >= total {
+            return Ok(None);
+        }
+        let (len, kind) =
+            (word(at).ok_or("a cut GLB chunk header")? as usize, word(at + 4).ok_or("a cut GLB chunk header")?);
+        let data = bytes.get(at + 8..(at + 8).saturating_add(len)).filter(|_| at + 8 + len <= total);
+        let data = data.ok_or_else(|| format!("a GLB chunk of {len} bytes runs past the file's {total}"))?;
+        Ok(Some((kind, data)))
+    };
+    let (kind, json) = chunk(12)?.ok_or("a GLB file with no JSON chunk")?;
+    if kind != 0x4E4F_534A {
+        return Err("a GLB file whose first chunk is not JSON".into());
+    }
+    let next = 12 + 8 + json.len().next_multiple_of(4);
+    let bin = match chunk(next.min(usize::MAX - 16))? {
+        Some((0x004E_4942, bin)) => Some(bin),
+        _ => None,
+    };
+    Ok((json, bin))
+}
+
+/// What a primitive's accessors hold, read once and shared by every node that instances it.
+struct PrimitiveData {
+    positions: Vec<Vec3>,
+    normals: Option<Vec<Vec3>>,
+    triangles: Vec<[u32; 3]>,
+}
+
+/// The parsed file with its buffers' bytes, for reading accessors.
+struct File<'a> {
+    root: Root,
+    buffers: Vec<std::borrow::Cow<'a, [u8]>>,
+    quantized: bool,
+    /// The most elements an accessor may have (three per triangle of the budget).
+    max_elements: u64,
+}
+
+const FLOAT: u32 = 5126;
+
+fn component_size(component_type: u32) -> Option<u64> {
+    match component_type {
+        5120 | 5121 => Some(1),
+        5122 | 5123 => Some(2),
+        5125 | FLOAT => Some(4),
+        _ => None,
+    }
+}
+
+fn component_name(component_type: u32) -> String {
+    match component_type {
+        5120 => "byte".into(),
+        5121 => "unsigned byte".into(),
+        5122 => "short".into(),
+        5123 => "unsigned short".into(),
+        5125 => "unsigned int".into(),
+        FLOAT => "float".into(),
+        other => format!("component type {other}"),
+    }
+}
+
+/// Component `c` of `bytes` (little endian) as `f32`, normalised to [-1, 1] or [0, 1] if asked.
+fn component(bytes: &[u8], component_type: u32, normalized: bool) -> f32 {
+    let b = |i: usize| bytes[i];
+    match (component_type, normalized) {
+        (5120, false) => f32::from(b(0) as i8),
+        (5120, true) => (f32::from(b(0) as i8) / 127.0).max(-1.0),
+        (5121, false) => f32::from(b(0)),
+        (5121, true) => f32::from(b(0)) / 255.0,
+        (5122, false) => f32::from(i16::from_le_bytes([b(0), b(1)])),
+        (5122, true) => (f32::from(i16::from_le_bytes([b(0), b(1)])) / 32767.0).max(-1.0),
+        (5123, false) => f32::from(u16::from_le_bytes([b(0), b(1)])),
+        (5123, true) => f32::from(u16::from_le_bytes([b(0), b(1)])) / 65535.0,
+        (5125, _) => u32::from_le_bytes([b(0), b(1), b(2), b(3)]) as f32,
+        _ => f32::from_le_bytes([b(0), b(1), b(2), b(3)]),
+    }
+}
+
+impl File<'_> {
+    /// The bytes of buffer view `v` holding `count` elements of `elem` bytes from `offset`,
+    /// and their stride, every bound checked.
+    fn view(
+        &self,
+        v: usize,
+        offset: u64,
+        count: u64,
+        elem: u64,
+        what: &str,
+    ) -> std::result::Result<(&[u8], u64), String> {
+        let view = self.root.buffer_views.get(v).ok_or_else(|| format!("{what}: buffer view {v} does not exist"))?;
+        let buffer =
+            self.buffers.get(view.buffer).ok_or_else(|| format!("{what}: buffer {} does not exist", view.buffer))?;
+        let stride = match view.byte_stride {
+            None => elem,
+            Some(s) if s >= elem && (4..=252).contains(&s) => s,
+            Some(s) => {
+                return Err(format!("{what}: a byteStride of {s} for {elem}-byte elements (it must be {elem} to 252)"))
+            }
+        };
+        let end = view.byte_offset.checked_add(view.byte_length);
+        let slice = end
+            .filter(|&e| e <= buffer.len() as u64)
+            .map(|e| &buffer[view.byte_offset as usize..e as usize])
+            .ok_or_else(|| format!("{what}: buffer view {v} runs past its buffer's {} bytes", buffer.len()))?;
+        let need = count.checked_sub(1).map_or(Some(0), |n| n.checked_mul(stride).and_then(|x| x.checked_add(elem)));
+        let fits = need.and_then(|n| n.checked_add(offset)).is_some_and(|n| n <= slice.len() as u64);
+        if !fits {
+            return Err(format!(
+                "{what}: {count} elements of {elem} bytes from byte {offset} run past buffer view {v}'s {} bytes",
+                slice.len()
+            ));
+        }
+        Ok((&slice[offset as usize..], stride))
+    }
+
+    /// Accessor `a` as `width` floats an element; `allowed` says which component types.
+    fn floats(
+        &self,
+        a: usize,
+        width: usize,
+        what: &str,
+        allowed: &dyn Fn(u32, bool) -> bool,
+    ) -> std::result::Result<Vec<f32>, String> {
+        let acc = self.root.accessors.get(a).ok_or_else(|| format!("{what}: accessor {a} does not exist"))?;
+        let kind = match width {
+            1 => "SCALAR",
+            _ => "VEC3",
+        };
+        if acc.kind != kind {
+            return Err(format!("{what}: accessor {a} is {}, not {kind}", crate::error::quoted(&acc.kind)));
+        }
+        if !allowed(acc.component_type, acc.normalized) {
+            return Err(format!(
+                "{what}: accessor {a} holds {}{} numbers, which glTF does not allow here",
+                if acc.normalized { "normalized " } else { "" },
+                component_name(acc.component_type)
+            ));
+        }
+        let size = component_size(acc.component_type)
+            .ok_or_else(|| format!("{what}: accessor {a} has an unknown component type"))?;
+        let elem = size * width as u64;
+        // Checked before allocating: an accessor with no buffer view (zeros) costs the file
+        // nothing, so its count is bounded by what the triangle budget can use.
+        if acc.count > self.max_elements {
+            return Err(format!(
+                "{what}: accessor {a} has {} elements, more than the triangle budget can use (raise it with --max-triangles)",
+                acc.count
+            ));
+        }
+        let dense = acc.buffer_view.map(|v| self.view(v, acc.byte_offset, acc.count, elem, what)).transpose()?;
+        let mut out = vec![0f32; acc.count as usize * width];
+        if let Some((bytes, stride)) = dense {
+            for (i, e) in out.chunks_exact_mut(width).enumerate() {
+                let at = i * stride as usize;
+                for (k, x) in e.iter_mut().enumerate() {
+                    *x = component(&bytes[at + k * size as usize..], acc.component_type, acc.normalized);
+                }
+            }
+        }
+        if let Some(sparse) = &acc.sparse {
+            let ct = sparse.indices.component_type;
+            let isize = match ct {
+                5121 | 5123 | 5125 => component_size(ct).unwrap_or(4),
+                _ => return Err(format!("{what}: accessor {a}'s sparse indices are not unsigned integers")),
+            };
+            let view = |v: usize, offset: u64, size: u64| {
+                if self.root.buffer_views.get(v).is_some_and(|bv| bv.byte_stride.is_some()) {
+                    return Err(format!("{what}: a sparse buffer view with a byteStride"));
+                }
+                self.view(v, offset, sparse.count, size, what)
+            };
+            let (idx, _) = view(sparse.indices.buffer_view, sparse.indices.byte_offset, isize)?;
+            let (vals, _) = view(sparse.values.buffer_view, sparse.values.byte_offset, elem)?;
+            for j in 0..sparse.count as usize {
+                let i = component(&idx[j * isize as usize..], sparse.indices.component_type, false) as u64;
+                if i >= acc.count {
+                    return Err(format!("{what}: accessor {a}'s sparse index {i} is past its {} elements", acc.count));
+                }
+                for k in 0..width {
+                    out[i as usize * width + k] =
+                        component(&vals[j * elem as usize + k * size as usize..], acc.component_type, acc.normalized);
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// An index accessor: unsigned byte, short or int scalars, read exactly.
+    fn indices(&self, a: usize, what: &str) -> std::result::Result<Vec<u32>, String> {
+        let acc = self.root.accessors.get(a).ok_or_else(|| format!("{what}: accessor {a} does not exist"))?;
+        if acc.sparse.is_some() {
+            return Err(format!("{what}: sparse index accessors are not read"));
+        }
+        if acc.kind != "SCALAR" || ![5121, 5123, 5125].contains(&acc.component_type) {
+            return Err(format!(
+                "{what}: indices are {} {}, not unsigned byte, short or int scalars",
+                component_name(acc.component_type),
+                crate::error::quoted(&acc.kind)
+            ));
+        }
+        let size = component_size(acc.component_type).unwrap_or(4);
+        let Some(v) = acc.buffer_view else { return Err(format!("{what}: indices with no buffer view")) };
+        let (bytes, stride) = self.view(v, acc.byte_offset, acc.count, size, what)?;
+        Ok((0..acc.count as usize)
+            .map(|i| {
+                let b = &bytes[i * stride as usize..];
+                match size {
+                    1 => u32::from(b[0]),
+                    2 => u32::from(u16::from_le_bytes([b[0], b[1]])),
+                    _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+                }
+            })
+            .collect())
+    }
+
+    /// The triangles a primitive's accessors describe, before reading them: for budgets.
+    fn triangle_count(&self, prim: &Primitive) -> u64 {
+        let count = |a: Option<usize>| a.and_then(|a| self.root.accessors.get(a)).map_or(0, |a| a.count);
+        let n = match prim.indices {
+            Some(i) => count(Some(i)),
+            None => count(prim.attributes.get("POSITION").copied()),
+        };
+        match prim.mode.unwrap_or(4) {
+            4 => n / 3,
+            5 | 6 => n.saturating_sub(2),
+            _ => 0,
+        }
+    }
+
+    fn primitive(&self, m: usize, p: usize) -> std::result::Result<PrimitiveData, String> {
+        let prim = &self.root.meshes[m].primitives[p];
+        let what = format!("mesh {m} primitive {p}");
+        let quantized = self.quantized;
+        let position = prim.attributes.get("POSITION").ok_or_else(|| format!("{what}: no POSITION"))?;
+        let float_or_quantized =
+            |t: u32, normalized: bool| t == FLOAT && !normalized || quantized && t != 5125 && t != FLOAT;
+        let positions = self.floats(*position, 3, &format!("{what} POSITION"), &float_or_quantized)?;
+        let positions: Vec<Vec3> = positions.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
+        let normals = match prim.attributes.get("NORMAL") {
+            None => None,
+            Some(&a) => {
+                let normal_type = |t: u32, normalized: bool| {
+                    t == FLOAT && !normalized || quantized && normalized && (t == 5120 || t == 5122)
+                };
+                let n = self.floats(a, 3, &format!("{what} NORMAL"), &normal_type)?;
+                if n.len() != 3 * positions.len() {
+                    return Err(format!("{what}: {} normals for {} positions", n.len() / 3, positions.len()));
+                }
+                Some(n.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect())
+            }
+        };
+        let count = positions.len() as u32;
+        let flat: Vec<u32> = match prim.indices {
+            Some(a) => self.indices(a, &format!("{what} indices"))?,
+            None => (0..count).collect(),
+        };
+        if let Some(&i) = flat.iter().find(|&&i| i >= count) {
+            return Err(format!("{what}: index {i} past its {count} vertices"));
+        }
+        let triangles = match prim.mode.unwrap_or(4) {
+            4 => flat.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
+            // glTF 2.0, section 3.7.2.1: strip triangle i is (i, i+1+i%2, i+2-i%2); fan
+            // triangle i is (i+1, i+2, 0).
+            5 => {
+                (0..flat.len().saturating_sub(2)).map(|i| [flat[i], flat[i + 1 + i % 2], flat[i + 2 - i % 2]]).collect()
+            }
+            _ => (0..flat.len().saturating_sub(2)).map(|i| [flat[i + 1], flat[i + 2], flat[0]]).collect(),
+        };
+        Ok(PrimitiveData { positions, normals, triangles })
+    }
+}
+
+/// The glTF extensions phong reads files with (none changes what it draws, or it reads them).
+const UNDERSTOOD: &[&str] = &["KHR_mesh_quantization", "KHR_materials_emissive_strength", "KHR_texture_transform"];
+
+fn node_matrix(node: &Node) -> Mat4 {
+    if let Some(m) = node.matrix {
+        return Mat4::from_cols_array(&m);
+    }
+    let t = node.translation.map_or(Vec3::ZERO, Vec3::from);
+    let r = node.rotation.map_or(Quat::IDENTITY, |q| Quat::from_array(q).normalize());
+    let s = node.scale.map_or(Vec3::ONE, Vec3::from);
+    Mat4::from_scale_rotation_translation(s, if r.is_finite() { r } else { Quat::IDENTITY }, t)
 }
 
 pub(crate) fn parse_gltf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Mesh> {
     let bad = |message: String| Error::Mesh { path: path.to_owned(), line: None, message };
-    let unchecked =
-        gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| bad(format!("not a readable glTF file: {e}")))?;
-    // gltf-json 1.4's validation indexes the accessors with POSITION's index before checking
-    // it (a panic on a file whose POSITION names a missing accessor): check that first.
-    let root = unchecked.document.as_json();
-    for (m, mesh) in root.meshes.iter().enumerate() {
-        for prim in &mesh.primitives {
-            if let Some(i) = prim.attributes.values().map(|a| a.value()).find(|&i| i >= root.accessors.len()) {
-                return Err(bad(format!("not a readable glTF file: mesh {m} uses accessor {i}, which does not exist")));
-            }
-        }
+    let (json, bin) = if bytes.starts_with(b"glTF") {
+        split_glb(bytes).map_err(|m| bad(format!("not a readable glTF binary (GLB) file: {m}")))?
+    } else {
+        (bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes), None)
+    };
+    let root: Root = serde_json::from_slice(json).map_err(|e| bad(format!("not a readable glTF file: {e}")))?;
+    let Some(asset) = &root.asset else {
+        return Err(bad("JSON without glTF's \"asset\": not a glTF file".into()));
+    };
+    if !asset.version.starts_with("2.") {
+        return Err(bad(format!("glTF version {}; phong reads 2.0", crate::error::quoted(&asset.version))));
     }
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| bad(format!("not a readable glTF file: {e}")))?;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    // Every buffer's bytes, checked against its declared length.
-    let mut buffers: Vec<Vec<u8>> = Vec::new();
-    for buffer in gltf.document.buffers() {
-        let data = match buffer.source() {
-            gltf::buffer::Source::Bin => {
-                gltf.blob.clone().ok_or_else(|| bad("a buffer refers to a GLB chunk the file lacks".into()))?
+    if let Some(e) = root.extensions_required.iter().find(|e| !UNDERSTOOD.contains(&e.as_str())) {
+        return Err(bad(format!(
+            "the file requires the extension {}, which phong does not read",
+            crate::error::quoted(e)
+        )));
+    }
+    let quantized = root.extensions_used.iter().any(|e| e == "KHR_mesh_quantization");
+    // Every buffer's bytes, checked against its declared length; external ones read only
+    // inside the model's folder, up to their declared length, and all of them together
+    // within the file budget.
+    let mut buffers = Vec::with_capacity(root.buffers.len());
+    let mut external = 0u64;
+    for (i, buffer) in root.buffers.iter().enumerate() {
+        let data: std::borrow::Cow<'_, [u8]> = match &buffer.uri {
+            None => bin
+                .map(std::borrow::Cow::Borrowed)
+                .ok_or_else(|| bad(format!("buffer {i} refers to a GLB chunk the file lacks")))?,
+            Some(uri) if uri.starts_with("data:") => {
+                let b64 = uri
+                    .split_once(";base64,")
+                    .map(|(_, d)| d)
+                    .ok_or_else(|| bad(format!("buffer {i}: a data URI that is not base64")))?;
+                let decoded = base64::engine::general_purpose::STANDARD
+                    .decode(b64)
+                    .map_err(|e| bad(format!("buffer {i}: a data URI: {e}")))?;
+                std::borrow::Cow::Owned(decoded)
             }
-            gltf::buffer::Source::Uri(uri) => {
-                if let Some(rest) = uri.strip_prefix("data:") {
-                    let b64 = rest
-                        .split_once(";base64,")
-                        .map(|(_, d)| d)
-                        .ok_or_else(|| bad("a data URI that is not base64".into()))?;
-                    base64::engine::general_purpose::STANDARD
-                        .decode(b64)
-                        .map_err(|e| bad(format!("a data URI: {e}")))?
-                } else {
-                    let file = dir.join(uri);
-                    std::fs::read(&file).map_err(|e| Error::io(file, e))?
+            Some(uri) => {
+                let file = crate::input::resolve_reference(path, uri, true, options.references)
+                    .map_err(|m| bad(format!("buffer {i}: {m}")))?;
+                external = external.saturating_add(buffer.byte_length);
+                let budget = options.max_file_bytes();
+                if external > budget {
+                    return Err(bad(format!("its buffers declare {external} bytes, over the file budget of {budget} (raise it with --max-file-size)")));
                 }
+                std::borrow::Cow::Owned(crate::input::read_prefix(&file, buffer.byte_length, budget)?)
             }
         };
-        if data.len() < buffer.length() {
+        if (data.len() as u64) < buffer.byte_length {
             return Err(bad(format!(
-                "buffer {} holds {} bytes, not the {} it declares",
-                buffer.index(),
+                "buffer {i} holds {} bytes, not the {} it declares",
                 data.len(),
-                buffer.length()
+                buffer.byte_length
             )));
         }
         buffers.push(data);
     }
-    let scene = gltf.document.default_scene().or_else(|| gltf.document.scenes().next());
-    let roots: Vec<gltf::Node<'_>> = match &scene {
-        Some(s) => s.nodes().collect(),
-        None => gltf.document.nodes().collect(),
+    let max_elements = options.max_triangles().saturating_mul(3).saturating_add(2);
+    let file = File { root, buffers, quantized, max_elements };
+    let root = &file.root;
+    let scene = root
+        .scene
+        .map(|s| root.scenes.get(s).ok_or_else(|| bad(format!("the default scene {s} does not exist"))))
+        .transpose()?;
+    let scene = scene.or_else(|| root.scenes.first());
+    let roots: Vec<usize> = match scene {
+        Some(s) => s.nodes.clone(),
+        None => (0..root.nodes.len()).collect(),
     };
     let mut out = Mesh { name: super::name_from_path(path), ..Mesh::default() };
-    let mut skipped = 0usize;
-    let mut stack: Vec<(gltf::Node<'_>, Mat4, usize)> = roots.into_iter().map(|n| (n, Mat4::IDENTITY, 0)).collect();
-    while let Some((node, parent, depth)) = stack.pop() {
+    let (max_triangles, max_instances) = (options.max_triangles(), options.max_instances());
+    let (mut skipped, mut visits, mut triangles) = (0usize, 0u64, 0u64);
+    let mut cache: HashMap<(usize, usize), PrimitiveData> = HashMap::new();
+    // (A file with meshes and no nodes at all shows each mesh once, untransformed.)
+    let loose = if root.nodes.is_empty() { 0..root.meshes.len() } else { 0..0 };
+    let loose: Vec<Node> = loose
+        .map(|m| Node {
+            children: Vec::new(),
+            mesh: Some(m),
+            matrix: None,
+            translation: None,
+            rotation: None,
+            scale: None,
+        })
+        .collect();
+    let mut stack: Vec<(usize, Mat4, usize)> = roots.into_iter().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+    stack.extend((0..loose.len()).map(|i| (usize::MAX - i, Mat4::IDENTITY, 0)));
+    while let Some((n, parent, depth)) = stack.pop() {
+        let node = match root.nodes.get(n) {
+            Some(node) => node,
+            None if n > usize::MAX - loose.len() => &loose[usize::MAX - n],
+            None => return Err(bad(format!("node {n} does not exist"))),
+        };
+        // A node graph that reuses nodes (40 levels of 2 children is 2^40 visits) is bounded
+        // by the instance budget, and a cycle by the depth.
+        visits += 1;
+        if visits > max_instances {
+            return Err(bad(format!(
+                "more than {max_instances} node instances, over the instance budget (raise it with --max-instances)"
+            )));
+        }
         if depth > 256 {
             return Err(bad("nodes nested over 256 deep (a cycle?)".into()));
         }
-        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        let world = parent * node_matrix(node);
         let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
-        if let Some(mesh) = node.mesh() {
-            for prim in mesh.primitives() {
-                if prim.mode() != gltf::mesh::Mode::Triangles {
+        if let Some(m) = node.mesh {
+            let mesh =
+                root.meshes.get(m).ok_or_else(|| bad(format!("node {n} uses mesh {m}, which does not exist")))?;
+            for (p, prim) in mesh.primitives.iter().enumerate() {
+                if !(4..=6).contains(&prim.mode.unwrap_or(4)) {
                     skipped += 1;
                     continue;
                 }
-                let reader = prim.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
-                let positions: Vec<Vec3> = reader
-                    .read_positions()
-                    .ok_or_else(|| bad(format!("mesh {}: positions missing or outside their buffer", mesh.index())))?
-                    .map(|p| world.transform_point3(Vec3::from(p)))
-                    .collect();
-                let count = positions.len() as u32;
-                let flat: Vec<u32> = match reader.read_indices() {
-                    Some(ix) => ix.into_u32().collect(),
-                    None => (0..count).collect(),
-                };
-                if let Some(&i) = flat.iter().find(|&&i| i >= count) {
-                    return Err(bad(format!("mesh {}: index {i} past its {count} vertices", mesh.index())));
+                triangles = triangles.saturating_add(file.triangle_count(prim));
+                if triangles > max_triangles {
+                    return Err(bad(format!("over {max_triangles} triangles after instancing, over the triangle budget (raise it with --max-triangles)")));
                 }
-                let tris: Vec<[u32; 3]> = flat.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
-                options.check_triangles(path, (out.triangles.len() + tris.len()) as u64)?;
-                let (positions, normals, tris) = match reader.read_normals() {
-                    Some(n) => {
-                        let n: Vec<Vec3> = n.map(|n| normal_matrix * Vec3::from(n)).collect();
-                        if n.len() != positions.len() {
-                            return Err(bad(format!(
-                                "mesh {}: {} normals for {} vertices",
-                                mesh.index(),
-                                n.len(),
-                                positions.len()
-                            )));
-                        }
-                        (positions, n, tris)
-                    }
-                    None => crease_normals(&positions, &tris, options.soup_crease_deg(), options.weighting),
+                if !cache.contains_key(&(m, p)) {
+                    cache.insert((m, p), file.primitive(m, p).map_err(|e| bad(format!("glTF {e}")))?);
+                }
+                let data = &cache[&(m, p)];
+                let positions: Vec<Vec3> = data.positions.iter().map(|&p| world.transform_point3(p)).collect();
+                let (positions, normals, tris) = match &data.normals {
+                    Some(n) => (positions, n.iter().map(|&n| normal_matrix * n).collect(), data.triangles.clone()),
+                    None => crease_normals(&positions, &data.triangles, options.soup_crease_deg(), options.weighting),
                 };
-                let base = out.positions.len() as u32;
+                let base = u32::try_from(out.positions.len()).map_err(|_| bad("over 4 billion vertices".into()))?;
                 out.positions.extend(positions);
                 out.normals.extend(normals);
                 out.triangles.extend(tris.iter().map(|t| t.map(|i| i + base)));
             }
         }
-        stack.extend(node.children().map(|c| (c, world, depth + 1)));
-    }
-    if skipped > 0 {
-        out.warnings.push(format!("{}: skipped {skipped} primitives that are not triangles", path.display()));
+        for &c in &node.children {
+            stack.push((c, world, depth + 1));
+        }
     }
     if out.triangles.is_empty() {
+        if skipped > 0 {
+            return Err(bad(format!("only points/lines ({skipped} primitives): nothing to shade")));
+        }
         return Err(Error::EmptyMesh { what: path.display().to_string() });
+    }
+    if skipped > 0 {
+        out.warnings
+            .push(format!("{}: skipped {skipped} primitives of points or lines", crate::error::shown_path(path)));
     }
     out.validate().map_err(|e| bad(e.to_string()))?;
     Ok(out)

@@ -52,7 +52,17 @@ const CHECK_CHUNK: usize = 1 << 14;
 /// The crease angle used for files without usable normals (STL, PLY without `nx ny nz`).
 pub const DEFAULT_CREASE_DEG: f32 = 30.0;
 
-/// How mesh files are read.
+/// The most triangles a file or scene may have, after instancing, unless raised: some 90
+/// bytes each to load and draw, so about 1 GB at the limit.
+pub const DEFAULT_MAX_TRIANGLES: u64 = 12_000_000;
+
+/// The most instances (glTF node visits, scene objects) a file may make unless raised.
+pub const DEFAULT_MAX_INSTANCES: u64 = 100_000;
+
+pub use crate::input::{References, DEFAULT_MAX_FILE_BYTES};
+
+/// How mesh files are read, and the budgets a file must keep to (checked before the memory
+/// is taken, so that a small file cannot demand a large amount).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LoadOptions {
     /// Crease angle in degrees for computed normals. `None`: 30 degrees for STL and PLY; for
@@ -60,8 +70,17 @@ pub struct LoadOptions {
     pub crease_deg: Option<f32>,
     /// How face normals are weighted at a vertex.
     pub weighting: NormalWeighting,
-    /// Refuse files with more triangles than this.
+    /// Refuse files (and scenes) with more triangles than this, after instancing. `None`:
+    /// [`DEFAULT_MAX_TRIANGLES`].
     pub max_triangles: Option<u64>,
+    /// Refuse files and scenes that make more instances than this. `None`:
+    /// [`DEFAULT_MAX_INSTANCES`].
+    pub max_instances: Option<u64>,
+    /// Refuse files (and a glTF file's buffers, together) of more bytes than this. `None`:
+    /// [`DEFAULT_MAX_FILE_BYTES`].
+    pub max_file_bytes: Option<u64>,
+    /// Where a model's references may lead.
+    pub references: References,
 }
 
 /// A mesh's name from its file: the file's stem.
@@ -75,15 +94,34 @@ impl LoadOptions {
         self.crease_deg.unwrap_or(DEFAULT_CREASE_DEG)
     }
 
+    /// The triangle budget.
+    #[must_use]
+    pub fn max_triangles(&self) -> u64 {
+        self.max_triangles.unwrap_or(DEFAULT_MAX_TRIANGLES)
+    }
+
+    /// The instance budget.
+    #[must_use]
+    pub fn max_instances(&self) -> u64 {
+        self.max_instances.unwrap_or(DEFAULT_MAX_INSTANCES)
+    }
+
+    /// The file budget, in bytes.
+    #[must_use]
+    pub fn max_file_bytes(&self) -> u64 {
+        self.max_file_bytes.unwrap_or(DEFAULT_MAX_FILE_BYTES)
+    }
+
     pub(crate) fn check_triangles(&self, path: &Path, n: u64) -> Result<()> {
-        match self.max_triangles {
-            Some(max) if n > max => Err(Error::Mesh {
+        let max = self.max_triangles();
+        if n > max {
+            return Err(Error::Mesh {
                 path: path.to_owned(),
                 line: None,
-                message: format!("{n} triangles, over the limit of {max} (--max-triangles)"),
-            }),
-            _ => Ok(()),
+                message: format!("{n} triangles, over the triangle budget of {max} (raise it with --max-triangles)"),
+            });
         }
+        Ok(())
     }
 }
 
@@ -140,12 +178,64 @@ impl Format {
             Self::Ply
         } else if gltf::is_gltf(bytes) {
             Self::Gltf
-        } else if stl::is_binary_stl(bytes) || stl::is_ascii_stl(bytes) || bytes[..bytes.len().min(1024)].contains(&0) {
+        } else if stl::is_binary_stl(bytes) || stl::is_ascii_stl(bytes) || looks_binary(bytes) {
             Self::Stl
         } else {
             Self::Obj
         }
     }
+}
+
+/// Whether the start of `bytes` is binary data rather than text with a stray byte: more than
+/// one byte in 16 is a NUL or another control character. (Binary data is taken for a binary
+/// STL, whose reader then says what is wrong with its header; an OBJ file with a NUL byte in
+/// it is text, and its reader names the line.)
+fn looks_binary(bytes: &[u8]) -> bool {
+    let head = &bytes[..bytes.len().min(1024)];
+    let odd = head.iter().filter(|&&b| b < 0x20 && !b"\t\n\r\x0c".contains(&b)).count();
+    odd * 16 > head.len()
+}
+
+/// What `bytes` are, when they are a known format that phong does not read: the rest of a
+/// message for the user ("a ZIP archive ..."). Checked before the readers, so that a ZIP is
+/// not called a binary STL with an absurd triangle count.
+#[must_use]
+pub fn unsupported_format(bytes: &[u8]) -> Option<&'static str> {
+    let magic: &[(&[u8], &str)] = &[
+        (b"PK\x03\x04", "a ZIP archive (3MF?), which phong does not read"),
+        (b"PK\x05\x06", "a ZIP archive (empty), which phong does not read"),
+        (b"\x1f\x8b", "gzip-compressed: decompress it first"),
+        (b"BZh", "bzip2-compressed: decompress it first"),
+        (b"\xfd7zXZ\x00", "xz-compressed: decompress it first"),
+        (b"\x28\xb5\x2f\xfd", "zstd-compressed: decompress it first"),
+        (b"7z\xbc\xaf\x27\x1c", "a 7-Zip archive, which phong does not read"),
+        (b"Rar!", "a RAR archive, which phong does not read"),
+        (b"Kaydara FBX Binary", "FBX, not supported (export OBJ, STL, PLY or glTF)"),
+        (b"\x89PNG", "a PNG image, not a mesh"),
+        (b"\xff\xd8\xff", "a JPEG image, not a mesh"),
+        (b"GIF8", "a GIF image, not a mesh"),
+        (b"%PDF", "a PDF document, not a mesh"),
+        (b"#VRML", "VRML, not supported (export OBJ, STL, PLY or glTF)"),
+        (b"ISO-10303-21", "STEP (a CAD exchange file), not supported: export STL, OBJ or glTF from the CAD tool"),
+        (b"\x7fELF", "an executable, not a mesh"),
+    ];
+    if let Some((_, what)) = magic.iter().find(|(m, _)| bytes.starts_with(m)) {
+        return Some(what);
+    }
+    let head = String::from_utf8_lossy(&bytes[..bytes.len().min(4096)]);
+    let text = head.trim_start_matches('\u{feff}').trim_start();
+    if text.starts_with('<') {
+        return Some(if head.contains("<COLLADA") {
+            "COLLADA XML, not supported (export OBJ, STL, PLY or glTF)"
+        } else if head.contains("<X3D") {
+            "X3D XML, not supported (export OBJ, STL, PLY or glTF)"
+        } else if head.contains("<model") && head.contains("3mf") {
+            "a 3MF model part, which phong does not read"
+        } else {
+            "XML, which is not a mesh format phong reads"
+        });
+    }
+    None
 }
 
 impl Mesh {
@@ -189,15 +279,10 @@ impl Mesh {
     /// # Errors
     /// As [`Mesh::load_file`].
     pub fn load_file_with_up(path: &Path, options: &LoadOptions) -> Result<(Self, Up)> {
-        let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
-        if meta.is_dir() {
-            return Err(Error::io(path, std::io::Error::other("is a directory, not a mesh file")));
+        let bytes = crate::input::read_file(path, options.max_file_bytes())?;
+        if let Some(what) = unsupported_format(&bytes) {
+            return Err(Error::Mesh { path: path.to_owned(), line: None, message: what.to_owned() });
         }
-        if !meta.is_file() {
-            // A device or a pipe: /dev/zero would be read forever.
-            return Err(Error::io(path, std::io::Error::other("is not a regular file")));
-        }
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
         let format = Format::sniff(&bytes);
         Ok((Self::from_bytes_as(format, &bytes, path, options)?, format.up(&bytes)))
     }
@@ -208,6 +293,9 @@ impl Mesh {
     /// # Errors
     /// As [`Mesh::load_file`].
     pub fn from_bytes(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Self> {
+        if let Some(what) = unsupported_format(bytes) {
+            return Err(Error::Mesh { path: path.to_owned(), line: None, message: what.to_owned() });
+        }
         Self::from_bytes_as(Format::sniff(bytes), bytes, path, options)
     }
 

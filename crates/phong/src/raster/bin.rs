@@ -5,6 +5,11 @@
 //! Binning runs in parallel over groups of consecutive setup chunks, each into lists of its
 //! own; a tile's triangles are its lists group by group, which is still the draw order. (One
 //! thread binning everything was 1 ms of the 100k torus's 11 ms frame on 2 threads.)
+//!
+//! A frame's bins hold one entry per triangle per tile it touches: 100k full-screen
+//! triangles at 16384 x 16384 would be 6.5 billion. [`Bins::passes`] cuts such a frame into
+//! passes of whole tile rows of at most [`PASS_ENTRIES`] entries each, binned and drawn one
+//! after another, so that binning memory stays bounded whatever the triangles' sizes.
 
 use super::setup::Part;
 use super::{Setups, TILE};
@@ -20,14 +25,71 @@ pub(crate) struct Bins {
     /// `[group][tile]`: the ids binned by each group, in order.
     groups: Vec<Vec<Vec<u32>>>,
     used: usize,
+    /// The tile rows binned: this pass's.
+    rows: std::ops::Range<usize>,
 }
 
+/// The most bin entries one pass holds (4 bytes each: 256 MB).
+pub(crate) const PASS_ENTRIES: u64 = 1 << 26;
+
 impl Bins {
+    /// The tile rows of each pass for `setups` in an image of `height` pixels: one pass of every row when its entries fit [`PASS_ENTRIES`] (all but
+    /// pathological frames: the check is a multiply per setup), else runs of rows that do.
+    /// `None` when a single row of tiles holds more.
+    pub(crate) fn passes(setups: &Setups, height: u32) -> Option<Vec<std::ops::Range<usize>>> {
+        let rows = (height as usize).div_ceil(TILE);
+        let span = |b: [i32; 4]| {
+            let [x0, y0, x1, y1] = b.map(|v| v as usize / TILE);
+            (x1 - x0 + 1, y0, y1)
+        };
+        let each = |f: &mut dyn FnMut([i32; 4])| {
+            for (_, part) in setups.chunks() {
+                part.tris.iter().for_each(|t| f(t.bounds));
+                part.backs.iter().for_each(|b| f(b.bounds));
+            }
+        };
+        let mut total = 0u64;
+        each(&mut |b| {
+            let (w, y0, y1) = span(b);
+            total += (w * (y1 - y0 + 1)) as u64;
+        });
+        if total <= PASS_ENTRIES {
+            return Some(vec![0..rows]);
+        }
+        let mut per_row = vec![0u64; rows];
+        each(&mut |b| {
+            let (w, y0, y1) = span(b);
+            per_row[y0..=y1].iter_mut().for_each(|r| *r += w as u64);
+        });
+        let mut passes = Vec::new();
+        let (mut start, mut sum) = (0, 0u64);
+        for (r, &n) in per_row.iter().enumerate() {
+            if n > PASS_ENTRIES {
+                return None;
+            }
+            if sum + n > PASS_ENTRIES {
+                passes.push(start..r);
+                (start, sum) = (r, 0);
+            }
+            sum += n;
+        }
+        passes.push(start..rows);
+        Some(passes)
+    }
+
     /// Bins every setup by its pixel bounds, reusing the lists' memory.
     pub(crate) fn fill(&mut self, setups: &Setups, width: u32, height: u32) {
+        let rows = (height as usize).div_ceil(TILE);
+        self.fill_rows(setups, width, rows, 0..rows);
+    }
+
+    /// Bins the setups touching tile rows `rows` of an image `width` pixels wide: tile `t`
+    /// (numbered over the whole image) of those rows is then [`Bins::lists`]`(t)`.
+    pub(crate) fn fill_rows(&mut self, setups: &Setups, width: u32, all_rows: usize, rows: std::ops::Range<usize>) {
         let tiles_x = (width as usize).div_ceil(TILE);
-        let tiles = tiles_x * (height as usize).div_ceil(TILE);
-        (self.tiles_x, self.tiles) = (tiles_x, tiles);
+        let tiles = tiles_x * rows.len();
+        (self.tiles_x, self.tiles) = (tiles_x, tiles_x * all_rows);
+        self.rows = rows.clone();
         let chunks: Vec<([u32; 2], &Part)> = setups.chunks().collect();
         // Two groups per thread, so a slow group does not hold the other thread up; never
         // more groups than chunks (each group's lists cost a vector per tile).
@@ -44,13 +106,15 @@ impl Bins {
                 list.clear();
             }
             for &(first, part) in chunks {
-                bin_chunk(part, first, tiles_x, lists);
+                bin_chunk(part, first, tiles_x, rows.clone(), lists);
             }
         });
     }
 
-    /// The ids of the setups touching tile `t`, in draw order, as consecutive lists.
+    /// The ids of the setups touching tile `t` (of the rows binned), in draw order, as
+    /// consecutive lists.
     pub(crate) fn lists(&self, t: usize) -> impl Iterator<Item = &[u32]> {
+        let t = t - self.rows.start * self.tiles_x;
         self.groups[..self.used].iter().map(move |g| g[t].as_slice())
     }
 
@@ -63,7 +127,13 @@ impl Bins {
 /// Appends the ids of `part`'s whole setups and backs (the first of each is `first`, the
 /// others follow by one) to the lists of the tiles their bounds touch, in draw order: the
 /// two lists merged by source triangle (a triangle's pieces are all whole, or it is one back).
-fn bin_chunk(part: &Part, [first, first_back]: [u32; 2], tiles_x: usize, lists: &mut [Vec<u32>]) {
+fn bin_chunk(
+    part: &Part,
+    [first, first_back]: [u32; 2],
+    tiles_x: usize,
+    rows: std::ops::Range<usize>,
+    lists: &mut [Vec<u32>],
+) {
     let (tris, backs) = (&part.tris, &part.backs);
     let (mut i, mut j) = (0, 0);
     loop {
@@ -81,14 +151,14 @@ fn bin_chunk(part: &Part, [first, first_back]: [u32; 2], tiles_x: usize, lists: 
             (first + i as u32 - 1, tris[i - 1].bounds)
         };
         let [x0, y0, x1, y1] = bounds.map(|v| v as usize / TILE);
-        if x0 == x1 && y0 == y1 {
+        if x0 == x1 && y0 == y1 && rows.contains(&y0) {
             // Most triangles of a dense mesh lie in one tile.
-            lists[y0 * tiles_x + x0].push(id);
+            lists[(y0 - rows.start) * tiles_x + x0].push(id);
             continue;
         }
-        for ty in y0..=y1 {
+        for ty in y0.max(rows.start)..=y1.min(rows.end.saturating_sub(1)) {
             for tx in x0..=x1 {
-                lists[ty * tiles_x + tx].push(id);
+                lists[(ty - rows.start) * tiles_x + tx].push(id);
             }
         }
     }

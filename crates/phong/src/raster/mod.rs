@@ -15,7 +15,7 @@ mod clip;
 mod rasterize;
 mod setup;
 
-pub(crate) use bin::Bins;
+pub(crate) use bin::{Bins, PASS_ENTRIES};
 #[cfg(test)]
 pub(crate) use rasterize::by_id;
 #[cfg(test)]
