@@ -145,7 +145,7 @@ pub struct TurntableArgs {
     pub orbit: OrbitArg,
     /// How far the orbit turns over all the frames, in degrees (360: a loop that repeats
     /// seamlessly, the last frame one step before the first).
-    #[arg(long, default_value_t = 360.0, value_parser = parse_f32)]
+    #[arg(long, default_value_t = 360.0, value_parser = parse_f32, allow_hyphen_values = true)]
     pub degrees: f32,
 }
 
@@ -175,6 +175,8 @@ pub struct ThumbnailArgs {
     /// Anti-aliasing samples per pixel: 1 (off), 4, 9, ... 64.
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub aa: u32,
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }
 
 /// A mesh file's up axis, for thumbnails.
@@ -237,6 +239,8 @@ pub struct ExportArgs {
     /// standard output.
     #[arg(short, long, value_name = "OUT.obj")]
     pub output: PathBuf,
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }
 
 const AFTER_RENDER: &str = "Examples:
@@ -302,6 +306,72 @@ pub enum SpaceArg {
     World,
 }
 
+/// The budgets a file must keep to, and where its references may lead (README, "Untrusted
+/// files"): checked before the memory is taken.
+#[derive(Args, Clone, Debug, Default)]
+pub struct LimitArgs {
+    /// Refuse files and scenes with more triangles than this, counted after instancing.
+    /// [default: 12000000]
+    #[arg(long, value_name = "N")]
+    pub max_triangles: Option<u64>,
+    /// Refuse files and scenes that make more instances than this (glTF node visits, scene
+    /// objects). [default: 100000]
+    #[arg(long, value_name = "N")]
+    pub max_instances: Option<u64>,
+    /// Refuse mesh and scene files (and a glTF file's buffers, together) of more bytes than
+    /// this; K, M and G suffixes (powers of 1024). [default: 2G]
+    #[arg(long, value_name = "BYTES", value_parser = parse_bytes)]
+    pub max_file_size: Option<u64>,
+    /// Refuse frames whose pictures (the image, and the supersampled one with --aa) take more
+    /// bytes than this; K, M and G suffixes. [default: 1G]
+    #[arg(long, value_name = "BYTES", value_parser = parse_bytes)]
+    pub max_image_size: Option<u64>,
+    /// Refuse frames with more tile-bin entries (a triangle per 64x64 tile it touches) than
+    /// this: what bounds a frame's time when huge triangles overlap. [default: 268435456]
+    #[arg(long, value_name = "N")]
+    pub max_bin_entries: Option<u64>,
+    /// Let a model's references (glTF buffers, a scene file's meshes) lead outside the model's
+    /// folder: absolute paths, `..`, symlinks out. By default they are refused.
+    #[arg(long)]
+    pub allow_outside: bool,
+}
+
+impl LimitArgs {
+    /// The load options these give, over `defaults` for the budgets not given.
+    pub fn load_options(&self) -> phong::mesh::LoadOptions {
+        phong::mesh::LoadOptions {
+            max_triangles: self.max_triangles,
+            max_instances: self.max_instances,
+            max_file_bytes: self.max_file_size,
+            references: if self.allow_outside {
+                phong::mesh::References::Anywhere
+            } else {
+                phong::mesh::References::Beside
+            },
+            ..phong::mesh::LoadOptions::default()
+        }
+    }
+
+    /// `options` with the frame budgets given.
+    pub fn apply(&self, options: &mut RenderOptions) {
+        options.max_image_bytes = self.max_image_size.unwrap_or(options.max_image_bytes);
+        options.max_bin_entries = self.max_bin_entries.unwrap_or(options.max_bin_entries);
+    }
+}
+
+/// `123`, `64K`, `512M`, `2G` (powers of 1024).
+fn parse_bytes(s: &str) -> Result<u64, String> {
+    let t = s.trim();
+    let (digits, shift) = match t.char_indices().last() {
+        Some((i, 'k' | 'K')) => (&t[..i], 10),
+        Some((i, 'm' | 'M')) => (&t[..i], 20),
+        Some((i, 'g' | 'G')) => (&t[..i], 30),
+        _ => (t, 0),
+    };
+    let n: u64 = digits.parse().map_err(|_| format!("'{s}' is not a size in bytes like 512M"))?;
+    n.checked_mul(1 << shift).ok_or_else(|| format!("'{s}' is too large"))
+}
+
 #[derive(Args, Clone, Debug)]
 pub struct RenderArgs {
     /// Mesh files (OBJ, STL, PLY, glTF; the format is read from the content), folders of them, a
@@ -315,14 +385,13 @@ pub struct RenderArgs {
     pub output: Option<PathBuf>,
     /// Crease angle in degrees for files without normals: edges sharper than this stay sharp.
     /// [default: 30 for STL and PLY; OBJ smooth everywhere, as MODEL.md]
-    #[arg(long, value_name = "DEG", value_parser = parse_f32)]
+    #[arg(long, value_name = "DEG", value_parser = parse_f32, allow_hyphen_values = true)]
     pub crease: Option<f32>,
     /// Weight face normals by the corner's angle instead of the face's area.
     #[arg(long)]
     pub angle_weighted: bool,
-    /// Refuse mesh files with more triangles than this.
-    #[arg(long, value_name = "N")]
-    pub max_triangles: Option<u64>,
+    #[command(flatten)]
+    pub limits: LimitArgs,
     /// The mesh is Z-up (as most 3D-printing and CAD files are): turn it to phong's Y-up.
     #[arg(long)]
     pub z_up: bool,
@@ -333,16 +402,16 @@ pub struct RenderArgs {
     #[arg(long, short)]
     pub material: Option<String>,
     /// Ambient reflectance, overriding the material's.
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub ka: Option<Vec3>,
     /// Diffuse reflectance, overriding the material's.
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub kd: Option<Vec3>,
     /// Specular reflectance, overriding the material's.
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub ks: Option<Vec3>,
     /// Specular exponent s (the lecture's 128 x alpha), overriding the material's.
-    #[arg(long, value_name = "S", value_parser = parse_f32)]
+    #[arg(long, value_name = "S", value_parser = parse_f32, allow_hyphen_values = true)]
     pub shininess: Option<f32>,
     /// Where lighting is evaluated: per triangle, per vertex or per pixel. [default: phong]
     #[arg(long, short)]
@@ -351,40 +420,40 @@ pub struct RenderArgs {
     #[arg(long)]
     pub specular: Option<SpecularArg>,
     /// Light position, in eye space unless --light-space world. [default: 10,10,0]
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub light: Option<Vec3>,
     /// Frame of --light: eye (moves with the camera) or world. [default: eye]
     #[arg(long)]
     pub light_space: Option<SpaceArg>,
     /// Ambient light intensity La. [default: 1,1,1]
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub la: Option<Vec3>,
     /// Diffuse light intensity Ld. [default: 1,1,1]
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub ld: Option<Vec3>,
     /// Specular light intensity Ls. [default: 1,1,1]
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub ls: Option<Vec3>,
     /// Camera position, world space (meshes are fitted to the unit sphere). [default: 0,0,3]
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub eye: Option<Vec3>,
     /// The point the camera looks at. [default: 0,0,0]
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub target: Option<Vec3>,
     /// The camera's up direction. [default: 0,1,0]
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub up: Option<Vec3>,
     /// Vertical field of view in degrees. [default: 45]
-    #[arg(long, value_name = "DEG", value_parser = parse_f32)]
+    #[arg(long, value_name = "DEG", value_parser = parse_f32, allow_hyphen_values = true)]
     pub fov: Option<f32>,
     /// Near plane distance. [default: 0.1]
-    #[arg(long, value_parser = parse_f32)]
+    #[arg(long, value_parser = parse_f32, allow_hyphen_values = true)]
     pub near: Option<f32>,
     /// Far plane distance. [default: 100]
-    #[arg(long, value_parser = parse_f32)]
+    #[arg(long, value_parser = parse_f32, allow_hyphen_values = true)]
     pub far: Option<f32>,
     /// Background colour, each channel in [0, 1]. [default: 0,0,0]
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub bg: Option<Vec3>,
     /// Skip back faces (or front faces). [default: none]
     #[arg(long)]
@@ -451,32 +520,128 @@ pub struct Job {
 pub enum Plan {
     /// One image.
     Single(Box<Job>),
-    /// Each mesh file to `out/<name>.png`.
-    Batch { files: Vec<PathBuf>, out: PathBuf },
+    /// Each mesh file to its own PNG.
+    Batch(Batch),
+}
+
+/// Many files, each with its output, and what walking their folders found wrong.
+pub struct Batch {
+    /// (mesh file, PNG), outputs all distinct: `OUT/<path below the folder given>/<stem>.png`,
+    /// or `<name>.<ext>.png` where two files of one folder share a stem.
+    pub files: Vec<(PathBuf, PathBuf)>,
+    /// The output folder.
+    pub out: PathBuf,
+    /// (folder or file, why) for what could not be walked: one failure among the others.
+    pub failures: Vec<(String, String)>,
+    /// Folders skipped (symlink loops).
+    pub warnings: Vec<String>,
 }
 
 /// The mesh files phong reads, by extension, when it walks a folder.
 const MESH_EXTENSIONS: &[&str] = &["obj", "stl", "ply", "gltf", "glb"];
 
-/// The mesh files under `dir`, recursively, sorted.
-fn walk(dir: &std::path::Path, into: &mut Vec<PathBuf>) -> Result<()> {
-    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-        .with_context(|| dir.display().to_string())?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .collect();
-    entries.sort();
-    for p in entries {
-        if p.is_dir() {
-            walk(&p, into)?;
-        } else if p
-            .extension()
-            .and_then(|e| e.to_str())
-            .is_some_and(|e| MESH_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
-        {
-            into.push(p);
+/// A thumbnail's budgets when no flag gives them: a file manager previews whatever lands in
+/// Downloads, and a preview is not worth more of the desktop than this.
+pub const THUMBNAIL_MAX_TRIANGLES: u64 = 5_000_000;
+/// See [`THUMBNAIL_MAX_TRIANGLES`].
+pub const THUMBNAIL_MAX_FILE_BYTES: u64 = 512 << 20;
+
+/// The (device, inode) of the file `path` leads to, if it exists.
+pub fn identity(path: &std::path::Path) -> Option<(u64, u64)> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        std::fs::metadata(path).ok().map(|m| (m.dev(), m.ino()))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = path;
+        None
+    }
+}
+
+/// What walking folders gathers.
+#[derive(Default)]
+struct Walk {
+    /// (file, its path below the folder given).
+    files: Vec<(PathBuf, PathBuf)>,
+    /// Folders walked, by identity: each once, so that a symlink loop ends.
+    seen: std::collections::HashSet<(u64, u64)>,
+    failures: Vec<(String, String)>,
+    warnings: Vec<String>,
+}
+
+/// Folders deeper than this below the one given are not walked.
+const MAX_DEPTH: usize = 64;
+
+impl Walk {
+    /// The mesh files under `dir`, recursively, sorted; `below` is `dir`'s path below the
+    /// folder given.
+    fn folder(&mut self, dir: &std::path::Path, below: &std::path::Path, depth: usize) {
+        let shown = phong::error::shown_path(dir);
+        if let Some(id) = identity(dir) {
+            if !self.seen.insert(id) {
+                self.warnings.push(format!("{shown}: skipped, a folder already walked (a symlink loop?)"));
+                return;
+            }
+        }
+        if depth > MAX_DEPTH {
+            self.warnings.push(format!("{shown}: skipped, over {MAX_DEPTH} folders deep"));
+            return;
+        }
+        let entries = match std::fs::read_dir(dir) {
+            Ok(entries) => entries,
+            Err(e) => {
+                self.failures.push((shown.clone(), format!("{shown}: cannot read the folder: {}", e.kind())));
+                return;
+            }
+        };
+        let mut entries: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
+        entries.sort();
+        for p in entries {
+            let name = p.file_name().map(PathBuf::from).unwrap_or_default();
+            if p.is_dir() {
+                self.folder(&p, &below.join(&name), depth + 1);
+            } else if p
+                .extension()
+                .and_then(|e| e.to_str())
+                .is_some_and(|e| MESH_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
+            {
+                self.files.push((p, below.join(name)));
+            }
         }
     }
-    Ok(())
+}
+
+/// Output paths in `out` for files at `below` (their path below the folder given): the
+/// same folders, `<stem>.png`, or `<stem>.<ext>.png` where two files of a folder share a
+/// stem. Refuses, naming both, two inputs that would still write one file.
+fn output_names(files: &[(PathBuf, PathBuf)], out: &std::path::Path) -> Result<Vec<PathBuf>> {
+    use std::collections::HashMap;
+    let stem_key = |b: &PathBuf| (b.parent().map(PathBuf::from), b.file_stem().map(std::ffi::OsStr::to_os_string));
+    let mut count: HashMap<_, usize> = HashMap::new();
+    for (_, below) in files {
+        *count.entry(stem_key(below)).or_insert(0) += 1;
+    }
+    let mut taken: HashMap<PathBuf, &PathBuf> = HashMap::new();
+    let mut names = Vec::with_capacity(files.len());
+    for (file, below) in files {
+        let mut name = if count[&stem_key(below)] > 1 { below.file_name() } else { below.file_stem() }
+            .unwrap_or_default()
+            .to_os_string();
+        name.push(".png");
+        let path = out.join(below.parent().unwrap_or(std::path::Path::new(""))).join(name);
+        if let Some(other) = taken.insert(path.clone(), file) {
+            bail!(
+                "{} and {} would both write {}; render them into separate folders",
+                phong::error::shown_path(other),
+                phong::error::shown_path(file),
+                phong::error::shown_path(&path)
+            );
+        }
+        names.push(path);
+    }
+    Ok(names)
 }
 
 impl RenderArgs {
@@ -492,7 +657,11 @@ impl RenderArgs {
             }
         };
         flag("crease", self.crease.map(|c| c.to_string()));
-        flag("max-triangles", self.max_triangles.map(|c| c.to_string()));
+        flag("max-triangles", self.limits.max_triangles.map(|c| c.to_string()));
+        flag("max-instances", self.limits.max_instances.map(|c| c.to_string()));
+        flag("max-file-size", self.limits.max_file_size.map(|c| c.to_string()));
+        flag("max-image-size", self.limits.max_image_size.map(|c| c.to_string()));
+        flag("max-bin-entries", self.limits.max_bin_entries.map(|c| c.to_string()));
         for (name, value) in [
             ("ka", self.ka),
             ("kd", self.kd),
@@ -512,7 +681,12 @@ impl RenderArgs {
         flag("light-space", self.light_space.map(|s| format!("{s:?}").to_lowercase()));
         flag("cull", self.cull.map(|s| format!("{s:?}").to_lowercase()));
         flag("aa", self.aa.map(|c| c.to_string()));
-        for (name, on) in [("angle-weighted", self.angle_weighted), ("z-up", self.z_up), ("srgb", self.srgb)] {
+        for (name, on) in [
+            ("angle-weighted", self.angle_weighted),
+            ("z-up", self.z_up),
+            ("srgb", self.srgb),
+            ("allow-outside", self.limits.allow_outside),
+        ] {
             if on {
                 out.push(format!("--{name}"));
             }
@@ -534,7 +708,7 @@ impl RenderArgs {
             } else {
                 phong::mesh::NormalWeighting::Area
             },
-            max_triangles: self.max_triangles,
+            ..self.limits.load_options()
         }
     }
 
@@ -544,24 +718,40 @@ impl RenderArgs {
         if !batch {
             return Ok(Plan::Single(Box::new(self.single_job()?)));
         }
-        let mut files = Vec::new();
+        let mut walk = Walk::default();
         for input in &self.input {
             let p = PathBuf::from(input);
             if p.is_dir() {
-                walk(&p, &mut files)?;
+                walk.folder(&p, std::path::Path::new(""), 0);
             } else {
-                files.push(p);
+                let below = PathBuf::from(p.file_name().unwrap_or_default());
+                walk.files.push((p, below));
             }
         }
-        if files.is_empty() {
-            bail!("no mesh files ({}) in {}", MESH_EXTENSIONS.join(", "), self.input.join(", "));
+        if walk.files.is_empty() && walk.failures.is_empty() {
+            bail!("no mesh files ({}) in {}", MESH_EXTENSIONS.join(", "), phong::error::shown(&self.input.join(", ")));
         }
         let out = self.output.clone().unwrap_or_else(|| PathBuf::from("."));
         if out.as_os_str() == "-" || out.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) && !out.is_dir() {
-            bail!("{}: several inputs need an output folder (-o DIR), not a file", out.display());
+            bail!("{}: several inputs need an output folder (-o DIR), not a file", phong::error::shown_path(&out));
         }
-        std::fs::create_dir_all(&out).with_context(|| format!("{}: cannot create the output folder", out.display()))?;
-        Ok(Plan::Batch { files, out })
+        let names = output_names(&walk.files, &out)?;
+        // No output may be an input of the run, whatever name reaches it.
+        let inputs: std::collections::HashMap<(u64, u64), &PathBuf> =
+            walk.files.iter().filter_map(|(f, _)| identity(f).map(|id| (id, f))).collect();
+        for name in &names {
+            if let Some(input) = identity(name).and_then(|id| inputs.get(&id)) {
+                bail!(
+                    "{}: the output for one input is another input of this run, {}; choose another output folder",
+                    phong::error::shown_path(name),
+                    phong::error::shown_path(input)
+                );
+            }
+        }
+        std::fs::create_dir_all(&out)
+            .with_context(|| format!("{}: cannot create the output folder", phong::error::shown_path(&out)))?;
+        let files = walk.files.into_iter().map(|(f, _)| f).zip(names).collect();
+        Ok(Plan::Batch(Batch { files, out, failures: walk.failures, warnings: walk.warnings }))
     }
 
     /// The job for a single input (the first), written where `-o` says.
@@ -628,6 +818,7 @@ impl RenderArgs {
         if let Some(aa) = self.aa {
             options.aa = aa;
         }
+        self.limits.apply(&mut options);
         if self.srgb {
             options.encoding = phong::Encoding::Srgb;
         }
@@ -679,8 +870,8 @@ impl RenderArgs {
             if p.is_dir() {
                 bail!(
                     "{}: is a directory; give a file name, e.g. {}",
-                    p.display(),
-                    p.join(format!("{name}.png")).display()
+                    phong::error::shown_path(p),
+                    phong::error::shown_path(&p.join(format!("{name}.png")))
                 );
             }
         }

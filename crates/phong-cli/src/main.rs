@@ -22,20 +22,86 @@ fn main() -> ExitCode {
         );
         return ExitCode::FAILURE;
     }
-    let cli = args::Cli::parse();
-    // Ctrl+C or a termination signal mid-write would leave the write's temporary file.
-    // Without a handler (one could not be set) the signal still ends phong, as before.
-    let _ = ctrlc::set_handler(|| {
-        phong::remove_unfinished_files();
-        eprintln!("phong: interrupted");
-        std::process::exit(130);
-    });
-    match run(cli) {
+    let cli = match args::Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return command_line_error(&e),
+    };
+    on_signals_clean_up();
+    panics::quiet();
+    match panics::caught(|| run(cli)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("phong: error: {e:#}");
+            eprintln!("phong: error: {}", phong::error::one_line(&format!("{e:#}")));
             ExitCode::FAILURE
         }
+    }
+}
+
+/// Help and version as clap prints them; a malformed command line as one line (clap's own
+/// takes 3 to 7, with its usage and a trailer), exit code 2.
+fn command_line_error(e: &clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+        let _ = e.print();
+        return ExitCode::SUCCESS;
+    }
+    let text = e.render().to_string();
+    let first = text.lines().next().unwrap_or("a malformed command line");
+    let first = first.strip_prefix("error: ").unwrap_or(first);
+    let tip =
+        text.lines().map(str::trim).find_map(|l| l.strip_prefix("tip: ")).map(|t| format!("; {t}")).unwrap_or_default();
+    eprintln!("phong: error: {} (see phong --help)", phong::error::one_line(&format!("{first}{tip}")));
+    ExitCode::from(2)
+}
+
+/// Ctrl+C, a termination signal, a hang-up or SIGQUIT mid-write would leave the write's
+/// temporary file, or part of a sequence: a thread waits for them, removes those and ends
+/// phong with 128 + the signal's number. (Without it, one could not be set, the signals
+/// still end phong, as before.)
+fn on_signals_clean_up() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP, SIGQUIT]) else { return };
+    std::thread::spawn(move || {
+        if let Some(signal) = signals.forever().next() {
+            phong::remove_unfinished_files();
+            eprintln!("phong: interrupted");
+            std::process::exit(128 + signal);
+        }
+    });
+}
+
+/// Panics as failures: a bug, in phong or a dependency, must still end in one line and exit
+/// code 1, and in a batch fail only its file.
+mod panics {
+    use std::sync::Mutex;
+
+    /// The message of the last panic, as the hook saw it (with its place).
+    static LAST: Mutex<Option<String>> = Mutex::new(None);
+
+    /// Panics print nothing by themselves (the default hook writes several lines); their
+    /// message is kept for [`caught`] to report.
+    pub fn quiet() {
+        std::panic::set_hook(Box::new(|info| {
+            let message = info
+                .payload()
+                .downcast_ref::<&str>()
+                .map(|s| (*s).to_owned())
+                .or_else(|| info.payload().downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "a panic".into());
+            let place = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
+            *LAST.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(format!("{message}{place}"));
+        }));
+    }
+
+    /// `f`'s result, or its panic as an error.
+    pub fn caught<T>(f: impl FnOnce() -> anyhow::Result<T>) -> anyhow::Result<T> {
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|_| {
+            let last = LAST.lock().unwrap_or_else(std::sync::PoisonError::into_inner).take();
+            anyhow::bail!(
+                "internal error, a bug in phong (please report it with the file): {}",
+                last.unwrap_or_else(|| "a panic".into())
+            )
+        })
     }
 }
 
@@ -237,23 +303,38 @@ fn run_turntable(t: &args::TurntableArgs) -> Result<()> {
     Ok(())
 }
 
+/// Renders `job`; `None` beside the image when nothing of the scene can show (a degenerate
+/// mesh, or one outside the view), which a blank image would not say.
+fn render_job(job: &args::Job) -> Result<(phong::Image, Option<String>)> {
+    let mut renderer = phong::Renderer::new();
+    let image = renderer.render(&job.scene, &job.options)?;
+    let blank = (renderer.last_frame().drawn == 0).then(|| {
+        let name = job.scene.objects.iter().map(|o| o.mesh.name.as_str()).next().unwrap_or("the scene");
+        format!(
+            "{}: nothing visible: the mesh is degenerate (no triangle with area) or outside the view",
+            phong::error::shown(name)
+        )
+    });
+    Ok((image, blank))
+}
+
 /// Renders one job and says what it wrote.
 fn run_job(job: &args::Job) -> Result<()> {
     let start = Instant::now();
-    let image = phong::render(&job.scene, &job.options)?;
+    let (image, blank) = render_job(job)?;
     let elapsed = start.elapsed();
     match &job.output {
         args::Output::Stdout => write_image(&image, Path::new("-"))?,
         args::Output::File(path) => write_image(&image, path)?,
     }
     if !job.quiet {
-        for w in &job.warnings {
-            eprintln!("phong: warning: {w}");
+        for w in job.warnings.iter().chain(&blank) {
+            eprintln!("phong: warning: {}", phong::error::one_line(w));
         }
         let triangles: usize = job.scene.objects.iter().map(|o| o.mesh.triangles.len()).sum();
         let dest = match &job.output {
             args::Output::Stdout => "standard output".to_owned(),
-            args::Output::File(p) => p.display().to_string(),
+            args::Output::File(p) => phong::error::shown_path(p),
         };
         eprintln!(
             "phong: wrote {dest} ({}x{}, {triangles} triangles, {:?} shading, {:.1} ms to render)",
@@ -266,79 +347,96 @@ fn run_job(job: &args::Job) -> Result<()> {
     Ok(())
 }
 
-/// Output names for `files` in `out`: `<stem>.png`, or `<stem>.<ext>.png` where two files
-/// share a stem.
-fn output_names(files: &[PathBuf], out: &Path) -> Vec<PathBuf> {
-    let stem = |f: &PathBuf| f.file_stem().unwrap_or_default().to_os_string();
-    let mut count = std::collections::HashMap::new();
-    for f in files {
-        *count.entry(stem(f)).or_insert(0) += 1;
-    }
-    files
-        .iter()
-        .map(|f| {
-            let mut name = if count[&stem(f)] > 1 { f.file_name().unwrap_or_default().to_os_string() } else { stem(f) };
-            name.push(".png");
-            out.join(name)
-        })
-        .collect()
-}
-
-/// Renders every file to `out/<name>.png`, files in parallel; one bad file never stops the
-/// others. A progress line on a terminal; the failures, with why, at the end.
-fn run_batch(render: &args::RenderArgs, files: &[PathBuf], out: &Path) -> Result<()> {
-    use rayon::prelude::*;
+/// Renders every file to its output, files in parallel; one bad file never stops the
+/// others, nor does a panic in one. A progress line on a terminal; the failures, with why, at
+/// the end. Memory stays flat in the number of files: each image is dropped once written.
+fn run_batch(render: &args::RenderArgs, batch: &args::Batch) -> Result<()> {
     use std::sync::atomic::{AtomicUsize, Ordering};
-    let names = output_names(files, out);
+    let files = &batch.files;
     let progress = show_progress(render.quiet);
     let done = AtomicUsize::new(0);
     let start = Instant::now();
-    let results: Vec<Result<Vec<String>>> = files
-        .par_iter()
-        .zip(&names)
-        .map(|(file, name)| {
-            let result = render.job_for_file(file, name.clone()).and_then(|job| {
-                let image = phong::render(&job.scene, &job.options)?;
-                image.save_png(name)?;
-                Ok(job.warnings)
-            });
-            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-            if progress {
-                eprint!("\r\x1b[Kphong: [{n}/{}] {}", files.len(), file.display());
+    // Outputs are unique by name (`args::Batch`); a name that reaches a file this run already
+    // wrote by another way (a symlinked folder) is refused, by identity.
+    let written = std::sync::Mutex::new(std::collections::HashSet::new());
+    // Files go to as many plain threads as the pool has, each taking the next file when done
+    // with its last. (As items of a parallel iterator, a file's render waiting inside the
+    // pool stole the next file and began it there, nested: 50 files at 2048x2048 held 50
+    // frames at once, 574 MB against 19 MB for one.)
+    let next = AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<Result<Vec<String>>>>> =
+        files.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    let one = |(file, name): &(PathBuf, PathBuf)| {
+        let result = panics::caught(|| {
+            // For the tests of this guard: a debug build panics on request.
+            #[cfg(debug_assertions)]
+            if let Some(v) = std::env::var_os("PHONG_TEST_PANIC") {
+                assert!(!file.to_string_lossy().contains(&*v.to_string_lossy()), "PHONG_TEST_PANIC names this file");
             }
-            result
-        })
+            let job = render.job_for_file(file, name.clone())?;
+            let (image, blank) = render_job(&job)?;
+            if let Some(parent) = name.parent() {
+                std::fs::create_dir_all(parent)
+                    .with_context(|| format!("{}: cannot create the folder", phong::error::shown_path(parent)))?;
+            }
+            if args::identity(name).is_some_and(|id| written.lock().unwrap_or_else(|e| e.into_inner()).contains(&id)) {
+                anyhow::bail!("{}: this run already wrote it, for another input", phong::error::shown_path(name));
+            }
+            image.save_png(name)?;
+            if let Some(id) = args::identity(name) {
+                written.lock().unwrap_or_else(|e| e.into_inner()).insert(id);
+            }
+            Ok(job.warnings.into_iter().chain(blank).collect())
+        });
+        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+        if progress {
+            eprint!("\r\x1b[Kphong: [{n}/{}] {}", files.len(), phong::error::shown_path(file));
+        }
+        result
+    };
+    std::thread::scope(|scope| {
+        for _ in 0..rayon::current_num_threads().min(files.len()) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(item) = files.get(i) else { break };
+                *slots[i].lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(one(item));
+            });
+        }
+    });
+    let results: Vec<Result<Vec<String>>> = slots
+        .into_iter()
+        .map(|s| s.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner).unwrap_or_else(|| Ok(Vec::new())))
         .collect();
     if progress {
         eprint!("\r\x1b[K");
     }
-    let failed: Vec<(&PathBuf, &anyhow::Error)> =
-        files.iter().zip(&results).filter_map(|(f, r)| r.as_ref().err().map(|e| (f, e))).collect();
+    let mut failed: Vec<(String, String)> = batch.failures.clone();
+    for ((f, _), r) in files.iter().zip(&results) {
+        if let Err(e) = r {
+            // Loader errors already name the file; others get it in front.
+            let (file, message) = (phong::error::shown_path(f), phong::error::one_line(&format!("{e:#}")));
+            failed.push((file.clone(), if message.contains(&file) { message } else { format!("{file}: {message}") }));
+        }
+    }
     if !render.quiet {
-        for w in results.iter().flatten().flatten() {
-            eprintln!("phong: warning: {w}");
+        for w in results.iter().flatten().flatten().chain(&batch.warnings) {
+            eprintln!("phong: warning: {}", phong::error::one_line(w));
         }
         eprintln!(
             "phong: rendered {} of {} files to {} in {:.1} s",
-            files.len() - failed.len(),
-            files.len(),
-            out.display(),
+            files.len() + batch.failures.len() - failed.len(),
+            files.len() + batch.failures.len(),
+            phong::error::shown_path(&batch.out),
             start.elapsed().as_secs_f64()
         );
     }
-    for (f, e) in &failed {
-        // Loader errors already name the file; others get it in front.
-        let message = format!("{e:#}");
-        if message.contains(&f.display().to_string()) {
-            eprintln!("phong: failed: {message}");
-        } else {
-            eprintln!("phong: failed: {}: {message}", f.display());
-        }
+    for (_, message) in &failed {
+        eprintln!("phong: failed: {message}");
     }
     if failed.is_empty() {
         Ok(())
     } else {
-        anyhow::bail!("{} of {} files failed", failed.len(), files.len())
+        anyhow::bail!("{} of {} files failed", failed.len(), files.len() + batch.failures.len())
     }
 }
 
@@ -348,13 +446,17 @@ fn run(cli: args::Cli) -> Result<()> {
             set_threads(render.threads)?;
             match render.plan()? {
                 args::Plan::Single(job) => run_job(&job),
-                args::Plan::Batch { files, out } => run_batch(&render, &files, &out),
+                args::Plan::Batch(batch) => run_batch(&render, &batch),
             }
         }
         args::Command::Bench(b) => run_bench(*b),
         args::Command::Thumbnail(t) => {
             set_threads(t.threads)?;
-            let (mesh, up) = phong::Mesh::load_file_with_up(&t.input, &phong::mesh::LoadOptions::default())?;
+            // A file manager's budgets: a preview is not worth more than this of a desktop.
+            let mut load = t.limits.load_options();
+            load.max_triangles = load.max_triangles.or(Some(args::THUMBNAIL_MAX_TRIANGLES));
+            load.max_file_bytes = load.max_file_bytes.or(Some(args::THUMBNAIL_MAX_FILE_BYTES));
+            let (mesh, up) = phong::Mesh::load_file_with_up(&t.input, &load)?;
             let mut scene = phong::Scene::single(mesh, phong::Material::named(&t.material)?);
             if t.turns_z_up(up) {
                 args::z_up_to_y_up(&mut scene);
@@ -364,13 +466,22 @@ fn run(cli: args::Cli) -> Result<()> {
             scene.background = glam::Vec3::ONE;
             scene.camera.eye = glam::Vec3::new(1.5, 1.2, 2.3);
             scene.light.position = glam::Vec3::new(4.0, 8.0, 10.0);
-            let options =
+            let mut options =
                 phong::RenderOptions { width: t.size, height: t.size, aa: t.aa, ..phong::RenderOptions::default() };
-            phong::render(&scene, &options)?.save_png(&t.output)?;
+            t.limits.apply(&mut options);
+            let mut renderer = phong::Renderer::new();
+            let image = renderer.render(&scene, &options)?;
+            if renderer.last_frame().drawn == 0 {
+                anyhow::bail!(
+                    "{}: nothing visible: the mesh is degenerate (no triangle with area); no thumbnail written",
+                    phong::error::shown_path(&t.input)
+                );
+            }
+            image.save_png(&t.output)?;
             Ok(())
         }
         args::Command::Export(e) => {
-            let mesh = phong::Mesh::load(&e.input)?;
+            let mesh = phong::Mesh::load_with(&e.input, &e.limits.load_options())?;
             let ext = e.output.extension().and_then(|x| x.to_str()).unwrap_or("obj").to_ascii_lowercase();
             let write = |out: &mut dyn std::io::Write| -> std::io::Result<()> {
                 match ext.as_str() {

@@ -259,24 +259,6 @@ pub fn render_sheet(render: &RenderArgs, plan: &SheetPlan, progress: &(dyn Fn(us
             .find_map(|v| if let Value::Mesh(m) = v { Some(m.clone()) } else { None })
             .unwrap_or(default_mesh.clone())
     };
-    let flags = render.material_flags();
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let cells: Vec<Image> = (0..n)
-        .into_par_iter()
-        .map_init(phong::Renderer::new, |renderer, i| {
-            let (r, c) = (&rows.values[i / cols.values.len()], &cols.values[i % cols.values.len()]);
-            let base = &bases[&mesh_of(r, c)];
-            let (mut scene, mut options) = (base.scene.clone(), base.options);
-            // A material replaces the whole material, so it goes first: a shininess on the
-            // other axis then still applies.
-            let (first, second) = if matches!(c, Value::Material(_)) { (c, r) } else { (r, c) };
-            first.apply(&mut scene, &mut options, &flags);
-            second.apply(&mut scene, &mut options, &flags);
-            let image = renderer.render(&scene, &options);
-            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
-            image
-        })
-        .collect::<phong::Result<_>>()?;
     let title = plan.title.clone().unwrap_or_else(|| {
         let (r, c) = (rows.title(plan.lang), cols.title(plan.lang));
         let mut t = format!("{} × {}", display_name(r), c);
@@ -301,6 +283,30 @@ pub fn render_sheet(render: &RenderArgs, plan: &SheetPlan, progress: &(dyn Fn(us
         &labels,
         &style,
     );
+    // The sheet's size is known before any cell is drawn: check it first (36 cells of
+    // 6000x6000 were drawn, 3.9 GB, before the sheet was found too large).
+    let (width, height) = layout.size();
+    if width > phong::MAX_SIZE || height > phong::MAX_SIZE {
+        bail!("the sheet would be {width}x{height}, over {}; use smaller cells (--size)", phong::MAX_SIZE);
+    }
+    let flags = render.material_flags();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let cells: Vec<Image> = (0..n)
+        .into_par_iter()
+        .map_init(phong::Renderer::new, |renderer, i| {
+            let (r, c) = (&rows.values[i / cols.values.len()], &cols.values[i % cols.values.len()]);
+            let base = &bases[&mesh_of(r, c)];
+            let (mut scene, mut options) = (base.scene.clone(), base.options);
+            // A material replaces the whole material, so it goes first: a shininess on the
+            // other axis then still applies.
+            let (first, second) = if matches!(c, Value::Material(_)) { (c, r) } else { (r, c) };
+            first.apply(&mut scene, &mut options, &flags);
+            second.apply(&mut scene, &mut options, &flags);
+            let image = renderer.render(&scene, &options);
+            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
+            image
+        })
+        .collect::<phong::Result<_>>()?;
     Ok(layout.compose(&cells, &labels, &style)?)
 }
 

@@ -89,13 +89,16 @@ pub fn run(job: &Job, target: &Target, spin: &Spin) -> Result<String> {
     };
     let result = match target {
         Target::Sequence(pattern) => {
+            // All the frames or none: a failure or an interruption removes those written.
+            let mut sequence = phong::Sequence::new();
             for i in 0..spin.frames {
                 let name = frame_name(pattern, i);
-                frame(&mut renderer, i)?.save_png(Path::new(&name))?;
+                sequence.save_png(&frame(&mut renderer, i)?, Path::new(&name))?;
                 if spin.progress {
                     bar(i + 1, spin.frames, start);
                 }
             }
+            sequence.complete();
             format!("{} .. {}", frame_name(pattern, 0), frame_name(pattern, spin.frames - 1))
         }
         Target::Animation(path, format) => {

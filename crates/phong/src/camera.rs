@@ -40,11 +40,14 @@ impl Camera {
                 return Err(Error::invalid(what, format!("{v} is not finite")));
             }
         }
-        let forward = self.target - self.eye;
+        // In f64: in f32 the squares of a distance of 1e38 overflow, and a view direction
+        // that is plainly not along up came out as the zero vector, "parallel" to it.
+        let forward = self.target.as_dvec3() - self.eye.as_dvec3();
         if forward.length_squared() < 1e-20 {
             return Err(Error::invalid("eye", "the eye is at the target: there is no view direction"));
         }
-        if forward.normalize().cross(self.up.normalize_or_zero()).length() < 1e-6 {
+        let up = self.up.as_dvec3();
+        if forward.normalize().cross(up.normalize_or_zero()).length() < 1e-6 {
             return Err(Error::invalid(
                 "up",
                 format!("{} is parallel to the view direction {}: pick another up vector", self.up, forward),

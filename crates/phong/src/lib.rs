@@ -30,8 +30,10 @@ pub use error::{Error, Result};
 pub use light::{Light, LightSpace, Terms};
 pub use material::Material;
 pub use mesh::Mesh;
-pub use output::{remove_unfinished_files, write_atomically, Image};
+pub use output::{remove_unfinished_files, write_atomically, Image, Sequence};
 pub use raster::Cull;
-pub use render::{render, FrameStats, RenderOptions, Renderer, MAX_AA, MAX_SIZE};
+pub use render::{
+    render, FrameStats, RenderOptions, Renderer, DEFAULT_MAX_BIN_ENTRIES, DEFAULT_MAX_IMAGE_BYTES, MAX_AA, MAX_SIZE,
+};
 pub use scene::{Object, Scene};
 pub use shading::{ShadingModel, SpecularModel};

@@ -94,7 +94,34 @@ impl Image {
 ///
 /// # Errors
 /// [`Error::Io`] naming `path` (or [`Error::Invalid`] when its folder does not exist).
+/// Three cases are not renamed over: a file this process read as input (by identity, so
+/// whatever name or link leads to it) is refused; a character device or a FIFO (`/dev/null`,
+/// a pipe) is written in place, as standard output is; anything else that is not a regular
+/// file (a folder, a block device, a socket) is refused.
 pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
+    let refuse = |why: &str| Error::io(path, std::io::Error::other(why.to_owned()));
+    if crate::input::is_input(path) {
+        return Err(refuse("is an input of this run; phong never writes over its input (name another output)"));
+    }
+    if let Ok(meta) = std::fs::metadata(path) {
+        if meta.is_dir() {
+            return Err(refuse("is a folder; name a file to write"));
+        }
+        if !meta.is_file() {
+            #[cfg(unix)]
+            {
+                use std::os::unix::fs::FileTypeExt;
+                let kind = meta.file_type();
+                if kind.is_char_device() || kind.is_fifo() {
+                    let file = std::fs::OpenOptions::new().write(true).open(path).map_err(|e| Error::io(path, e))?;
+                    let mut out = std::io::BufWriter::new(file);
+                    write(&mut out).map_err(|e| Error::io(path, e))?;
+                    return out.flush().map_err(|e| Error::io(path, e));
+                }
+            }
+            return Err(refuse("is not a regular file, a character device or a pipe; phong writes none other"));
+        }
+    }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -132,6 +159,53 @@ pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::
     Ok(())
 }
 
+/// The files written so far by each [`Sequence`] not yet complete, for
+/// [`remove_unfinished_files`].
+static PARTIAL: Mutex<Vec<Vec<PathBuf>>> = Mutex::new(Vec::new());
+
+/// An output of several files (a turntable's numbered PNGs): all of them, or none. Each file
+/// is written atomically; until [`Sequence::complete`], an error (the guard dropped) or an
+/// interruption ([`remove_unfinished_files`]) removes those already written, so that no run
+/// leaves 22 of 40 frames behind.
+pub struct Sequence {
+    slot: usize,
+}
+
+impl Sequence {
+    /// A sequence with no files yet.
+    #[must_use]
+    #[expect(clippy::new_without_default, reason = "a sequence registers itself: made on purpose")]
+    pub fn new() -> Self {
+        let mut partial = PARTIAL.lock().unwrap_or_else(PoisonError::into_inner);
+        partial.push(Vec::new());
+        Self { slot: partial.len() - 1 }
+    }
+
+    /// Writes `image` to `path` as one file of the sequence.
+    ///
+    /// # Errors
+    /// As [`Image::save_png`].
+    pub fn save_png(&mut self, image: &Image, path: &Path) -> Result<()> {
+        // Listed first: a signal between the rename and the listing would leave it.
+        PARTIAL.lock().unwrap_or_else(PoisonError::into_inner)[self.slot].push(path.to_owned());
+        image.save_png(path)
+    }
+
+    /// The sequence is whole: its files stay.
+    pub fn complete(self) {
+        PARTIAL.lock().unwrap_or_else(PoisonError::into_inner)[self.slot].clear();
+    }
+}
+
+impl Drop for Sequence {
+    fn drop(&mut self) {
+        let files = std::mem::take(&mut PARTIAL.lock().unwrap_or_else(PoisonError::into_inner)[self.slot]);
+        for path in files {
+            let _ = std::fs::remove_file(path);
+        }
+    }
+}
+
 /// The temporary files of the atomic writes in progress, for [`remove_unfinished_files`].
 static UNFINISHED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
@@ -163,6 +237,11 @@ pub fn remove_unfinished_files() {
         // Gone already is fine: that write was just renamed into place, or failed.
         let _ = std::fs::remove_file(path);
     }
+    let partial = PARTIAL.lock().unwrap_or_else(PoisonError::into_inner);
+    for path in partial.iter().flatten() {
+        let _ = std::fs::remove_file(path);
+    }
+    std::mem::forget(partial);
     // Held until the process ends: no write makes another temporary file, and none that
     // was cut short finishes.
     std::mem::forget(unfinished);

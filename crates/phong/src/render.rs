@@ -37,7 +37,23 @@ pub struct RenderOptions {
     pub aa: u32,
     /// How colours become 8 bits: linear as MODEL.md says, or sRGB for display.
     pub encoding: Encoding,
+    /// The most bytes the frame's pictures may take (the image, and with anti-aliasing the
+    /// supersampled one): checked before they are allocated.
+    pub max_image_bytes: u64,
+    /// The most tile-bin entries (one per triangle per 64 x 64 tile its bounds touch) a
+    /// frame may have: the time a frame can take grows with them (20k triangles that each
+    /// cover a 2048 x 2048 image are 20M entries and 11 s). Binning memory does not: a frame
+    /// of many entries is binned and drawn in passes.
+    pub max_bin_entries: u64,
 }
+
+/// [`RenderOptions::max_image_bytes`] by default: every size up to [`MAX_SIZE`] square, and
+/// anti-aliasing up to 8192 x 8192 with 4 samples.
+pub const DEFAULT_MAX_IMAGE_BYTES: u64 = 1 << 30;
+
+/// [`RenderOptions::max_bin_entries`] by default: some minutes of drawing at worst, and
+/// 2000 times what a 100k-triangle mesh at 1080p needs.
+pub const DEFAULT_MAX_BIN_ENTRIES: u64 = 1 << 28;
 
 impl Default for RenderOptions {
     /// 512 x 512, Phong shading, Phong specular, no culling, no anti-aliasing, linear output.
@@ -50,6 +66,8 @@ impl Default for RenderOptions {
             cull: Cull::None,
             aa: 1,
             encoding: Encoding::Linear,
+            max_image_bytes: DEFAULT_MAX_IMAGE_BYTES,
+            max_bin_entries: DEFAULT_MAX_BIN_ENTRIES,
         }
     }
 }
@@ -89,6 +107,17 @@ impl RenderOptions {
                 ),
             ));
         }
+        let pixels = u64::from(self.width) * u64::from(self.height);
+        let bytes = 3 * pixels * if k > 1 { 1 + u64::from(self.aa) } else { 1 };
+        if bytes > self.max_image_bytes {
+            return Err(Error::invalid(
+                "size",
+                format!(
+                    "{}x{} with {} samples per pixel takes {bytes} bytes of image, over the image budget of {} (raise it with --max-image-size)",
+                    self.width, self.height, self.aa, self.max_image_bytes
+                ),
+            ));
+        }
         Ok(())
     }
 
@@ -120,6 +149,9 @@ pub struct Renderer {
     samples: Image,
     /// Whether the next frame leads with clockwise faces ([`Target::clockwise_first`]).
     clockwise_first: bool,
+    /// The most bin entries a pass holds, when not [`crate::raster::PASS_ENTRIES`] (tests
+    /// make passes small to see they change no pixel).
+    pass_entries: Option<u64>,
 }
 
 /// Where the last frame's time went, stage by stage (wall time).
@@ -333,7 +365,7 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     let (width, height) = (options.width, options.height);
     let FrameInputs { objects, clip_from_view, light } = FrameInputs::new(scene, options);
 
-    let Renderer { transformed, setups, bins, stats, clockwise_first, .. } = renderer;
+    let Renderer { transformed, setups, bins, stats, clockwise_first, pass_entries, .. } = renderer;
     let (shading, specular, encoding) = (options.shading, options.specular, options.encoding);
     let target = target(options, *clockwise_first);
     transformed.fill(&objects, &clip_from_view, &light, shading, specular, encoding, eager(&target));
@@ -342,16 +374,18 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     let triangles = transformed.triangles(&objects);
     setup_triangles(&transformed.clip, triangles, target, setups_out);
     let setup_done = std::time::Instant::now();
-    let passes = Bins::passes(setups_out, height).ok_or_else(|| {
+    let too_many = |entries: u64| {
         Error::invalid(
             "scene",
             format!(
-                "{} triangles at {width}x{height} touch over {} tile entries in one row of tiles; render it smaller",
+                "{} triangles at {width}x{height} make {entries} tile-bin entries, over the budget of {} (raise it with --max-bin-entries, or render smaller)",
                 setups_out.len(),
-                crate::raster::PASS_ENTRIES
+                options.max_bin_entries
             ),
         )
-    })?;
+    };
+    let per_pass = pass_entries.unwrap_or(crate::raster::PASS_ENTRIES);
+    let passes = Bins::passes_of(setups_out, height, options.max_bin_entries, per_pass).map_err(too_many)?;
     let (w, h) = (width as usize, height as usize);
     // Each tile shades or fills all its pixels.
     let mut data = reuse_buffer(image, w * h * 3);
@@ -590,6 +624,24 @@ mod tests {
                 r.render(scene, &options).unwrap();
                 assert_eq!(r.clockwise_first, clockwise);
             }
+        }
+    }
+
+    /// A frame drawn in passes of a few tile rows (as one of very many bin entries is) is the
+    /// frame drawn in one, pixel for pixel; and a frame over the bin budget is refused.
+    #[test]
+    fn passes_change_no_pixel() {
+        for shading in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
+            let scene = Scene::single(Mesh::load("torus:48x32").unwrap(), Material::named("jade").unwrap());
+            let options = RenderOptions { width: 300, height: 333, shading, ..RenderOptions::default() };
+            let whole = Renderer::new().render(&scene, &options).unwrap();
+            for per_pass in [1, 50, 400] {
+                let mut r = Renderer { pass_entries: Some(per_pass), ..Renderer::default() };
+                assert!(r.render(&scene, &options).unwrap() == whole, "{shading:?}, {per_pass} entries a pass");
+            }
+            let tight = RenderOptions { max_bin_entries: 100, ..options };
+            let e = Renderer::new().render(&scene, &tight).unwrap_err().to_string();
+            assert!(e.contains("--max-bin-entries"), "{e}");
         }
     }
 

@@ -97,8 +97,8 @@ impl Scene {
                 return Err(Error::invalid(what, format!("{v} is not finite")));
             }
         }
-        if !self.background.is_finite() {
-            return Err(Error::invalid("background", format!("{} is not finite", self.background)));
+        if !(self.background.cmpge(Vec3::ZERO).all() && self.background.cmple(Vec3::ONE).all()) {
+            return Err(Error::invalid("background", format!("{} is not in [0, 1]", self.background)));
         }
         for o in &self.objects {
             o.mesh.validate()?;
@@ -126,11 +126,12 @@ impl Scene {
     /// # Errors
     /// As [`Scene::load_toml`].
     pub fn load_toml_with(path: &Path, load: &crate::mesh::LoadOptions) -> Result<(Self, RenderOptions)> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let bytes = crate::input::read_file(path, load.max_file_bytes())?;
+        let text = String::from_utf8(bytes)
+            .map_err(|e| Error::Scene { path: path.to_owned(), message: format!("not UTF-8 text: {e}") })?;
         let file: SceneFile = toml::from_str(&text)
             .map_err(|e| Error::Scene { path: path.to_owned(), message: format_toml_error(&text, &e) })?;
         let bad = |message: String| Error::Scene { path: path.to_owned(), message };
-        let dir = path.parent().unwrap_or(Path::new("."));
         let mut options = RenderOptions::default();
         if let Some([w, h]) = file.size {
             (options.width, options.height) = (w, h);
@@ -161,14 +162,38 @@ impl Scene {
         if file.object.is_empty() {
             return Err(bad("no [[object]]: a scene needs at least one".into()));
         }
+        let objects_asked = file.object.len() as u64;
+        if objects_asked > load.max_instances() {
+            return Err(bad(format!(
+                "{objects_asked} objects, over the instance budget of {} (raise it with --max-instances)",
+                load.max_instances()
+            )));
+        }
+        // One mesh per distinct name, shared by the objects that use it (3000 teapots are
+        // one teapot in memory), and the triangles of every object counted against the budget.
+        let mut meshes: std::collections::HashMap<String, Arc<Mesh>> = std::collections::HashMap::new();
+        let mut triangles = 0u64;
         let mut objects = Vec::new();
         for (i, o) in file.object.into_iter().enumerate() {
-            let spec = if Path::new(&o.mesh).is_relative() && dir.join(&o.mesh).exists() {
-                dir.join(&o.mesh).to_string_lossy().into_owned()
-            } else {
-                o.mesh.clone()
+            let mesh = match meshes.get(&o.mesh) {
+                Some(m) => Arc::clone(m),
+                None => {
+                    let m = Arc::new(load_object_mesh(path, &o.mesh, load).map_err(|e| match e {
+                        Error::Shape(m) => bad(format!("object {}: {m}", i + 1)),
+                        e => e,
+                    })?);
+                    meshes.insert(o.mesh.clone(), Arc::clone(&m));
+                    m
+                }
             };
-            let mesh = Mesh::load_with(&spec, load)?;
+            triangles = triangles.saturating_add(mesh.triangles.len() as u64);
+            if triangles > load.max_triangles() {
+                return Err(bad(format!(
+                    "over {} triangles by object {} of {objects_asked}, over the triangle budget (raise it with --max-triangles)",
+                    load.max_triangles(),
+                    i + 1
+                )));
+            }
             let base = match &o.material {
                 Some(name) => Material::named(name)?,
                 None => Material::default(),
@@ -193,13 +218,26 @@ impl Scene {
                 * DMat4::from_rotation_x(rx)
                 * DMat4::from_scale(scale)
                 * fit;
-            objects.push(Object { mesh: Arc::new(mesh), world_from_object, material });
+            objects.push(Object { mesh, world_from_object, material });
         }
         let scene = Self { objects, camera, light, background: file.background.map_or(Vec3::ZERO, Vec3::from) };
         scene.validate().map_err(|e| bad(e.to_string()))?;
         options.validate().map_err(|e| bad(e.to_string()))?;
         Ok((scene, options))
     }
+}
+
+/// The mesh an object of the scene file `scene` names: a built-in shape, or a file beside the
+/// scene (inside its folder unless `load` allows references anywhere).
+fn load_object_mesh(scene: &Path, spec: &str, load: &crate::mesh::LoadOptions) -> Result<Mesh> {
+    let looks_like_file = spec.contains(['/', '\\']) || (Path::new(spec).extension().is_some() && !spec.contains(':'));
+    let beside = scene.parent().unwrap_or(Path::new(".")).join(spec);
+    if !looks_like_file && !beside.exists() {
+        return crate::mesh::builtin(spec);
+    }
+    let file = crate::input::resolve_reference(scene, spec, false, load.references)
+        .map_err(|message| Error::Scene { path: scene.to_owned(), message })?;
+    Mesh::load_file(&file, load)
 }
 
 /// "line L, column C: message".

@@ -33,10 +33,16 @@ pub(crate) struct Bins {
 pub(crate) const PASS_ENTRIES: u64 = 1 << 26;
 
 impl Bins {
-    /// The tile rows of each pass for `setups` in an image of `height` pixels: one pass of every row when its entries fit [`PASS_ENTRIES`] (all but
-    /// pathological frames: the check is a multiply per setup), else runs of rows that do.
-    /// `None` when a single row of tiles holds more.
-    pub(crate) fn passes(setups: &Setups, height: u32) -> Option<Vec<std::ops::Range<usize>>> {
+    /// The tile rows of each pass for `setups` in an image of `height` pixels: one pass of
+    /// every row when its entries fit `per_pass` ([`PASS_ENTRIES`]; all but pathological
+    /// frames: the count is a multiply per setup), else runs of rows that do. `Err(entries)`
+    /// when the frame has more than `budget` entries.
+    pub(crate) fn passes_of(
+        setups: &Setups,
+        height: u32,
+        budget: u64,
+        per_pass: u64,
+    ) -> Result<Vec<std::ops::Range<usize>>, u64> {
         let rows = (height as usize).div_ceil(TILE);
         let span = |b: [i32; 4]| {
             let [x0, y0, x1, y1] = b.map(|v| v as usize / TILE);
@@ -53,8 +59,11 @@ impl Bins {
             let (w, y0, y1) = span(b);
             total += (w * (y1 - y0 + 1)) as u64;
         });
-        if total <= PASS_ENTRIES {
-            return Some(vec![0..rows]);
+        if total > budget {
+            return Err(total);
+        }
+        if total <= per_pass {
+            return Ok(vec![0..rows]);
         }
         let mut per_row = vec![0u64; rows];
         each(&mut |b| {
@@ -64,17 +73,14 @@ impl Bins {
         let mut passes = Vec::new();
         let (mut start, mut sum) = (0, 0u64);
         for (r, &n) in per_row.iter().enumerate() {
-            if n > PASS_ENTRIES {
-                return None;
-            }
-            if sum + n > PASS_ENTRIES {
+            if sum + n > per_pass && r > start {
                 passes.push(start..r);
                 (start, sum) = (r, 0);
             }
             sum += n;
         }
         passes.push(start..rows);
-        Some(passes)
+        Ok(passes)
     }
 
     /// Bins every setup by its pixel bounds, reusing the lists' memory.

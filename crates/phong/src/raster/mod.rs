@@ -16,6 +16,7 @@ mod rasterize;
 mod setup;
 
 pub(crate) use bin::{Bins, PASS_ENTRIES};
+
 #[cfg(test)]
 pub(crate) use rasterize::by_id;
 #[cfg(test)]
