@@ -188,11 +188,12 @@ fn the_readme_scene_file_renders() {
 fn scene_files_read_their_meshes_with_the_loader_flags() {
     let dir = tempfile::tempdir().unwrap();
     let bunny = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bunny.obj");
+    std::fs::copy(bunny, dir.path().join("bunny.obj")).unwrap();
     let scene = dir.path().join("s.toml");
-    std::fs::write(&scene, format!("[[object]]\nmesh = {:?}\n", bunny.to_str().unwrap())).unwrap();
+    std::fs::write(&scene, "[[object]]\nmesh = \"bunny.obj\"\n").unwrap();
     let o = phong(dir.path(), &["render", "s.toml", "--max-triangles", "10", "-o", "s.png"]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("over the limit of 10"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("over the triangle budget of 10"), "{}", stderr(&o));
     assert!(!dir.path().join("s.png").exists());
     let o = phong(dir.path(), &["render", "s.toml", "--size", "16x16", "-o", "s.png"]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -235,12 +236,15 @@ fn a_folder_renders_file_by_file_and_reports_the_bad_ones() {
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("rendered 3 of 4 files"), "{err}");
     assert!(err.contains("huge.stl") && err.contains("4000000000 triangles"), "{err}");
-    let mut made: Vec<String> = std::fs::read_dir(dir.path().join("out"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
+    // Each output keeps its file's folder below the one given.
+    let mut made: Vec<String> = ["out", "out/sub"]
+        .iter()
+        .flat_map(|d| std::fs::read_dir(dir.path().join(d)).unwrap())
+        .map(|e| e.unwrap().path().strip_prefix(dir.path()).unwrap().to_string_lossy().into_owned())
+        .filter(|p| p.ends_with(".png"))
         .collect();
     made.sort();
-    assert_eq!(made, ["quad.png", "tetra.png", "tri.png"]);
+    assert_eq!(made, ["out/sub/quad.png", "out/sub/tri.png", "out/tetra.png"]);
     // All good files: exit 0.
     let o = phong(
         dir.path(),
