@@ -384,18 +384,29 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
             ),
         )
     };
+    // One pass, binned at once, unless it would hold more than a pass may: then passes of
+    // tile rows, each binned in its turn.
     let per_pass = pass_entries.unwrap_or(crate::raster::PASS_ENTRIES);
-    let passes = Bins::passes_of(setups_out, height, options.max_bin_entries, per_pass).map_err(too_many)?;
+    let all_rows = (height as usize).div_ceil(TILE);
+    let bin_start = Instant::now();
+    let whole = bins_out.fill_rows(setups_out, width, all_rows, 0..all_rows, per_pass.min(options.max_bin_entries));
+    let mut bin_time = bin_start.elapsed();
+    let passes = if whole {
+        vec![0..all_rows]
+    } else {
+        Bins::passes_of(setups_out, height, options.max_bin_entries, per_pass).map_err(too_many)?
+    };
     let (w, h) = (width as usize, height as usize);
     // Each tile shades or fills all its pixels.
     let mut data = reuse_buffer(image, w * h * 3);
     let background = options.encoding.encode(scene.background);
     let drawn = [AtomicUsize::new(0), AtomicUsize::new(0)];
-    let mut bin_time = Duration::ZERO;
     for rows in passes {
-        let bin_start = Instant::now();
-        bins_out.fill_rows(setups_out, width, h.div_ceil(TILE), rows.clone());
-        bin_time += bin_start.elapsed();
+        if !whole {
+            let bin_start = Instant::now();
+            bins_out.fill_rows(setups_out, width, all_rows, rows.clone(), u64::MAX);
+            bin_time += bin_start.elapsed();
+        }
         let (setups, bins) = (&*setups_out, &*bins_out);
         let shader = shader(transformed, (&objects, &light), triangles, setups, options, background);
         let (label, paint) = (shader.label(), shader.paint());

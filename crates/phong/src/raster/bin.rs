@@ -86,12 +86,22 @@ impl Bins {
     /// Bins every setup by its pixel bounds, reusing the lists' memory.
     pub(crate) fn fill(&mut self, setups: &Setups, width: u32, height: u32) {
         let rows = (height as usize).div_ceil(TILE);
-        self.fill_rows(setups, width, rows, 0..rows);
+        self.fill_rows(setups, width, rows, 0..rows, u64::MAX);
     }
 
     /// Bins the setups touching tile rows `rows` of an image `width` pixels wide: tile `t`
-    /// (numbered over the whole image) of those rows is then [`Bins::lists`]`(t)`.
-    pub(crate) fn fill_rows(&mut self, setups: &Setups, width: u32, all_rows: usize, rows: std::ops::Range<usize>) {
+    /// (numbered over the whole image) of those rows is then [`Bins::lists`]`(t)`. Stops, and
+    /// returns `false`, rather than hold over `cap` entries: the frame then needs passes.
+    /// (Counting as it bins costs nothing measurable; a count before binning read every
+    /// setup's bounds once more, 3-5% of the 100k torus's frame.)
+    pub(crate) fn fill_rows(
+        &mut self,
+        setups: &Setups,
+        width: u32,
+        all_rows: usize,
+        rows: std::ops::Range<usize>,
+        cap: u64,
+    ) -> bool {
         let tiles_x = (width as usize).div_ceil(TILE);
         let tiles = tiles_x * rows.len();
         (self.tiles_x, self.tiles) = (tiles_x, tiles_x * all_rows);
@@ -105,16 +115,16 @@ impl Bins {
         if self.groups.len() < self.used {
             self.groups.resize_with(self.used, Vec::new);
         }
-        self.groups[..self.used].par_iter_mut().zip(chunks.par_chunks(per_group)).for_each(|(lists, chunks)| {
+        let share = cap / self.used.max(1) as u64;
+        self.groups[..self.used].par_iter_mut().zip(chunks.par_chunks(per_group)).all(|(lists, chunks)| {
             lists.resize_with(tiles, Vec::new);
             lists.truncate(tiles);
             for list in lists.iter_mut() {
                 list.clear();
             }
-            for &(first, part) in chunks {
-                bin_chunk(part, first, tiles_x, rows.clone(), lists);
-            }
-        });
+            let mut room = share;
+            chunks.iter().all(|&(first, part)| bin_chunk(part, first, tiles_x, rows.clone(), lists, &mut room))
+        })
     }
 
     /// The ids of the setups touching tile `t` (of the rows binned), in draw order, as
@@ -133,13 +143,15 @@ impl Bins {
 /// Appends the ids of `part`'s whole setups and backs (the first of each is `first`, the
 /// others follow by one) to the lists of the tiles their bounds touch, in draw order: the
 /// two lists merged by source triangle (a triangle's pieces are all whole, or it is one back).
+/// `false`, with the lists part filled, where that would take more than `room` entries.
 fn bin_chunk(
     part: &Part,
     [first, first_back]: [u32; 2],
     tiles_x: usize,
     rows: std::ops::Range<usize>,
     lists: &mut [Vec<u32>],
-) {
+    room: &mut u64,
+) -> bool {
     let (tris, backs) = (&part.tris, &part.backs);
     let (mut i, mut j) = (0, 0);
     loop {
@@ -157,15 +169,24 @@ fn bin_chunk(
             (first + i as u32 - 1, tris[i - 1].bounds)
         };
         let [x0, y0, x1, y1] = bounds.map(|v| v as usize / TILE);
-        if x0 == x1 && y0 == y1 && rows.contains(&y0) {
+        let (ty0, ty1) = (y0.max(rows.start), y1.min(rows.end.saturating_sub(1)));
+        let n = ((x1 - x0 + 1) * (ty1 + 1).saturating_sub(ty0)) as u64;
+        if n > *room {
+            return false;
+        }
+        *room -= n;
+        if x0 == x1 && y0 == y1 {
             // Most triangles of a dense mesh lie in one tile.
-            lists[(y0 - rows.start) * tiles_x + x0].push(id);
+            if n == 1 {
+                lists[(y0 - rows.start) * tiles_x + x0].push(id);
+            }
             continue;
         }
-        for ty in y0.max(rows.start)..=y1.min(rows.end.saturating_sub(1)) {
+        for ty in ty0..=ty1 {
             for tx in x0..=x1 {
                 lists[(ty - rows.start) * tiles_x + tx].push(id);
             }
         }
     }
+    true
 }
