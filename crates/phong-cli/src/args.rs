@@ -327,7 +327,7 @@ pub struct LimitArgs {
     #[arg(long, value_name = "BYTES", value_parser = parse_bytes)]
     pub max_image_size: Option<u64>,
     /// Refuse frames with more tile-bin entries (a triangle per 64x64 tile it touches) than
-    /// this: what bounds a frame's time when huge triangles overlap. [default: 268435456]
+    /// this: what bounds a frame's time when huge triangles overlap. [default: 67108864]
     #[arg(long, value_name = "N")]
     pub max_bin_entries: Option<u64>,
     /// Let a model's references (glTF buffers, a scene file's meshes) lead outside the model's

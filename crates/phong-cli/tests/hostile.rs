@@ -310,6 +310,19 @@ fn budgets_bound_what_a_small_file_can_demand() {
     std::fs::write(d.join("teapots.toml"), scene).unwrap();
     refused(d, &["render", "teapots.toml", "-o", "x.png"], "--max-triangles");
     refused(d, &["render", "teapots.toml", "-o", "x.png", "--max-instances", "100"], "--max-instances");
+    // A built-in shape of 50M triangles named by a 40-byte scene file, and an accessor of
+    // 30M zeros with no buffer view behind it: refused before either is made.
+    std::fs::write(d.join("sphere.toml"), "[[object]]\nmesh = \"sphere:5000x5000\"\n").unwrap();
+    refused(d, &["render", "sphere.toml", "-o", "x.png"], "--max-triangles");
+    let zeros = gltf(None, |j| {
+        j.replacen(
+            r#"{"bufferView":0,"componentType":5126,"count":3,"#,
+            r#"{"componentType":5126,"count":30000000,"#,
+            1,
+        )
+    });
+    std::fs::write(d.join("zeros.gltf"), zeros).unwrap();
+    refused(d, &["render", "zeros.gltf", "-o", "x.png"], "no buffer view");
     // The sheet's size is checked before 36 cells of 6000x6000 are drawn.
     refused(d, &["sheet", "--size", "6000x6000", "-o", "x.png"], "over 16384");
     // The file budget, from the flag.

@@ -51,9 +51,10 @@ pub struct RenderOptions {
 /// anti-aliasing up to 8192 x 8192 with 4 samples.
 pub const DEFAULT_MAX_IMAGE_BYTES: u64 = 1 << 30;
 
-/// [`RenderOptions::max_bin_entries`] by default: some minutes of drawing at worst, and
-/// 2000 times what a 100k-triangle mesh at 1080p needs.
-pub const DEFAULT_MAX_BIN_ENTRIES: u64 = 1 << 28;
+/// [`RenderOptions::max_bin_entries`] by default: half a minute of drawing at worst on this
+/// project's 2-core machine (20M entries of full-tile triangles took 11 s), and 5 times what
+/// a 10M-triangle mesh at 1080p needs.
+pub const DEFAULT_MAX_BIN_ENTRIES: u64 = 1 << 26;
 
 impl Default for RenderOptions {
     /// 512 x 512, Phong shading, Phong specular, no culling, no anti-aliasing, linear output.

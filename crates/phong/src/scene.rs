@@ -233,7 +233,7 @@ fn load_object_mesh(scene: &Path, spec: &str, load: &crate::mesh::LoadOptions) -
     let looks_like_file = spec.contains(['/', '\\']) || (Path::new(spec).extension().is_some() && !spec.contains(':'));
     let beside = scene.parent().unwrap_or(Path::new(".")).join(spec);
     if !looks_like_file && !beside.exists() {
-        return crate::mesh::builtin(spec);
+        return crate::mesh::builtin_within(spec, load.max_triangles());
     }
     let file = crate::input::resolve_reference(scene, spec, false, load.references)
         .map_err(|message| Error::Scene { path: scene.to_owned(), message })?;

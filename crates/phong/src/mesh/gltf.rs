@@ -295,6 +295,12 @@ impl File<'_> {
         let elem = size * width as u64;
         // Checked before allocating: an accessor with no buffer view (zeros) costs the file
         // nothing, so its count is bounded by what the triangle budget can use.
+        // Without a buffer view the elements are zeros (and a few sparse values) that cost
+        // the file nothing: their count is bounded as if the file held them.
+        let free = 65_536 + 64 * acc.sparse.as_ref().map_or(0, |s| s.count);
+        if acc.buffer_view.is_none() && acc.count > free {
+            return Err(format!("{what}: accessor {a} has {} elements and no buffer view", acc.count));
+        }
         if acc.count > self.max_elements {
             return Err(format!(
                 "{what}: accessor {a} has {} elements, more than the triangle budget can use (raise it with --max-triangles)",

@@ -11,7 +11,7 @@ mod teapot;
 mod teapot_data;
 
 pub use normals::{crease_normals, NormalWeighting};
-pub use shapes::{builtin, BUILTIN_SHAPES};
+pub use shapes::{builtin, builtin_within, BUILTIN_SHAPES};
 
 use crate::error::{Error, Result};
 use glam::{DMat4, Vec3};
@@ -260,7 +260,7 @@ impl Mesh {
         if path.exists() || looks_like_file {
             Self::load_file(path, options)
         } else {
-            builtin(spec)
+            shapes::builtin_within(spec, options.max_triangles())
         }
     }
 

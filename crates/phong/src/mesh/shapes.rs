@@ -26,6 +26,15 @@ pub const BUILTIN_SHAPES: &[(&str, &str)] = &[
 /// # Errors
 /// [`Error::Shape`] for an unknown name or bad parameters.
 pub fn builtin(spec: &str) -> Result<Mesh> {
+    builtin_within(spec, 1 << 26)
+}
+
+/// [`builtin`], refusing before it is made a shape of more than `max_triangles` (the
+/// triangle budget, [`super::LoadOptions::max_triangles`]).
+///
+/// # Errors
+/// As [`builtin`], and [`Error::Shape`] naming `--max-triangles` for a shape over it.
+pub fn builtin_within(spec: &str, max_triangles: u64) -> Result<Mesh> {
     let (name, params) = match spec.split_once(':') {
         Some((n, p)) => (n, Some(p)),
         None => (spec, None),
@@ -48,6 +57,10 @@ pub fn builtin(spec: &str) -> Result<Mesh> {
     let too_many = |tris: u64| -> Result<()> {
         if tris > 1 << 26 {
             Err(Error::Shape(format!("{spec}: {tris} triangles, over the 67108864 a built-in shape may have")))
+        } else if tris > max_triangles {
+            Err(Error::Shape(format!(
+                "{spec}: {tris} triangles, over the triangle budget of {max_triangles} (raise it with --max-triangles)"
+            )))
         } else {
             Ok(())
         }

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Runs every cargo-fuzz target for SECONDS each (default 600), two at a time, and prints
+# each one's run count and outcome:
+#   scripts/fuzz-all.sh [SECONDS] [TARGET ...]
+# Needs cargo-fuzz (`cargo install cargo-fuzz`); on a stable toolchain RUSTC_BOOTSTRAP=1
+# lets it pass its nightly flags. No sanitizer (`-s none`): the crate forbids unsafe code,
+# and what is looked for is panics, hangs (-timeout, seconds per input) and memory
+# (-rss_limit_mb). Seeds: each format written by `phong export`, under fuzz/corpus/.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+secs=${1:-600}
+shift || true
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(render gltf_structured gltf obj stl ply scene)
+cd "$root/fuzz"
+export RUSTC_BOOTSTRAP=1
+cargo fuzz build -s none -O >/dev/null
+seeds=corpus/seeds
+mkdir -p "$seeds" logs
+for f in obj stl ply gltf glb; do
+  [ -f "$seeds/teapot.$f" ] || (cd "$root" && cargo run -q --release -- export teapot:2 -o "fuzz/$seeds/teapot.$f")
+done
+run() {
+  mkdir -p "corpus/$1"
+  cargo fuzz run -s none -O "$1" "corpus/$1" "$seeds" -- -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
+    >"logs/$1.log" 2>&1 && outcome=ok || outcome="FAILED (see fuzz/logs/$1.log, fuzz/artifacts/$1)"
+  runs=$(grep -o 'Done [0-9]* runs in [0-9]* second' "logs/$1.log" | tail -1)
+  echo "$1: ${runs:-no run count} - $outcome"
+}
+i=0
+for t in "${targets[@]}"; do
+  run "$t" &
+  i=$((i + 1))
+  if [ $((i % 2)) -eq 0 ]; then wait; fi
+done
+wait
