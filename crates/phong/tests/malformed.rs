@@ -33,7 +33,7 @@ fn corpus() -> Vec<(&'static str, Vec<u8>, Want)> {
         ("nan.stl", binary_stl(1, &[[0.0, 0.0, 0.0, f32::NAN, 0.0, 0.0, 0.0, 1.0, 0.0]]), Want::Mesh { line: None, says: "not finite" }),
         ("inf.stl", binary_stl(1, &[[0.0, 0.0, 0.0, f32::INFINITY, 0.0, 0.0, 0.0, 1.0, 0.0]]), Want::Mesh { line: None, says: "not finite" }),
         ("garbage.stl", (0..=255u8).cycle().take(1000).collect(), Want::Mesh { line: None, says: "binary STL header" }),
-        ("ascii_cut.stl", b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0".to_vec(), Want::Mesh { line: None, says: "STL" }),
+        ("ascii_cut.stl", b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0".to_vec(), Want::Mesh { line: Some(5), says: "expected vertex x y z" }),
         ("lying.ply", ply_head.replace("vertex 3", "vertex 3000000000").into_bytes(), Want::Mesh { line: None, says: "promises" }),
         ("bad_index.ply", format!("{ply_head}0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n").into_bytes(), Want::Mesh { line: None, says: "vertex index 7" }),
         ("nan.ply", format!("{ply_head}0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n").into_bytes(), Want::Mesh { line: Some(11), says: "not a readable PLY" }),

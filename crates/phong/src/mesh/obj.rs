@@ -14,7 +14,18 @@ use std::path::Path;
 
 /// [`parse_obj_flagged`], then crease-angle normals where the file had none and a crease is asked for.
 pub(crate) fn parse_obj_with(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Mesh> {
+    let wild = as_written_in_the_wild(bytes);
+    let (bytes, short) = match &wild {
+        Some((text, short)) => (text.as_slice(), *short),
+        None => (bytes, 0),
+    };
     let (mut mesh, had_normals) = parse_obj_flagged(bytes, path)?;
+    if short > 0 {
+        mesh.warnings.push(format!(
+            "{}: dropped {short} faces with fewer than 3 corners",
+            crate::error::shown_path(path)
+        ));
+    }
     let has_mtl = bytes.windows(7).any(|w| w == b"mtllib ");
     if has_mtl {
         mesh.warnings.push(format!("{}: materials (mtllib) are not read; phong uses its own", path.display()));
@@ -25,6 +36,57 @@ pub(crate) fn parse_obj_with(bytes: &[u8], path: &Path, options: &LoadOptions) -
     }
     options.check_triangles(path, mesh.triangles.len() as u64)?;
     Ok(mesh)
+}
+
+/// OBJ as files have it, made plain for `tobj`: a `\\` at the end of a line continues it
+/// (the specification allows it; `tobj` refused such files), and a face of fewer than three
+/// corners is dropped (commented out) and counted, as degenerate triangles are elsewhere.
+/// Line numbers stay those of the file: a joined line's newlines follow it. `None` (no copy)
+/// for the files that need neither, which is nearly all.
+fn as_written_in_the_wild(bytes: &[u8]) -> Option<(Vec<u8>, usize)> {
+    let continued = bytes.contains(&b'\\');
+    let short_face = |line: &[u8]| {
+        let line = line.trim_ascii_start();
+        (line.starts_with(b"f ") || line.starts_with(b"f\t") || line == b"f")
+            && line[1..].split(|&b| b == b'#').next().unwrap_or(&[]).split(|b| b.is_ascii_whitespace()).filter(|c| !c.is_empty()).count() < 3
+    };
+    if !continued && !bytes.split(|&b| b == b'\n').any(short_face) {
+        return None;
+    }
+    let mut joined = Vec::with_capacity(bytes.len());
+    let mut owed = 0usize;
+    let mut lines = bytes.split(|&b| b == b'\n').peekable();
+    while let Some(line) = lines.next() {
+        let body = line.strip_suffix(b"\r").unwrap_or(line);
+        match body.strip_suffix(b"\\") {
+            Some(head) if lines.peek().is_some() => {
+                joined.extend_from_slice(head);
+                joined.push(b' ');
+                owed += 1;
+            }
+            _ => {
+                joined.extend_from_slice(line);
+                for _ in 0..=owed {
+                    joined.push(b'\n');
+                }
+                owed = 0;
+            }
+        }
+    }
+    joined.pop();
+    let mut short = 0;
+    let mut out = Vec::with_capacity(joined.len());
+    for (i, line) in joined.split(|&b| b == b'\n').enumerate() {
+        if i > 0 {
+            out.push(b'\n');
+        }
+        if short_face(line) {
+            short += 1;
+            out.push(b'#');
+        }
+        out.extend_from_slice(line);
+    }
+    Some((out, short))
 }
 
 /// A byte-level look at the `f` lines: whether every corner names a normal (`v//vn` or
@@ -245,6 +307,24 @@ mod tests {
 
     fn parse(text: &str) -> Result<Mesh> {
         parse_obj(text.as_bytes(), Path::new("t.obj"))
+    }
+
+    fn parse_wild(text: &str) -> Result<Mesh> {
+        parse_obj_with(text.as_bytes(), Path::new("t.obj"), &LoadOptions::default())
+    }
+
+    /// A `\\` continues a line; faces of fewer than 3 corners are dropped and counted;
+    /// an error after a continued line still names the file's own line.
+    #[test]
+    fn continued_lines_and_short_faces_are_read() {
+        let m = parse_wild("v 0 0 0\nv 1 \\\n 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 \\\r\n 3\nf 2 4\nf 3\nf 2 4 3\n").unwrap();
+        assert_eq!(m.triangles.len(), 2);
+        assert!(m.positions.contains(&Vec3::X));
+        assert!(m.warnings.iter().any(|w| w.contains("dropped 2 faces with fewer than 3 corners")), "{:?}", m.warnings);
+        let e = parse_wild("v 0 0 \\\n0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n").unwrap_err().to_string();
+        assert!(e.contains("t.obj:5"), "{e}");
+        // A malformed number stays an error.
+        assert!(parse_wild("v 0 0 x\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1\n").unwrap_err().to_string().contains("t.obj:1"));
     }
 
     #[test]

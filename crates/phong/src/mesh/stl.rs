@@ -1,5 +1,7 @@
-//! STL files, ASCII or binary (read by `stl_io`). STL has no shared vertices and only facet
-//! normals, so vertices are welded by position and get crease-angle normals (`normals.rs`).
+//! STL files, ASCII or binary, read here (both are a list of triangles). STL has no shared
+//! vertices and only facet normals, so vertices are welded by position and get crease-angle
+//! normals (`normals.rs`). An ASCII file may hold several `solid ... endsolid` blocks (the
+//! bodies of a multi-body part): all of them are read.
 //!
 //! A binary file's header says how many triangles follow; it is checked against the file's
 //! size before anything is read, so a lying count is an error, not a huge allocation.
@@ -51,21 +53,97 @@ pub(crate) fn parse_stl(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
         bytes.windows(6).filter(|w| w == b"facet ").count() as u64
     };
     options.check_triangles(path, triangles)?;
-    let mesh = stl_io::read_stl(&mut std::io::Cursor::new(bytes)).map_err(|e| {
-        let kind = if binary { "binary" } else { "ASCII" };
-        bad(format!("not a readable {kind} STL file: {e}"))
-    })?;
-    let positions: Vec<Vec3> = mesh.vertices.iter().map(|v| Vec3::new(v[0], v[1], v[2])).collect();
+    let positions = if binary { binary_soup(bytes) } else { ascii_soup(bytes, path)? };
     if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
         return Err(bad(format!("vertex {} is {}, not finite", i + 1, positions[i])));
     }
-    let tris: Vec<[u32; 3]> = mesh.faces.iter().map(|f| f.vertices.map(|i| i as u32)).collect();
+    let tris: Vec<[u32; 3]> = (0..positions.len() as u32 / 3).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
     Mesh::from_soup(path, positions, tris, options)
+}
+
+/// A binary file's corners, three per triangle (its size already checked against its count).
+fn binary_soup(bytes: &[u8]) -> Vec<Vec3> {
+    let f = |b: &[u8]| f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+    bytes[84..]
+        .chunks_exact(50)
+        .flat_map(|t| (0..3).map(move |k| &t[12 + 12 * k..24 + 12 * k]))
+        .map(|v| Vec3::new(f(&v[0..4]), f(&v[4..8]), f(&v[8..12])))
+        .collect()
+}
+
+/// An ASCII file's corners, three per facet, from every `solid` block in it; on a line that
+/// is not STL, its number and what was expected there.
+fn ascii_soup(bytes: &[u8], path: &Path) -> Result<Vec<Vec3>> {
+    let bad = |line: usize, message: String| Error::Mesh { path: path.to_owned(), line: Some(line), message };
+    let mut corners = Vec::new();
+    let mut in_facet: Option<(usize, usize)> = None; // (its line, corners so far)
+    for (n, raw) in bytes.split(|&b| b == b'\n').enumerate() {
+        let line = n + 1;
+        let text = String::from_utf8_lossy(raw);
+        let mut words = text.split_ascii_whitespace();
+        let Some(keyword) = words.next() else { continue };
+        match keyword.to_ascii_lowercase().as_str() {
+            "solid" | "endsolid" | "outer" | "endloop" => {}
+            "facet" => {
+                if let Some((at, _)) = in_facet {
+                    return Err(bad(line, format!("a facet inside the facet of line {at}; expected endfacet first")));
+                }
+                in_facet = Some((line, 0));
+            }
+            "vertex" => {
+                let Some((_, count)) = in_facet.as_mut() else {
+                    return Err(bad(line, "a vertex outside a facet".into()));
+                };
+                let xyz: Vec<&str> = words.collect();
+                let parsed: Option<Vec<f32>> = xyz.iter().map(|w| w.parse::<f32>().ok()).collect();
+                match parsed {
+                    Some(v) if v.len() == 3 => corners.push(Vec3::new(v[0], v[1], v[2])),
+                    _ => {
+                        return Err(bad(
+                            line,
+                            format!("{} is not three numbers; expected vertex x y z", crate::error::quoted(&xyz.join(" "))),
+                        ))
+                    }
+                }
+                *count += 1;
+            }
+            "endfacet" => match in_facet.take() {
+                Some((_, 3)) => {}
+                Some((at, k)) => {
+                    return Err(bad(line, format!("the facet of line {at} has {k} vertices; expected 3")));
+                }
+                None => return Err(bad(line, "endfacet without its facet".into())),
+            },
+            other => {
+                return Err(bad(
+                    line,
+                    format!("{} is not an STL keyword; expected solid, facet, outer loop, vertex, endloop, endfacet or endsolid", crate::error::quoted(other)),
+                ))
+            }
+        }
+    }
+    if let Some((at, _)) = in_facet {
+        return Err(bad(at, "a facet with no endfacet: the file is cut short".into()));
+    }
+    Ok(corners)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Two `solid` blocks (a part of two bodies): both read, and a facet's count checked.
+    #[test]
+    fn every_solid_of_an_ascii_file_is_read() {
+        let facet = |z: f32| format!("facet normal 0 0 1\nouter loop\nvertex 0 0 {z}\nvertex 1 0 {z}\nvertex 0 1 {z}\nendloop\nendfacet\n");
+        let text = format!("solid a\n{}{}endsolid a\nsolid b\n{}endsolid b\n", facet(0.0), facet(1.0), facet(2.0));
+        let m = parse_stl(text.as_bytes(), Path::new("two.stl"), &LoadOptions::default()).unwrap();
+        assert_eq!(m.triangles.len(), 3);
+        assert!(m.positions.iter().any(|p| p.z == 2.0));
+        let short = text.replacen("vertex 0 1 1\n", "", 1);
+        let e = parse_stl(short.as_bytes(), Path::new("s.stl"), &LoadOptions::default()).unwrap_err().to_string();
+        assert!(e.contains("s.stl:14: the facet of line 9 has 2 vertices; expected 3"), "{e}");
+    }
 
     /// A binary STL file of the given triangles.
     pub(crate) fn binary(tris: &[[Vec3; 3]]) -> Vec<u8> {
