@@ -538,7 +538,7 @@ pub struct Batch {
 }
 
 /// The mesh files phong reads, by extension, when it walks a folder.
-const MESH_EXTENSIONS: &[&str] = &["obj", "stl", "ply", "gltf", "glb"];
+const MESH_EXTENSIONS: &[&str] = &["obj", "stl", "ply", "gltf", "glb", "off"];
 
 /// A thumbnail's budgets when no flag gives them: a file manager previews whatever lands in
 /// Downloads, and a preview is not worth more of the desktop than this.

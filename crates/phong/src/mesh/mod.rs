@@ -4,6 +4,7 @@
 mod gltf;
 mod normals;
 mod obj;
+mod off;
 mod ply;
 mod shapes;
 mod stl;
@@ -136,6 +137,8 @@ pub enum Format {
     Ply,
     /// glTF 2.0, `.gltf` or `.glb`.
     Gltf,
+    /// OFF (and COFF, NOFF, 4OFF, nOFF), as text.
+    Off,
 }
 
 /// Which of a mesh file's axes points up.
@@ -178,6 +181,8 @@ impl Format {
             Self::Ply
         } else if gltf::is_gltf(bytes) {
             Self::Gltf
+        } else if off::is_off(bytes) {
+            Self::Off
         } else if stl::is_binary_stl(bytes) || stl::is_ascii_stl(bytes) || looks_binary(bytes) {
             Self::Stl
         } else {
@@ -312,6 +317,7 @@ impl Mesh {
             Format::Stl => stl::parse_stl(bytes, path, options),
             Format::Ply => ply::parse_ply(bytes, path, options),
             Format::Gltf => gltf::parse_gltf(bytes, path, options),
+            Format::Off => off::parse_off(bytes, path, options),
             Format::Obj => obj::parse_obj_with(bytes, path, options),
         }
     }
