@@ -545,6 +545,8 @@ const MESH_EXTENSIONS: &[&str] = &["obj", "stl", "ply", "gltf", "glb", "off"];
 pub const THUMBNAIL_MAX_TRIANGLES: u64 = 5_000_000;
 /// See [`THUMBNAIL_MAX_TRIANGLES`].
 pub const THUMBNAIL_MAX_FILE_BYTES: u64 = 512 << 20;
+/// See [`THUMBNAIL_MAX_TRIANGLES`]: a few seconds of drawing at worst.
+pub const THUMBNAIL_MAX_BIN_ENTRIES: u64 = 1 << 24;
 
 /// The (device, inode) of the file `path` leads to, if it exists.
 pub fn identity(path: &std::path::Path) -> Option<(u64, u64)> {

@@ -468,6 +468,7 @@ fn run(cli: args::Cli) -> Result<()> {
             scene.light.position = glam::Vec3::new(4.0, 8.0, 10.0);
             let mut options =
                 phong::RenderOptions { width: t.size, height: t.size, aa: t.aa, ..phong::RenderOptions::default() };
+            options.max_bin_entries = args::THUMBNAIL_MAX_BIN_ENTRIES;
             t.limits.apply(&mut options);
             let mut renderer = phong::Renderer::new();
             let image = renderer.render(&scene, &options)?;
