@@ -158,7 +158,7 @@ fn cube_stl(dir: &Path, name: &str) -> PathBuf {
     dir.join(name)
 }
 
-/// 1. A dependency's panic, and what was one: the gltf crate asserted on a byteStride
+/// Class 1: A dependency's panic, and what was one: the gltf crate asserted on a byteStride
 /// shorter than its element. Now an error; and a panic anywhere in one file of a batch fails
 /// only that file (the debug build panics on request for files named in PHONG_TEST_PANIC).
 #[test]
@@ -184,7 +184,7 @@ fn panics_are_errors_and_fail_only_their_file() {
     assert!(!err.contains("panicked"), "{err}");
 }
 
-/// 2. No output replaces an input of the same run, by identity (a hard link is the same
+/// Class 2: No output replaces an input of the same run, by identity (a hard link is the same
 /// file); a device or a FIFO is written in place, never renamed over.
 #[test]
 fn no_output_replaces_an_input_or_a_device() {
@@ -229,7 +229,7 @@ fn no_output_replaces_an_input_or_a_device() {
     refused(d, &["export", "cube", "-o", "."], "is a folder");
 }
 
-/// 3. A model's references stay in its folder: absolute paths, `..` (also %-escaped), a
+/// Class 3: A model's references stay in its folder: absolute paths, `..` (also %-escaped), a
 /// symlink out, URIs with a scheme are refused, and only regular files are read: a FIFO or
 /// /dev/zero beside the model is refused, not waited on or read forever.
 #[test]
@@ -277,7 +277,7 @@ fn references_never_leave_the_models_folder() {
     refused(&d, &["render", "/dev/zero", "-o", "f.png"], "not a regular file");
 }
 
-/// 4. A small file cannot demand much memory or time: instancing within budgets counted
+/// Class 4: A small file cannot demand much memory or time: instancing within budgets counted
 /// before allocating, the sheet's size checked before its cells are drawn, file size, and a
 /// vertex shared by 100k triangles smoothed in linear time.
 #[test]
@@ -345,7 +345,7 @@ fn budgets_bound_what_a_small_file_can_demand() {
     }
 }
 
-/// 4, continued: 100k slivers across a 16384x16384 image (6.5 billion bin entries, which
+/// Class 4, continued: 100k slivers across a 16384x16384 image (6.5 billion bin entries, which
 /// aborted) are refused before binning, an image over its budget before it is allocated; and a batch's memory does not grow with its
 /// files (30 frames of 2048x2048 kept were 270 MB).
 #[test]
@@ -379,7 +379,7 @@ fn big_frames_and_long_batches_stay_within_the_cap() {
     assert_eq!(listing(&d.join("out")).len(), 30);
 }
 
-/// 5. Batches: each folder walked once (two symlink loops end, each file rendered once), files
+/// Class 5: Batches: each folder walked once (two symlink loops end, each file rendered once), files
 /// of one name in two folders keep their folders, an unreadable folder and a FIFO are each
 /// one failure among the others.
 #[test]
@@ -434,7 +434,7 @@ fn unsafe_free_uid() -> u32 {
     f.as_file().metadata().unwrap().uid()
 }
 
-/// 6. Structurally wrong files are errors; geometry that leaves nothing visible is said.
+/// Class 6: Structurally wrong files are errors; geometry that leaves nothing visible is said.
 #[test]
 fn wrong_files_are_errors_and_blank_images_are_said() {
     let dir = tempfile::tempdir().unwrap();
@@ -493,7 +493,7 @@ fn wrong_files_are_errors_and_blank_images_are_said() {
     assert!(!stderr(&o).contains("parallel"), "{}", stderr(&o));
 }
 
-/// 7. Messages are one bounded line, control characters escaped: a 900 KB "facet" line, a
+/// Class 7: Messages are one bounded line, control characters escaped: a 900 KB "facet" line, a
 /// 1 MB name, a file name with ESC and a newline, PLY header errors, clap's errors, and
 /// formats phong does not read named as what they are.
 #[test]
@@ -524,7 +524,7 @@ fn messages_are_one_bounded_line() {
     }
 }
 
-/// 8. Signals: SIGQUIT (or SIGTERM) mid-write leaves no temporary file, and an interrupted
+/// Class 8: Signals: SIGQUIT (or SIGTERM) mid-write leaves no temporary file, and an interrupted
 /// sequence of frames leaves none of them.
 #[test]
 fn signals_leave_no_temporary_file_or_partial_sequence() {
@@ -551,7 +551,7 @@ fn signals_leave_no_temporary_file_or_partial_sequence() {
     }
 }
 
-/// 9. Scene files are checked as flags are.
+/// Class 9: Scene files are checked as flags are.
 #[test]
 fn scene_files_are_checked_as_flags_are() {
     let dir = tempfile::tempdir().unwrap();

@@ -102,14 +102,12 @@ pub const MESSAGE_CHARS: usize = 600;
 #[must_use]
 pub fn bounded(s: &str, max: usize) -> String {
     let mut escaped = String::with_capacity(s.len().min(4 * max));
-    let mut chars = 0usize;
     // Escaping stops well past the cut, so a huge string costs no more than a short one.
-    for c in s.chars() {
+    for (chars, c) in s.chars().enumerate() {
         if chars > 2 * max + 8 {
             escaped.push_str("....");
             break;
         }
-        chars += 1;
         match c {
             '\n' => escaped.push_str("\\n"),
             '\r' => escaped.push_str("\\r"),

@@ -393,7 +393,7 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     let whole = bins_out.fill_rows(setups_out, width, all_rows, 0..all_rows, per_pass.min(options.max_bin_entries));
     let mut bin_time = bin_start.elapsed();
     let passes = if whole {
-        vec![0..all_rows]
+        std::iter::once(0..all_rows).collect()
     } else {
         Bins::passes_of(setups_out, height, options.max_bin_entries, per_pass).map_err(too_many)?
     };

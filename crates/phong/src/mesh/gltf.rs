@@ -565,10 +565,12 @@ pub(crate) fn parse_gltf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Re
                 if triangles > max_triangles {
                     return Err(bad(format!("over {max_triangles} triangles after instancing, over the triangle budget (raise it with --max-triangles)")));
                 }
-                if !cache.contains_key(&(m, p)) {
-                    cache.insert((m, p), file.primitive(m, p).map_err(|e| bad(format!("glTF {e}")))?);
-                }
-                let data = &cache[&(m, p)];
+                let data = match cache.entry((m, p)) {
+                    std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+                    std::collections::hash_map::Entry::Vacant(e) => {
+                        e.insert(file.primitive(m, p).map_err(|e| bad(format!("glTF {e}")))?)
+                    }
+                };
                 let positions: Vec<Vec3> = data.positions.iter().map(|&p| world.transform_point3(p)).collect();
                 let (positions, normals, tris) = match &data.normals {
                     Some(n) => (positions, n.iter().map(|&n| normal_matrix * n).collect(), data.triangles.clone()),

@@ -66,9 +66,7 @@ fn as_written_in_the_wild(bytes: &[u8]) -> Option<(Vec<u8>, usize)> {
             }
             _ => {
                 joined.extend_from_slice(line);
-                for _ in 0..=owed {
-                    joined.push(b'\n');
-                }
+                joined.extend(std::iter::repeat_n(b'\n', owed + 1));
                 owed = 0;
             }
         }

@@ -63,7 +63,7 @@ impl Bins {
             return Err(total);
         }
         if total <= per_pass {
-            return Ok(vec![0..rows]);
+            return Ok(std::iter::once(0..rows).collect());
         }
         let mut per_row = vec![0u64; rows];
         each(&mut |b| {
