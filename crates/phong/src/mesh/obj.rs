@@ -21,10 +21,8 @@ pub(crate) fn parse_obj_with(bytes: &[u8], path: &Path, options: &LoadOptions) -
     };
     let (mut mesh, had_normals) = parse_obj_flagged(bytes, path)?;
     if short > 0 {
-        mesh.warnings.push(format!(
-            "{}: dropped {short} faces with fewer than 3 corners",
-            crate::error::shown_path(path)
-        ));
+        mesh.warnings
+            .push(format!("{}: dropped {short} faces with fewer than 3 corners", crate::error::shown_path(path)));
     }
     let has_mtl = bytes.windows(7).any(|w| w == b"mtllib ");
     if has_mtl {
@@ -48,7 +46,14 @@ fn as_written_in_the_wild(bytes: &[u8]) -> Option<(Vec<u8>, usize)> {
     let short_face = |line: &[u8]| {
         let line = line.trim_ascii_start();
         (line.starts_with(b"f ") || line.starts_with(b"f\t") || line == b"f")
-            && line[1..].split(|&b| b == b'#').next().unwrap_or(&[]).split(|b| b.is_ascii_whitespace()).filter(|c| !c.is_empty()).count() < 3
+            && line[1..]
+                .split(|&b| b == b'#')
+                .next()
+                .unwrap_or(&[])
+                .split(|b| b.is_ascii_whitespace())
+                .filter(|c| !c.is_empty())
+                .count()
+                < 3
     };
     if !continued && !bytes.split(|&b| b == b'\n').any(short_face) {
         return None;

@@ -24,10 +24,11 @@ fn header(line: &str) -> Option<Header<'_>> {
     let (keyword, rest) = line.split_at(word_end);
     let mut k = &keyword[..keyword.len() - 3];
     let mut take = |p: &str| {
-        k.strip_prefix(p).map(|r| {
-            k = r;
-        })
-        .is_some()
+        k.strip_prefix(p)
+            .map(|r| {
+                k = r;
+            })
+            .is_some()
     };
     let _texture = take("ST");
     let _colour = take("C");
@@ -71,11 +72,14 @@ pub(crate) fn parse_off(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
     // The counts (and the dimension of nOFF) may follow on the header's line or the next.
     let need = if h.dimension { 4 } else { 3 };
     while numbers.len() < need {
-        let Some((n, l)) = lines.next() else { return Err(bad(at, "the counts are missing; expected vertices faces edges".into())) };
+        let Some((n, l)) = lines.next() else {
+            return Err(bad(at, "the counts are missing; expected vertices faces edges".into()));
+        };
         numbers.extend(l.split_ascii_whitespace().map(|w| (n, w)));
     }
     let count = |(n, w): (usize, &str)| -> Result<u64> {
-        w.parse::<u64>().map_err(|_| bad(n, format!("{} is not a count; expected vertices faces edges", crate::error::quoted(w))))
+        w.parse::<u64>()
+            .map_err(|_| bad(n, format!("{} is not a count; expected vertices faces edges", crate::error::quoted(w))))
     };
     let mut numbers = numbers.into_iter();
     let mut next_count = || count(numbers.next().unwrap_or((at, "")));
@@ -86,7 +90,13 @@ pub(crate) fn parse_off(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
     // Each vertex takes a line of at least 6 bytes, each face 8: a header that claims more
     // than the file can hold is refused before anything is allocated.
     if vertices.saturating_mul(6) + faces.saturating_mul(8) > bytes.len() as u64 + 16 {
-        return Err(bad(at, format!("the header claims {vertices} vertices and {faces} faces; the file of {} bytes cannot hold them", bytes.len())));
+        return Err(bad(
+            at,
+            format!(
+                "the header claims {vertices} vertices and {faces} faces; the file of {} bytes cannot hold them",
+                bytes.len()
+            ),
+        ));
     }
     options.check_triangles(path, faces)?;
     let width = 3 + usize::from(h.homogeneous) + if h.normals { 3 } else { 0 };
@@ -100,7 +110,9 @@ pub(crate) fn parse_off(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
             .map(|w| w.parse::<f32>().ok().filter(|x| x.is_finite()))
             .collect::<Option<Vec<f32>>>()
             .filter(|v| v.len() == width)
-            .ok_or_else(|| bad(n, format!("{} is not a vertex; expected {width} finite numbers", crate::error::quoted(l))))?;
+            .ok_or_else(|| {
+                bad(n, format!("{} is not a vertex; expected {width} finite numbers", crate::error::quoted(l)))
+            })?;
         let w = if h.homogeneous { v[3] } else { 1.0 };
         positions.push(Vec3::new(v[0], v[1], v[2]) / w);
         if h.normals {
@@ -119,7 +131,14 @@ pub(crate) fn parse_off(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
         let mut index = Vec::with_capacity(corners.min(64));
         for _ in 0..corners {
             let i = words.next().and_then(|w| w.parse::<u64>().ok()).filter(|&i| i < vertices).ok_or_else(|| {
-                bad(n, format!("{} has a corner that is not one of the {vertices} vertices (0 to {})", crate::error::quoted(l), vertices.saturating_sub(1)))
+                bad(
+                    n,
+                    format!(
+                        "{} has a corner that is not one of the {vertices} vertices (0 to {})",
+                        crate::error::quoted(l),
+                        vertices.saturating_sub(1)
+                    ),
+                )
             })?;
             index.push(i as u32);
         }
@@ -143,7 +162,8 @@ pub(crate) fn parse_off(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
         Mesh::from_soup(path, positions, triangles, options)?
     };
     if short > 0 {
-        mesh.warnings.push(format!("{}: dropped {short} faces with fewer than 3 corners", crate::error::shown_path(path)));
+        mesh.warnings
+            .push(format!("{}: dropped {short} faces with fewer than 3 corners", crate::error::shown_path(path)));
     }
     Ok(mesh)
 }

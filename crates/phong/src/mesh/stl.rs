@@ -135,7 +135,11 @@ mod tests {
     /// Two `solid` blocks (a part of two bodies): both read, and a facet's count checked.
     #[test]
     fn every_solid_of_an_ascii_file_is_read() {
-        let facet = |z: f32| format!("facet normal 0 0 1\nouter loop\nvertex 0 0 {z}\nvertex 1 0 {z}\nvertex 0 1 {z}\nendloop\nendfacet\n");
+        let facet = |z: f32| {
+            format!(
+                "facet normal 0 0 1\nouter loop\nvertex 0 0 {z}\nvertex 1 0 {z}\nvertex 0 1 {z}\nendloop\nendfacet\n"
+            )
+        };
         let text = format!("solid a\n{}{}endsolid a\nsolid b\n{}endsolid b\n", facet(0.0), facet(1.0), facet(2.0));
         let m = parse_stl(text.as_bytes(), Path::new("two.stl"), &LoadOptions::default()).unwrap();
         assert_eq!(m.triangles.len(), 3);
