@@ -179,6 +179,82 @@ pub struct ThumbnailArgs {
     pub limits: LimitArgs,
 }
 
+/// A standard view (`--view`): where the camera looks from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ViewArg {
+    /// From +Z, looking at the front.
+    Front,
+    /// From -Z.
+    Back,
+    /// From -X.
+    Left,
+    /// From +X.
+    Right,
+    /// From +Y, looking down (the front at the bottom of the image).
+    Top,
+    /// From -Y, looking up.
+    Bottom,
+    /// Three-quarter, from above the front and right: where `thumbnail` looks from.
+    Iso,
+}
+
+impl ViewArg {
+    /// The direction from the target to the camera, and the camera's up.
+    fn direction(self) -> (glam::DVec3, glam::DVec3) {
+        use glam::DVec3;
+        match self {
+            Self::Front => (DVec3::Z, DVec3::Y),
+            Self::Back => (DVec3::NEG_Z, DVec3::Y),
+            Self::Left => (DVec3::NEG_X, DVec3::Y),
+            Self::Right => (DVec3::X, DVec3::Y),
+            Self::Top => (DVec3::Y, DVec3::NEG_Z),
+            Self::Bottom => (DVec3::NEG_Y, DVec3::Z),
+            Self::Iso => (DVec3::new(1.5, 1.2, 2.3).normalize(), DVec3::Y),
+        }
+    }
+}
+
+/// Points the camera of `scene` along `view` at the centre of the scene's bounds, as far as
+/// makes the bounds' corners fill an image of `aspect` (width / height) with a margin of
+/// 5% of each side: the nearest distance at which every corner projects inside.
+pub fn frame_view(scene: &mut Scene, view: ViewArg, aspect: f64) {
+    use glam::DVec3;
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for o in &scene.objects {
+        for p in &o.mesh.positions {
+            let w = o.world_from_object.transform_point3(p.as_dvec3());
+            (lo, hi) = (lo.min(w), hi.max(w));
+        }
+    }
+    if !(lo.is_finite() && hi.is_finite()) {
+        return;
+    }
+    let (d, up) = view.direction();
+    let side = d.cross(up).normalize() * -1.0;
+    let true_up = side.cross(-d);
+    let centre = (lo + hi) / 2.0;
+    let half_y = (f64::from(scene.camera.fov_y_deg).to_radians() / 2.0).tan() * 0.9;
+    let half_x = half_y * aspect;
+    let mut distance: f64 = 0.0;
+    for k in 0..8 {
+        let corner = DVec3::new(
+            if k & 1 == 0 { lo.x } else { hi.x },
+            if k & 2 == 0 { lo.y } else { hi.y },
+            if k & 4 == 0 { lo.z } else { hi.z },
+        ) - centre;
+        let (x, y, z) = (corner.dot(side), corner.dot(true_up), corner.dot(d));
+        distance = distance.max(z + x.abs() / half_x).max(z + y.abs() / half_y);
+    }
+    let radius = (hi - lo).length() / 2.0;
+    let distance = distance.max(radius * 1e-3).max(1e-6);
+    let cam = &mut scene.camera;
+    cam.eye = (centre + d * distance).as_vec3();
+    cam.target = centre.as_vec3();
+    cam.up = up.as_vec3();
+    cam.near = (distance - radius).max(distance * 1e-3) as f32 * 0.5;
+    cam.far = ((distance + radius) * 2.0).max(f64::from(cam.near) * 2.0) as f32;
+}
+
 /// A mesh file's up axis, for thumbnails.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum UpArg {
@@ -393,8 +469,19 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub limits: LimitArgs,
     /// The mesh is Z-up (as most 3D-printing and CAD files are): turn it to phong's Y-up.
-    #[arg(long)]
+    /// Same as `--up-axis z`.
+    #[arg(long, conflicts_with = "up_axis")]
     pub z_up: bool,
+    /// Which axis of a mesh file is up: `y` (phong's own, and MODEL.md's default scene),
+    /// `z` (turned a quarter about X), or `auto`: Z for STL files (but Y for those `phong
+    /// export` wrote), Y for the others, as `thumbnail` takes them. [default: y]
+    #[arg(long, value_enum, value_name = "AXIS")]
+    pub up_axis: Option<UpArg>,
+    /// A standard view of the scene, framed by its bounds to fill the image with a small
+    /// margin: front, back, left, right, top, bottom, or iso (three-quarter, from above the
+    /// front and right). [default: MODEL.md's camera at 0,0,3]
+    #[arg(long, value_enum, value_name = "VIEW", conflicts_with_all = ["eye", "target"])]
+    pub view: Option<ViewArg>,
     /// Image size. [default: 512x512]
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
@@ -682,6 +769,7 @@ impl RenderArgs {
         flag("far", self.far.map(|c| c.to_string()));
         flag("light-space", self.light_space.map(|s| format!("{s:?}").to_lowercase()));
         flag("cull", self.cull.map(|s| format!("{s:?}").to_lowercase()));
+        flag("up-axis", self.up_axis.map(|s| format!("{s:?}").to_lowercase()));
         flag("aa", self.aa.map(|c| c.to_string()));
         for (name, on) in [
             ("angle-weighted", self.angle_weighted),
@@ -770,20 +858,20 @@ impl RenderArgs {
             let path = PathBuf::from(input);
             let (scene, options) = Scene::load_toml_with(&path, &self.load_options())?;
             let stem = path.file_stem().map_or("scene".into(), |s| s.to_string_lossy().into_owned());
-            (scene, options, stem)
+            (scene, options, (stem, phong::mesh::Up::Y))
         } else {
-            let mesh = Mesh::load_with(input, &self.load_options())?;
+            let (mesh, up) = Mesh::load_with_up(input, &self.load_options())?;
             let name = mesh.name.clone();
-            (Scene::single(mesh, Material::default()), RenderOptions::default(), name)
+            (Scene::single(mesh, Material::default()), RenderOptions::default(), (name, up))
         };
         self.finish(scene, options, name, output)
     }
 
     /// The job for the mesh file `path` (any name, UTF-8 or not), written to `output`.
     pub fn job_for_file(&self, path: &std::path::Path, output: PathBuf) -> Result<Job> {
-        let mesh = Mesh::load_file(path, &self.load_options())?;
+        let (mesh, up) = Mesh::load_file_with_up(path, &self.load_options())?;
         let name = mesh.name.clone();
-        self.finish(Scene::single(mesh, Material::default()), RenderOptions::default(), name, Some(output))
+        self.finish(Scene::single(mesh, Material::default()), RenderOptions::default(), (name, up), Some(output))
     }
 
     /// Applies the flags over a loaded scene's settings and checks the result.
@@ -791,7 +879,7 @@ impl RenderArgs {
         &self,
         mut scene: Scene,
         mut options: RenderOptions,
-        name: String,
+        (name, up): (String, phong::mesh::Up),
         output: Option<PathBuf>,
     ) -> Result<Job> {
         if let Some((w, h)) = self.size {
@@ -824,7 +912,12 @@ impl RenderArgs {
         if self.srgb {
             options.encoding = phong::Encoding::Srgb;
         }
-        if self.z_up {
+        let turn = match (self.z_up, self.up_axis) {
+            (true, _) | (_, Some(UpArg::Z)) => true,
+            (_, None | Some(UpArg::Y)) => false,
+            (_, Some(UpArg::Auto)) => up == phong::mesh::Up::Z,
+        };
+        if turn {
             z_up_to_y_up(&mut scene);
         }
         let named = self.material.as_deref().map(Material::named).transpose()?;
@@ -855,6 +948,13 @@ impl RenderArgs {
         cam.fov_y_deg = self.fov.unwrap_or(cam.fov_y_deg);
         cam.near = self.near.unwrap_or(cam.near);
         cam.far = self.far.unwrap_or(cam.far);
+        if let Some(view) = self.view {
+            frame_view(&mut scene, view, f64::from(options.width) / f64::from(options.height));
+            let cam = &mut scene.camera;
+            cam.up = self.up.unwrap_or(cam.up);
+            cam.near = self.near.unwrap_or(cam.near);
+            cam.far = self.far.unwrap_or(cam.far);
+        }
         if let Some(bg) = self.bg {
             if bg.min_element() < 0.0 || bg.max_element() > 1.0 {
                 bail!("--bg: {bg} is not in [0, 1]");

@@ -464,3 +464,75 @@ fn an_interrupted_write_leaves_no_file_behind() {
     assert_eq!(temporary(), 0, "the temporary file is left");
     assert!(!dir.path().join("spin.gif").exists());
 }
+
+/// A box of `size` from the origin, as a binary STL (Z-up, as CAD exports are).
+fn box_stl(size: [f32; 3]) -> Vec<u8> {
+    let v = |i: usize| [0, 1, 2].map(|k| if i >> k & 1 == 1 { size[k] } else { 0.0 });
+    let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+    let tris: Vec<[[f32; 3]; 3]> =
+        quads.iter().flat_map(|q| [[v(q[0]), v(q[1]), v(q[2])], [v(q[0]), v(q[2]), v(q[3])]]).collect();
+    binary_stl(&tris)
+}
+
+/// The rows and columns holding a pixel other than the background: (x0, y0, x1, y1).
+fn drawn_bounds(img: &phong::Image, bg: [u8; 3]) -> (u32, u32, u32, u32) {
+    let (mut x0, mut y0, mut x1, mut y1) = (u32::MAX, u32::MAX, 0, 0);
+    for y in 0..img.height {
+        for x in 0..img.width {
+            if img.pixel(x, y) != bg {
+                (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
+            }
+        }
+    }
+    (x0, y0, x1, y1)
+}
+
+/// `--view` frames the scene's bounds to fill the image with a 5% margin, whatever the
+/// aspect; `--up-axis auto` stands an STL on Z; without them the image is MODEL.md's.
+#[test]
+fn views_frame_the_bounds_and_stl_stands_on_z() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("rod.stl"), box_stl([5.0, 5.0, 61.0])).unwrap();
+    let render = |extra: &[&str]| {
+        let args = [&["render", "rod.stl", "-o", "r.png", "--size", "200x300", "-q"][..], extra].concat();
+        let o = phong(dir.path(), &args);
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+        phong::Image::load_png(&dir.path().join("r.png")).unwrap()
+    };
+    // Front, standing: the rod's 61 fill 90% of the 300 rows, 15 from each edge (perspective
+    // and rounding: within 3 pixels).
+    let (_, y0, _, y1) = drawn_bounds(&render(&["--view", "front", "--up-axis", "auto"]), [0, 0, 0]);
+    assert!(y0.abs_diff(15) <= 3 && y1.abs_diff(284) <= 3, "rows {y0}..{y1}");
+    // From the top, the 5 x 5 end fills 90% of the narrower side.
+    let (x0, _, x1, _) = drawn_bounds(&render(&["--view", "top", "--up-axis", "z"]), [0, 0, 0]);
+    assert!(x0.abs_diff(10) <= 3 && x1.abs_diff(189) <= 3, "columns {x0}..{x1}");
+    // No view: the lecture's camera and the unit-sphere fit, as before, lying along Z (seen end-on).
+    let (x0, y0, x1, y1) = drawn_bounds(&render(&[]), [0, 0, 0]);
+    assert!(x1 - x0 < 60 && y1 - y0 < 60, "{x0},{y0}..{x1},{y1}");
+    // --view and --eye do not go together.
+    let o = phong(dir.path(), &["render", "rod.stl", "--view", "iso", "--eye", "1,2,3"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+/// Files as users have them: OFF, a multi-body ASCII STL, and vectors with a leading minus.
+#[test]
+fn off_multi_solid_stl_and_negative_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("sq.off"), "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n").unwrap();
+    let facet = |x: f32| {
+        format!(
+            "facet normal 0 0 1\nouter loop\nvertex {x} 0 0\nvertex {} 0 0\nvertex {x} 1 0\nendloop\nendfacet\n",
+            x + 1.0
+        )
+    };
+    let two = format!("solid a\n{}endsolid a\nsolid b\n{}endsolid b\n", facet(0.0), facet(3.0));
+    std::fs::write(dir.path().join("two.stl"), two).unwrap();
+    for (file, triangles) in [("sq.off", "2 triangles"), ("two.stl", "2 triangles")] {
+        let o = phong(
+            dir.path(),
+            &["render", file, "-o", "x.png", "--size", "32x32", "--light", "-5,2,4", "--eye", "-0.5,0.5,3"],
+        );
+        assert!(o.status.success(), "{file}: {}", stderr(&o));
+        assert!(stderr(&o).contains(triangles), "{file}: {}", stderr(&o));
+    }
+}

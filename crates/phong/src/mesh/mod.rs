@@ -259,13 +259,22 @@ impl Mesh {
     /// # Errors
     /// As [`Mesh::load`].
     pub fn load_with(spec: &str, options: &LoadOptions) -> Result<Self> {
+        Self::load_with_up(spec, options).map(|(mesh, _)| mesh)
+    }
+
+    /// [`Mesh::load_with`], also saying which axis is up by the file format's convention
+    /// ([`Format::up`]; Y for the built-in shapes).
+    ///
+    /// # Errors
+    /// As [`Mesh::load`].
+    pub fn load_with_up(spec: &str, options: &LoadOptions) -> Result<(Self, Up)> {
         let path = Path::new(spec);
         let looks_like_file =
             spec.contains('/') || spec.contains('\\') || (path.extension().is_some() && !spec.contains(':'));
         if path.exists() || looks_like_file {
-            Self::load_file(path, options)
+            Self::load_file_with_up(path, options)
         } else {
-            shapes::builtin_within(spec, options.max_triangles())
+            Ok((shapes::builtin_within(spec, options.max_triangles())?, Up::Y))
         }
     }
 
