@@ -204,6 +204,12 @@ fn no_output_replaces_an_input_or_a_device() {
         refused(d, args, "input");
         assert_eq!(std::fs::read(&m).unwrap(), bytes, "{args:?} changed the input");
     }
+    // A sequence whose first frame is the input (a hard link): refused, and the input stays.
+    std::fs::create_dir(d.join("frames")).unwrap();
+    std::fs::hard_link(&m, d.join("frames/000.png")).unwrap();
+    refused(d, &["turntable", "m.stl", "-o", "frames/%03d.png", "--frames", "2"], "input");
+    assert_eq!(std::fs::read(&m).unwrap(), bytes);
+    assert_eq!(std::fs::read(d.join("frames/000.png")).unwrap(), bytes);
     // A batch whose output folder holds an input under the output's name (an STL called
     // x.png): refused before anything is written.
     std::fs::copy(&m, d.join("x.png")).unwrap();

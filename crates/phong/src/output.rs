@@ -186,9 +186,23 @@ impl Sequence {
     /// # Errors
     /// As [`Image::save_png`].
     pub fn save_png(&mut self, image: &Image, path: &Path) -> Result<()> {
-        // Listed first: a signal between the rename and the listing would leave it.
+        // An input is refused before it is listed: listed, a failed sequence would remove it.
+        if crate::input::is_input(path) {
+            return Err(Error::io(
+                path,
+                std::io::Error::other(
+                    "is an input of this run; phong never writes over its input (name another output)",
+                ),
+            ));
+        }
+        // Listed before the write: a signal between the rename and the listing would leave it.
         PARTIAL.lock().unwrap_or_else(PoisonError::into_inner)[self.slot].push(path.to_owned());
-        image.save_png(path)
+        let written = image.save_png(path);
+        if written.is_err() {
+            // Not written: whatever is there stays.
+            PARTIAL.lock().unwrap_or_else(PoisonError::into_inner)[self.slot].pop();
+        }
+        written
     }
 
     /// The sequence is whole: its files stay.
