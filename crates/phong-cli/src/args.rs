@@ -473,8 +473,8 @@ pub struct RenderArgs {
     #[arg(long, conflicts_with = "up_axis")]
     pub z_up: bool,
     /// Which axis of a mesh file is up: `y` (phong's own, and MODEL.md's default scene),
-    /// `z` (turned a quarter about X), or `auto`: Z for STL files (but Y for those `phong
-    /// export` wrote), Y for the others, as `thumbnail` takes them. [default: y]
+    /// `z` (turned a quarter about X), or `auto`: Z for STL (but Y for files `phong export`
+    /// wrote) and 3MF, Y for the others, as `thumbnail` takes them. [default: y]
     #[arg(long, value_enum, value_name = "AXIS")]
     pub up_axis: Option<UpArg>,
     /// A standard view of the scene, framed by its bounds to fill the image with a small
@@ -625,7 +625,7 @@ pub struct Batch {
 }
 
 /// The mesh files phong reads, by extension, when it walks a folder.
-const MESH_EXTENSIONS: &[&str] = &["obj", "stl", "ply", "gltf", "glb", "off"];
+const MESH_EXTENSIONS: &[&str] = &["obj", "stl", "ply", "gltf", "glb", "off", "3mf"];
 
 /// A thumbnail's budgets when no flag gives them: a file manager previews whatever lands in
 /// Downloads, and a preview is not worth more of the desktop than this.

@@ -536,3 +536,32 @@ fn off_multi_solid_stl_and_negative_numbers() {
         assert!(stderr(&o).contains(triangles), "{file}: {}", stderr(&o));
     }
 }
+
+/// A 3MF package (a ZIP of XML), as slicers write it: found by its content, every item of
+/// its build read, and stood on Z by `--up-axis auto`.
+#[test]
+fn a_3mf_package_renders() {
+    use std::io::Write;
+    let dir = tempfile::tempdir().unwrap();
+    let mut out = std::io::Cursor::new(Vec::new());
+    let mut zip = zip::ZipWriter::new(&mut out);
+    let options = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    zip.start_file("_rels/.rels", options).unwrap();
+    zip.write_all(br#"<Relationships><Relationship Target="/3D/3dmodel.model" Type="http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel"/></Relationships>"#).unwrap();
+    zip.start_file("3D/3dmodel.model", options).unwrap();
+    let tetra = r#"<mesh><vertices><vertex x="0" y="0" z="0"/><vertex x="10" y="0" z="0"/><vertex x="0" y="10" z="0"/><vertex x="0" y="0" z="10"/></vertices><triangles><triangle v1="0" v2="2" v3="1"/><triangle v1="0" v2="1" v3="3"/><triangle v1="0" v2="3" v3="2"/><triangle v1="1" v2="2" v3="3"/></triangles></mesh>"#;
+    let model = format!(
+        r#"<?xml version="1.0"?><model unit="millimeter"><resources><object id="1">{tetra}</object></resources><build><item objectid="1"/><item objectid="1" transform="1 0 0 0 1 0 0 0 1 20 0 0"/></build></model>"#
+    );
+    zip.write_all(model.as_bytes()).unwrap();
+    zip.finish().unwrap();
+    std::fs::write(dir.path().join("part.3mf"), out.into_inner()).unwrap();
+    let o = phong(
+        dir.path(),
+        &["render", "part.3mf", "-o", "p.png", "--size", "64x64", "--view", "iso", "--up-axis", "auto"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("8 triangles"), "{}", stderr(&o));
+    let img = phong::Image::load_png(&dir.path().join("p.png")).unwrap();
+    assert!(img.data.chunks_exact(3).filter(|p| p != &[0, 0, 0]).count() > 200);
+}

@@ -521,7 +521,7 @@ fn messages_are_one_bounded_line() {
     std::fs::write(d.join("nul.obj"), "v 0 0 0\nv 1 0 0\x00\nv 0 1 0\nf 1 2 3\n").unwrap();
     refused(d, &["render", "nul.obj", "-o", "x.png"], "nul.obj:2");
     for (name, bytes, says) in [
-        ("featuretype.3MF", &b"PK\x03\x04\x14\x00\x00\x00\x08\x00"[..], "a ZIP archive (3MF?)"),
+        ("featuretype.3MF", &b"PK\x03\x04\x14\x00\x00\x00\x08\x00"[..], "not a readable ZIP (3MF) file"),
         ("rock.obj.bz2", b"BZh91AY&SY\x00\x00\x00\x00", "bzip2-compressed: decompress it first"),
         ("duck.dae", b"<?xml version=\"1.0\"?>\n<COLLADA xmlns=\"x\">", "COLLADA XML, not supported"),
     ] {

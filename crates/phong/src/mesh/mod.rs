@@ -10,6 +10,8 @@ mod shapes;
 mod stl;
 mod teapot;
 mod teapot_data;
+#[cfg(feature = "format-3mf")]
+mod threemf;
 
 pub use normals::{crease_normals, NormalWeighting};
 pub use shapes::{builtin, builtin_within, BUILTIN_SHAPES};
@@ -139,6 +141,8 @@ pub enum Format {
     Gltf,
     /// OFF (and COFF, NOFF, 4OFF, nOFF), as text.
     Off,
+    /// 3MF: a ZIP of XML (with the cargo feature `format-3mf`).
+    ThreeMf,
 }
 
 /// Which of a mesh file's axes points up.
@@ -159,6 +163,9 @@ impl Format {
     /// `bytes`: Z for STL, unless its header says phong wrote it; Y for the others.
     #[must_use]
     pub fn up(self, bytes: &[u8]) -> Up {
+        if self == Self::ThreeMf {
+            return Up::Z;
+        }
         if self != Self::Stl {
             return Up::Y;
         }
@@ -179,6 +186,8 @@ impl Format {
     pub fn sniff(bytes: &[u8]) -> Self {
         if bytes.starts_with(b"ply\n") || bytes.starts_with(b"ply\r\n") {
             Self::Ply
+        } else if cfg!(feature = "format-3mf") && bytes.starts_with(b"PK\x03\x04") {
+            Self::ThreeMf
         } else if gltf::is_gltf(bytes) {
             Self::Gltf
         } else if off::is_off(bytes) {
@@ -207,6 +216,7 @@ fn looks_binary(bytes: &[u8]) -> bool {
 #[must_use]
 pub fn unsupported_format(bytes: &[u8]) -> Option<&'static str> {
     let magic: &[(&[u8], &str)] = &[
+        #[cfg(not(feature = "format-3mf"))]
         (b"PK\x03\x04", "a ZIP archive (3MF?), which phong does not read"),
         (b"PK\x05\x06", "a ZIP archive (empty), which phong does not read"),
         (b"\x1f\x8b", "gzip-compressed: decompress it first"),
@@ -327,6 +337,15 @@ impl Mesh {
             Format::Ply => ply::parse_ply(bytes, path, options),
             Format::Gltf => gltf::parse_gltf(bytes, path, options),
             Format::Off => off::parse_off(bytes, path, options),
+            #[cfg(feature = "format-3mf")]
+            Format::ThreeMf => threemf::parse_3mf(bytes, path, options),
+            #[cfg(not(feature = "format-3mf"))]
+            Format::ThreeMf => Err(Error::Mesh {
+                path: path.to_owned(),
+                line: None,
+                message: "a ZIP archive (3MF?), which this phong, built without the feature format-3mf, does not read"
+                    .into(),
+            }),
             Format::Obj => obj::parse_obj_with(bytes, path, options),
         }
     }
