@@ -406,6 +406,10 @@ pub struct LimitArgs {
     /// this: what bounds a frame's time when huge triangles overlap. [default: 67108864]
     #[arg(long, value_name = "N")]
     pub max_bin_entries: Option<u64>,
+    /// Refuse frames whose triangles' bounds cover more pixels than this, summed: what bounds
+    /// the time of overdraw (100k copies of one triangle). [default: 4294967296]
+    #[arg(long, value_name = "PIXELS")]
+    pub max_fill: Option<u64>,
     /// Let a model's references (glTF buffers, a scene file's meshes) lead outside the model's
     /// folder: absolute paths, `..`, symlinks out. By default they are refused.
     #[arg(long)]
@@ -432,6 +436,7 @@ impl LimitArgs {
     pub fn apply(&self, options: &mut RenderOptions) {
         options.max_image_bytes = self.max_image_size.unwrap_or(options.max_image_bytes);
         options.max_bin_entries = self.max_bin_entries.unwrap_or(options.max_bin_entries);
+        options.max_fill = self.max_fill.unwrap_or(options.max_fill);
     }
 }
 
@@ -634,6 +639,8 @@ pub const THUMBNAIL_MAX_TRIANGLES: u64 = 5_000_000;
 pub const THUMBNAIL_MAX_FILE_BYTES: u64 = 512 << 20;
 /// See [`THUMBNAIL_MAX_TRIANGLES`]: a few seconds of drawing at worst.
 pub const THUMBNAIL_MAX_BIN_ENTRIES: u64 = 1 << 24;
+/// See [`THUMBNAIL_MAX_TRIANGLES`]: 4096 x 4096 sixteen times over, about a second at worst.
+pub const THUMBNAIL_MAX_FILL: u64 = 1 << 28;
 
 /// The (device, inode) of the file `path` leads to, if it exists.
 pub fn identity(path: &std::path::Path) -> Option<(u64, u64)> {
@@ -751,6 +758,7 @@ impl RenderArgs {
         flag("max-file-size", self.limits.max_file_size.map(|c| c.to_string()));
         flag("max-image-size", self.limits.max_image_size.map(|c| c.to_string()));
         flag("max-bin-entries", self.limits.max_bin_entries.map(|c| c.to_string()));
+        flag("max-fill", self.limits.max_fill.map(|c| c.to_string()));
         for (name, value) in [
             ("ka", self.ka),
             ("kd", self.kd),

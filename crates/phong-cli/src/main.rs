@@ -469,6 +469,7 @@ fn run(cli: args::Cli) -> Result<()> {
             let mut options =
                 phong::RenderOptions { width: t.size, height: t.size, aa: t.aa, ..phong::RenderOptions::default() };
             options.max_bin_entries = args::THUMBNAIL_MAX_BIN_ENTRIES;
+            options.max_fill = args::THUMBNAIL_MAX_FILL;
             t.limits.apply(&mut options);
             let mut renderer = phong::Renderer::new();
             let image = renderer.render(&scene, &options)?;

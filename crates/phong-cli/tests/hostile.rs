@@ -345,10 +345,13 @@ fn budgets_bound_what_a_small_file_can_demand() {
     std::fs::write(d.join("fan.stl"), stl(&fan)).unwrap();
     let same = vec![[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]; 100_000];
     std::fs::write(d.join("same.stl"), stl(&same)).unwrap();
-    for f in ["fan.stl", "same.stl"] {
-        let o = capped(d, &["render", f, "-o", "f.png", "--size", "64x64", "-q"]);
-        assert!(o.status.success(), "{f}: {}", stderr(&o));
-    }
+    let o = capped(d, &["render", "fan.stl", "-o", "f.png", "--size", "64x64", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::remove_file(d.join("f.png")).unwrap();
+    // The copies of one triangle are smoothed at once too, but drawing them is overdraw:
+    // 100k times the same pixels, 8 s at 512x512. The fill budget refuses it before drawing.
+    refused(d, &["render", "same.stl", "-o", "x.png"], "--max-fill");
+    refused(d, &["thumbnail", "same.stl", "t.png"], "--max-fill");
 }
 
 /// Class 4, continued: 100k slivers across a 16384x16384 image (6.5 billion bin entries, which

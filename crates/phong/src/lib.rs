@@ -33,7 +33,8 @@ pub use mesh::Mesh;
 pub use output::{remove_unfinished_files, write_atomically, Image, Sequence};
 pub use raster::Cull;
 pub use render::{
-    render, FrameStats, RenderOptions, Renderer, DEFAULT_MAX_BIN_ENTRIES, DEFAULT_MAX_IMAGE_BYTES, MAX_AA, MAX_SIZE,
+    render, FrameStats, RenderOptions, Renderer, DEFAULT_MAX_BIN_ENTRIES, DEFAULT_MAX_FILL, DEFAULT_MAX_IMAGE_BYTES,
+    MAX_AA, MAX_SIZE,
 };
 pub use scene::{Object, Scene};
 pub use shading::{ShadingModel, SpecularModel};

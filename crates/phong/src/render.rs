@@ -45,7 +45,16 @@ pub struct RenderOptions {
     /// cover a 2048 x 2048 image are 20M entries and 11 s). Binning memory does not: a frame
     /// of many entries is binned and drawn in passes.
     pub max_bin_entries: u64,
+    /// The most pixels the triangles' bounds may cover, summed over the frame's triangles:
+    /// what bounds the time of overdraw (100k copies of one triangle, 8 s at 512 x 512 on
+    /// this project's 2-core machine, were 10^10 pixels). A mesh of any size seen whole
+    /// covers the image a few times over.
+    pub max_fill: u64,
 }
+
+/// [`RenderOptions::max_fill`] by default: 16384 x 16384 sixteen times over, some seconds
+/// of drawing at worst.
+pub const DEFAULT_MAX_FILL: u64 = 1 << 32;
 
 /// [`RenderOptions::max_image_bytes`] by default: every size up to [`MAX_SIZE`] square, and
 /// anti-aliasing up to 8192 x 8192 with 4 samples.
@@ -69,6 +78,7 @@ impl Default for RenderOptions {
             encoding: Encoding::Linear,
             max_image_bytes: DEFAULT_MAX_IMAGE_BYTES,
             max_bin_entries: DEFAULT_MAX_BIN_ENTRIES,
+            max_fill: DEFAULT_MAX_FILL,
         }
     }
 }
@@ -397,6 +407,17 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     } else {
         Bins::passes_of(setups_out, height, options.max_bin_entries, per_pass).map_err(too_many)?
     };
+    let area = if whole { bins_out.area } else { Bins::bounds_area(setups_out) };
+    if area > options.max_fill {
+        return Err(Error::invalid(
+            "scene",
+            format!(
+                "{} triangles at {width}x{height} cover {area} pixels with their bounds, over the fill budget of {} (overdraw; raise it with --max-fill)",
+                setups_out.len(),
+                options.max_fill
+            ),
+        ));
+    }
     let (w, h) = (width as usize, height as usize);
     // Each tile shades or fills all its pixels.
     let mut data = reuse_buffer(image, w * h * 3);
@@ -654,6 +675,17 @@ mod tests {
             let tight = RenderOptions { max_bin_entries: 100, ..options };
             let e = Renderer::new().render(&scene, &tight).unwrap_err().to_string();
             assert!(e.contains("--max-bin-entries"), "{e}");
+            // The fill budget, in a frame of one pass and of many: the torus's bounds cover
+            // more than its 300 x 333 pixels once, and less than 16 times.
+            for per_pass in [None, Some(50)] {
+                let fill = |max_fill| {
+                    let mut r = Renderer { pass_entries: per_pass, ..Renderer::default() };
+                    r.render(&scene, &RenderOptions { max_fill, ..options })
+                };
+                assert!(fill(16 * 300 * 333).is_ok(), "{per_pass:?}");
+                let e = fill(300 * 333).unwrap_err().to_string();
+                assert!(e.contains("--max-fill"), "{per_pass:?}: {e}");
+            }
         }
     }
 

@@ -27,6 +27,9 @@ pub(crate) struct Bins {
     used: usize,
     /// The tile rows binned: this pass's.
     rows: std::ops::Range<usize>,
+    /// The pixels of the bounds of the setups whose first row this pass holds, summed: what
+    /// drawing them can cost, for [`crate::RenderOptions::max_fill`].
+    pub area: u64,
 }
 
 /// The most bin entries one pass holds (4 bytes each: 256 MB).
@@ -116,15 +119,35 @@ impl Bins {
             self.groups.resize_with(self.used, Vec::new);
         }
         let share = cap / self.used.max(1) as u64;
-        self.groups[..self.used].par_iter_mut().zip(chunks.par_chunks(per_group)).all(|(lists, chunks)| {
-            lists.resize_with(tiles, Vec::new);
-            lists.truncate(tiles);
-            for list in lists.iter_mut() {
-                list.clear();
+        let (fits, area) = self.groups[..self.used]
+            .par_iter_mut()
+            .zip(chunks.par_chunks(per_group))
+            .map(|(lists, chunks)| {
+                lists.resize_with(tiles, Vec::new);
+                lists.truncate(tiles);
+                for list in lists.iter_mut() {
+                    list.clear();
+                }
+                let (mut room, mut area) = (share, 0u64);
+                let fits = chunks
+                    .iter()
+                    .all(|&(first, part)| bin_chunk(part, first, tiles_x, rows.clone(), lists, (&mut room, &mut area)));
+                (fits, area)
+            })
+            .reduce(|| (true, 0), |a, b| (a.0 && b.0, a.1 + b.1));
+        self.area = area;
+        fits
+    }
+
+    /// The pixels of every setup's bounds, summed (as [`Bins::area`] over all passes).
+    pub(crate) fn bounds_area(setups: &Setups) -> u64 {
+        let mut area = 0u64;
+        for (_, part) in setups.chunks() {
+            for b in part.tris.iter().map(|t| t.bounds).chain(part.backs.iter().map(|b| b.bounds)) {
+                area += pixels(b);
             }
-            let mut room = share;
-            chunks.iter().all(|&(first, part)| bin_chunk(part, first, tiles_x, rows.clone(), lists, &mut room))
-        })
+        }
+        area
     }
 
     /// The ids of the setups touching tile `t` (of the rows binned), in draw order, as
@@ -140,6 +163,11 @@ impl Bins {
     }
 }
 
+/// The pixels of the inclusive bounds `[x0, y0, x1, y1]`.
+fn pixels([x0, y0, x1, y1]: [i32; 4]) -> u64 {
+    (x1 - x0 + 1).max(0) as u64 * (y1 - y0 + 1).max(0) as u64
+}
+
 /// Appends the ids of `part`'s whole setups and backs (the first of each is `first`, the
 /// others follow by one) to the lists of the tiles their bounds touch, in draw order: the
 /// two lists merged by source triangle (a triangle's pieces are all whole, or it is one back).
@@ -150,7 +178,7 @@ fn bin_chunk(
     tiles_x: usize,
     rows: std::ops::Range<usize>,
     lists: &mut [Vec<u32>],
-    room: &mut u64,
+    (room, area): (&mut u64, &mut u64),
 ) -> bool {
     let (tris, backs) = (&part.tris, &part.backs);
     let (mut i, mut j) = (0, 0);
@@ -169,6 +197,9 @@ fn bin_chunk(
             (first + i as u32 - 1, tris[i - 1].bounds)
         };
         let [x0, y0, x1, y1] = bounds.map(|v| v as usize / TILE);
+        if y0 >= rows.start {
+            *area += pixels(bounds);
+        }
         let (ty0, ty1) = (y0.max(rows.start), y1.min(rows.end.saturating_sub(1)));
         let n = ((x1 - x0 + 1) * (ty1 + 1).saturating_sub(ty0)) as u64;
         if n > *room {
