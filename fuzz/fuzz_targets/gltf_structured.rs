@@ -150,29 +150,11 @@ fn build(f: &File) -> Vec<u8> {
         "buffers": [buffer.clone(), buffer],
     });
     let json = serde_json::to_vec(&root).unwrap();
-    if !f.glb {
-        return json;
+    if f.glb {
+        phong::mesh::glb(&json, &f.buffer)
+    } else {
+        json
     }
-    let mut json = json;
-    while json.len() % 4 != 0 {
-        json.push(b' ');
-    }
-    let mut bin = f.buffer.clone();
-    while bin.len() % 4 != 0 {
-        bin.push(0);
-    }
-    let total = 12 + 8 + json.len() + 8 + bin.len();
-    let mut out = Vec::with_capacity(total);
-    out.extend(b"glTF");
-    out.extend(2u32.to_le_bytes());
-    out.extend((total as u32).to_le_bytes());
-    out.extend((json.len() as u32).to_le_bytes());
-    out.extend(b"JSON");
-    out.extend(json);
-    out.extend((bin.len() as u32).to_le_bytes());
-    out.extend(b"BIN\0");
-    out.extend(bin);
-    out
 }
 
 fuzz_target!(|f: File| {

@@ -648,28 +648,31 @@ pub(crate) fn write_gltf(mesh: &Mesh) -> String {
     gltf_parts(mesh, Some(&data)).1
 }
 
-/// Writes `mesh` as a `.glb`: the header, the JSON chunk (padded with spaces) and the binary
-/// chunk (padded with zeros), each 4-byte aligned as the specification wants.
+/// Writes `mesh` as a `.glb`.
 pub(crate) fn write_glb(mesh: &Mesh) -> Vec<u8> {
-    let (mut bin, json) = gltf_parts(mesh, None);
-    let mut json = json.into_bytes();
-    while json.len() % 4 != 0 {
-        json.push(b' ');
-    }
-    while bin.len() % 4 != 0 {
-        bin.push(0);
-    }
-    let total = 12 + 8 + json.len() + 8 + bin.len();
+    let (bin, json) = gltf_parts(mesh, None);
+    glb(json.as_bytes(), &bin)
+}
+
+/// A `.glb` of glTF JSON and its binary buffer: the header, the JSON chunk (padded with
+/// spaces) and the binary chunk (padded with zeros), each 4-byte aligned as the
+/// specification wants.
+#[must_use]
+pub fn glb(json: &[u8], bin: &[u8]) -> Vec<u8> {
+    let (json_len, bin_len) = (json.len().next_multiple_of(4), bin.len().next_multiple_of(4));
+    let total = 12 + 8 + json_len + 8 + bin_len;
     let mut out = Vec::with_capacity(total);
     out.extend(b"glTF");
     out.extend(2u32.to_le_bytes());
     out.extend((total as u32).to_le_bytes());
-    out.extend((json.len() as u32).to_le_bytes());
+    out.extend((json_len as u32).to_le_bytes());
     out.extend(b"JSON");
     out.extend(json);
-    out.extend((bin.len() as u32).to_le_bytes());
+    out.resize(20 + json_len, b' ');
+    out.extend((bin_len as u32).to_le_bytes());
     out.extend(b"BIN\0");
     out.extend(bin);
+    out.resize(total, 0);
     out
 }
 

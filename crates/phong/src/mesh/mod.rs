@@ -13,6 +13,7 @@ mod teapot_data;
 #[cfg(feature = "format-3mf")]
 mod threemf;
 
+pub use gltf::glb;
 pub use normals::{crease_normals, NormalWeighting};
 pub use shapes::{builtin, builtin_within, BUILTIN_SHAPES};
 
