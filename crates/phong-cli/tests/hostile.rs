@@ -408,7 +408,7 @@ fn batches_survive_loops_clashes_and_unreadable_folders() {
     let out = d.join("out");
     std::fs::create_dir(&out).unwrap();
     // Run as an unprivileged user where the tests run as root (root reads any folder).
-    let root = unsafe_free_uid() == 0;
+    let root = effective_uid() == 0;
     use std::os::unix::fs::PermissionsExt;
     for p in [d, &t, &t.join("a"), &t.join("b"), &out] {
         std::fs::set_permissions(p, std::fs::Permissions::from_mode(0o777)).unwrap();
@@ -436,7 +436,7 @@ fn batches_survive_loops_clashes_and_unreadable_folders() {
     refused(d, &["render", "tree/a/x.stl", "tree/b/x.stl", "-o", "out2"], "would both write");
 }
 
-fn unsafe_free_uid() -> u32 {
+fn effective_uid() -> u32 {
     // The owner of a file this process just made is its effective user.
     use std::os::unix::fs::MetadataExt;
     let f = tempfile::NamedTempFile::new().unwrap();
