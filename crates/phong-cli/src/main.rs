@@ -303,8 +303,8 @@ fn run_turntable(t: &args::TurntableArgs) -> Result<()> {
     Ok(())
 }
 
-/// Renders `job`; `None` beside the image when nothing of the scene can show (a degenerate
-/// mesh, or one outside the view), which a blank image would not say.
+/// Renders `job`, with a warning beside the image when nothing of the scene can show (a
+/// degenerate mesh, or one outside the view), which a blank image would not say.
 fn render_job(job: &args::Job) -> Result<(phong::Image, Option<String>)> {
     let mut renderer = phong::Renderer::new();
     let image = renderer.render(&job.scene, &job.options)?;
