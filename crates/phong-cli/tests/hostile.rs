@@ -329,6 +329,10 @@ fn budgets_bound_what_a_small_file_can_demand() {
     });
     std::fs::write(d.join("zeros.gltf"), zeros).unwrap();
     refused(d, &["render", "zeros.gltf", "-o", "x.png"], "no buffer view");
+    // Found by the PLY fuzzer: 2.9e15 vertices of no properties in a few hundred bytes.
+    let ply = "ply\nformat binary_little_endian 1.0\nelement vertex 2887777777777770\nelement face 1\nproperty list uchar uint vertex_indices\nend_header\n\x03\x00\x00\x00\x00\x01\x00\x00\x00\x02\x00\x00\x00";
+    std::fs::write(d.join("empty.ply"), ply).unwrap();
+    refused(d, &["render", "empty.ply", "-o", "x.png"], "no properties");
     // The sheet's size is checked before 36 cells of 6000x6000 are drawn.
     refused(d, &["sheet", "--size", "6000x6000", "-o", "x.png"], "over 16384");
     // The file budget, from the flag.

@@ -83,8 +83,17 @@ pub(crate) fn parse_ply(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
             })
             .sum()
     };
-    let need =
-        (vdef.count as u64).saturating_mul(least(vdef)).saturating_add((fdef.count as u64).saturating_mul(least(fdef)));
+    // Every element counts, not only the two phong reads: each is read item by item. One
+    // of no properties takes no bytes, however many items it claims (2.9e15 vertices in a
+    // 1.3 KB file ran the reader out of memory): refused.
+    if let Some(def) = header.elements.values().find(|d| d.count > 0 && least(d) == 0) {
+        return Err(bad(format!(
+            "the element '{}' claims {} items with no properties; a PLY element needs at least one",
+            crate::error::shown(&def.name),
+            def.count
+        )));
+    }
+    let need = header.elements.values().fold(0u64, |n, d| n.saturating_add((d.count as u64).saturating_mul(least(d))));
     if need > bytes.len() as u64 {
         return Err(bad(format!(
             "the header promises {} vertices and {} faces, at least {need} bytes; the file has {}",
@@ -290,5 +299,13 @@ element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0
         assert!(e.contains("vertex index 9"), "{e}");
         let cut = &binary_le()[..binary_le().len() - 5];
         assert!(parse_ply(cut, Path::new("cut.ply"), &LoadOptions::default()).is_err());
+        // Found by the fuzzer: an element of no properties claims items that take no bytes.
+        let empty = ASCII.replace("element face", "element junk 2887777777777770\nelement face");
+        let e = parse_ply(empty.as_bytes(), Path::new("e.ply"), &LoadOptions::default()).unwrap_err().to_string();
+        assert!(e.contains("'junk' claims 2887777777777770 items with no properties"), "{e}");
+        // Other elements count against the file's size too.
+        let other = ASCII.replace("element face", "element junk 400000000\nproperty float w\nelement face");
+        let e = parse_ply(other.as_bytes(), Path::new("o.ply"), &LoadOptions::default()).unwrap_err().to_string();
+        assert!(e.contains("at least"), "{e}");
     }
 }
