@@ -89,7 +89,7 @@ pub(crate) fn parse_off(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
     let (vertices, faces) = (next_count()?, next_count()?);
     // Each vertex takes a line of at least 6 bytes, each face 8: a header that claims more
     // than the file can hold is refused before anything is allocated.
-    if vertices.saturating_mul(6) + faces.saturating_mul(8) > bytes.len() as u64 + 16 {
+    if vertices.saturating_mul(6).saturating_add(faces.saturating_mul(8)) > bytes.len() as u64 + 16 {
         return Err(bad(
             at,
             format!(
@@ -206,6 +206,10 @@ mod tests {
         let e = parse("OFF\n3 1 0\n0 0 0\n1 x 0\n0 1 0\n3 0 1 2\n").unwrap_err().to_string();
         assert!(e.contains("t.off:4"), "{e}");
         let e = parse("OFF\n3000000 1 0\n0 0 0\n").unwrap_err().to_string();
+        assert!(e.contains("cannot hold them"), "{e}");
+        // Found by the fuzzer: a count whose bytes overflow a u64 (the sum wrapped, and the
+        // allocation panicked).
+        let e = parse("OFF 4000000000000000000 1 2\n0 0 0\n").unwrap_err().to_string();
         assert!(e.contains("cannot hold them"), "{e}");
         assert!(parse("OFF BINARY\n").unwrap_err().to_string().contains("binary OFF"));
         let m = parse("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n3 0 1 2\n").unwrap();
