@@ -420,8 +420,12 @@ fn batches_survive_loops_clashes_and_unreadable_folders() {
     std::fs::set_permissions(t.join("locked"), std::fs::Permissions::from_mode(0o000)).unwrap();
     let bin = env!("CARGO_BIN_EXE_phong");
     let mut cmd = if root && Path::new("/usr/bin/setpriv").exists() {
+        // A copy the other user can reach: the build's own folder may be private.
+        let copy = d.join("phong");
+        std::fs::copy(bin, &copy).unwrap();
+        std::fs::set_permissions(&copy, std::fs::Permissions::from_mode(0o755)).unwrap();
         let mut c = Command::new("/usr/bin/setpriv");
-        c.args(["--reuid=65534", "--regid=65534", "--clear-groups", "--"]).arg(bin);
+        c.args(["--reuid=65534", "--regid=65534", "--clear-groups", "--"]).arg(copy);
         c
     } else {
         Command::new(bin)
