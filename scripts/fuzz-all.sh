@@ -36,7 +36,9 @@ run() {
   mkdir -p "corpus/$1"
   cargo fuzz run -s none -O "$1" "corpus/$1" "$seeds" -- -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
     >"logs/$1.log" 2>&1 && outcome=ok || outcome="FAILED (see fuzz/logs/$1.log, fuzz/artifacts/$1)"
-  runs=$(grep -o 'Done [0-9]* runs in [0-9]* second' "logs/$1.log" | tail -1)
+  # A run that stops at a crash prints no "Done" line: its count is the last status line's.
+  runs=$(grep -o 'Done [0-9]* runs in [0-9]* second' "logs/$1.log" | tail -1 || true)
+  [ -n "$runs" ] || runs="$(grep -o '^#[0-9]*' "logs/$1.log" | tail -1 || true) runs before it stopped"
   echo "$1: ${runs:-no run count} - $outcome"
 }
 i=0
