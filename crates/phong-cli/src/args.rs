@@ -269,11 +269,17 @@ pub enum UpArg {
 impl ThumbnailArgs {
     /// Whether the input, whose format's convention has `up` up, is turned from Z-up to Y-up.
     pub fn turns_z_up(&self, up: phong::mesh::Up) -> bool {
-        match (self.z_up, self.up) {
-            (true, _) | (false, UpArg::Z) => true,
-            (false, UpArg::Y) => false,
-            (false, UpArg::Auto) => up == phong::mesh::Up::Z,
-        }
+        turns_z_up(self.z_up, Some(self.up), up)
+    }
+}
+
+/// Whether a file whose format's convention has `up` up is turned from Z-up to Y-up, by
+/// `--z-up` and `--up-axis` (Y when neither is given).
+fn turns_z_up(z_up: bool, axis: Option<UpArg>, up: phong::mesh::Up) -> bool {
+    match (z_up, axis) {
+        (true, _) | (_, Some(UpArg::Z)) => true,
+        (_, None | Some(UpArg::Y)) => false,
+        (_, Some(UpArg::Auto)) => up == phong::mesh::Up::Z,
     }
 }
 
@@ -642,20 +648,6 @@ pub const THUMBNAIL_MAX_BIN_ENTRIES: u64 = 1 << 24;
 /// See [`THUMBNAIL_MAX_TRIANGLES`]: 4096 x 4096 sixteen times over, about a second at worst.
 pub const THUMBNAIL_MAX_FILL: u64 = 1 << 28;
 
-/// The (device, inode) of the file `path` leads to, if it exists.
-pub fn identity(path: &std::path::Path) -> Option<(u64, u64)> {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::MetadataExt;
-        std::fs::metadata(path).ok().map(|m| (m.dev(), m.ino()))
-    }
-    #[cfg(not(unix))]
-    {
-        let _ = path;
-        None
-    }
-}
-
 /// What walking folders gathers.
 #[derive(Default)]
 struct Walk {
@@ -675,7 +667,7 @@ impl Walk {
     /// folder given.
     fn folder(&mut self, dir: &std::path::Path, below: &std::path::Path, depth: usize) {
         let shown = phong::error::shown_path(dir);
-        if let Some(id) = identity(dir) {
+        if let Some(id) = phong::input::identity_of(dir) {
             if !self.seen.insert(id) {
                 self.warnings.push(format!("{shown}: skipped, a folder already walked (a symlink loop?)"));
                 return;
@@ -836,9 +828,9 @@ impl RenderArgs {
         let names = output_names(&walk.files, &out)?;
         // No output may be an input of the run, whatever name reaches it.
         let inputs: std::collections::HashMap<(u64, u64), &PathBuf> =
-            walk.files.iter().filter_map(|(f, _)| identity(f).map(|id| (id, f))).collect();
+            walk.files.iter().filter_map(|(f, _)| phong::input::identity_of(f).map(|id| (id, f))).collect();
         for name in &names {
-            if let Some(input) = identity(name).and_then(|id| inputs.get(&id)) {
+            if let Some(input) = phong::input::identity_of(name).and_then(|id| inputs.get(&id)) {
                 bail!(
                     "{}: the output for one input is another input of this run, {}; choose another output folder",
                     phong::error::shown_path(name),
@@ -920,12 +912,7 @@ impl RenderArgs {
         if self.srgb {
             options.encoding = phong::Encoding::Srgb;
         }
-        let turn = match (self.z_up, self.up_axis) {
-            (true, _) | (_, Some(UpArg::Z)) => true,
-            (_, None | Some(UpArg::Y)) => false,
-            (_, Some(UpArg::Auto)) => up == phong::mesh::Up::Z,
-        };
-        if turn {
+        if turns_z_up(self.z_up, self.up_axis, up) {
             z_up_to_y_up(&mut scene);
         }
         let named = self.material.as_deref().map(Material::named).transpose()?;

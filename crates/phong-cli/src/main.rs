@@ -306,9 +306,8 @@ fn run_turntable(t: &args::TurntableArgs) -> Result<()> {
 /// Renders `job`, with a warning beside the image when nothing of the scene can show (a
 /// degenerate mesh, or one outside the view), which a blank image would not say.
 fn render_job(job: &args::Job) -> Result<(phong::Image, Option<String>)> {
-    let mut renderer = phong::Renderer::new();
-    let image = renderer.render(&job.scene, &job.options)?;
-    let blank = (renderer.last_frame().drawn == 0).then(|| {
+    let (image, visible) = render_seen(&job.scene, &job.options)?;
+    let blank = (!visible).then(|| {
         let name = job.scene.objects.iter().map(|o| o.mesh.name.as_str()).next().unwrap_or("the scene");
         format!(
             "{}: nothing visible: the mesh is degenerate (no triangle with area) or outside the view",
@@ -316,6 +315,13 @@ fn render_job(job: &args::Job) -> Result<(phong::Image, Option<String>)> {
         )
     });
     Ok((image, blank))
+}
+
+/// Renders `scene`, and whether anything of it showed (the renderer drew some triangle).
+fn render_seen(scene: &phong::Scene, options: &phong::RenderOptions) -> Result<(phong::Image, bool)> {
+    let mut renderer = phong::Renderer::new();
+    let image = renderer.render(scene, options)?;
+    Ok((image, renderer.last_frame().drawn > 0))
 }
 
 /// Renders one job and says what it wrote.
@@ -379,11 +385,13 @@ fn run_batch(render: &args::RenderArgs, batch: &args::Batch) -> Result<()> {
                 std::fs::create_dir_all(parent)
                     .with_context(|| format!("{}: cannot create the folder", phong::error::shown_path(parent)))?;
             }
-            if args::identity(name).is_some_and(|id| written.lock().unwrap_or_else(|e| e.into_inner()).contains(&id)) {
+            if phong::input::identity_of(name)
+                .is_some_and(|id| written.lock().unwrap_or_else(|e| e.into_inner()).contains(&id))
+            {
                 anyhow::bail!("{}: this run already wrote it, for another input", phong::error::shown_path(name));
             }
             image.save_png(name)?;
-            if let Some(id) = args::identity(name) {
+            if let Some(id) = phong::input::identity_of(name) {
                 written.lock().unwrap_or_else(|e| e.into_inner()).insert(id);
             }
             Ok(job.warnings.into_iter().chain(blank).collect())
@@ -471,9 +479,8 @@ fn run(cli: args::Cli) -> Result<()> {
             options.max_bin_entries = args::THUMBNAIL_MAX_BIN_ENTRIES;
             options.max_fill = args::THUMBNAIL_MAX_FILL;
             t.limits.apply(&mut options);
-            let mut renderer = phong::Renderer::new();
-            let image = renderer.render(&scene, &options)?;
-            if renderer.last_frame().drawn == 0 {
+            let (image, visible) = render_seen(&scene, &options)?;
+            if !visible {
                 anyhow::bail!(
                     "{}: nothing visible: the mesh is degenerate (no triangle with area); no thumbnail written",
                     phong::error::shown_path(&t.input)

@@ -46,6 +46,27 @@ fn remember(meta: &std::fs::Metadata) {
     }
 }
 
+/// The (device, inode) of the file `path` leads to, if it exists (and the platform has them).
+#[must_use]
+pub fn identity_of(path: &Path) -> Option<(u64, u64)> {
+    std::fs::metadata(path).ok().as_ref().and_then(identity)
+}
+
+/// An error unless `path` is no file this process has read as input: what every writer
+/// checks before it touches `path`.
+///
+/// # Errors
+/// [`Error::Io`] naming `path`, when it is an input.
+pub fn refuse_input(path: &Path) -> Result<()> {
+    if is_input(path) {
+        return Err(Error::io(
+            path,
+            std::io::Error::other("is an input of this run; phong never writes over its input (name another output)"),
+        ));
+    }
+    Ok(())
+}
+
 /// Whether `path` is (or, through a symlink, leads to) a file this process has read as input:
 /// the output writer refuses to replace one, by identity, whatever name it goes by.
 #[must_use]
@@ -60,7 +81,7 @@ pub fn is_input(path: &Path) -> bool {
 }
 
 /// Reads a whole input file: a regular file (not a folder, a device or a pipe, which could
-/// block or never end), of at most `max_bytes` bytes. `what` names the limit's flag.
+/// block or never end), of at most `max_bytes` bytes.
 ///
 /// # Errors
 /// [`Error::Io`] naming `path`.
@@ -145,7 +166,8 @@ pub(crate) fn resolve_reference(
     let relative = Path::new(&decoded);
     let widen = "(--allow-outside reads it)";
     if policy == References::Beside {
-        if relative.is_absolute() || decoded.starts_with(['/', '\\']) {
+        let prefixed = relative.components().any(|c| matches!(c, Component::Prefix(_)));
+        if relative.is_absolute() || prefixed || decoded.starts_with(['/', '\\']) {
             return Err(format!("the reference {shown} is an absolute path, outside the model's folder {widen}"));
         }
         // `..` that climbs above the folder, counted before touching the file system.
@@ -168,9 +190,6 @@ pub(crate) fn resolve_reference(
         let target = file.canonicalize().map_err(|e| format!("{}: {e}", crate::error::shown_path(&file)))?;
         if !target.starts_with(&root) {
             return Err(format!("the reference {shown} leads outside the model's folder, through a symlink {widen}"));
-        }
-        if relative.components().any(|c| matches!(c, Component::Prefix(_))) {
-            return Err(format!("the reference {shown} is an absolute path {widen}"));
         }
     }
     Ok(file)

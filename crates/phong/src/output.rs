@@ -92,17 +92,16 @@ impl Image {
 /// an existing file is untouched. The file is readable by others (0644), not private as
 /// temporary files are created.
 ///
-/// # Errors
-/// [`Error::Io`] naming `path` (or [`Error::Invalid`] when its folder does not exist).
 /// Three cases are not renamed over: a file this process read as input (by identity, so
 /// whatever name or link leads to it) is refused; a character device or a FIFO (`/dev/null`,
 /// a pipe) is written in place, as standard output is; anything else that is not a regular
 /// file (a folder, a block device, a socket) is refused.
+///
+/// # Errors
+/// [`Error::Io`] naming `path` (or [`Error::Invalid`] when its folder does not exist).
 pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
     let refuse = |why: &str| Error::io(path, std::io::Error::other(why.to_owned()));
-    if crate::input::is_input(path) {
-        return Err(refuse("is an input of this run; phong never writes over its input (name another output)"));
-    }
+    crate::input::refuse_input(path)?;
     if let Ok(meta) = std::fs::metadata(path) {
         if meta.is_dir() {
             return Err(refuse("is a folder; name a file to write"));
@@ -187,14 +186,7 @@ impl Sequence {
     /// As [`Image::save_png`].
     pub fn save_png(&mut self, image: &Image, path: &Path) -> Result<()> {
         // An input is refused before it is listed: listed, a failed sequence would remove it.
-        if crate::input::is_input(path) {
-            return Err(Error::io(
-                path,
-                std::io::Error::other(
-                    "is an input of this run; phong never writes over its input (name another output)",
-                ),
-            ));
-        }
+        crate::input::refuse_input(path)?;
         // Listed before the write: a signal between the rename and the listing would leave it.
         PARTIAL.lock().unwrap_or_else(PoisonError::into_inner)[self.slot].push(path.to_owned());
         let written = image.save_png(path);

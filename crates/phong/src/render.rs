@@ -402,12 +402,11 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     let bin_start = Instant::now();
     let whole = bins_out.fill_rows(setups_out, width, all_rows, 0..all_rows, per_pass.min(options.max_bin_entries));
     let mut bin_time = bin_start.elapsed();
-    let passes = if whole {
-        std::iter::once(0..all_rows).collect()
+    let (passes, area) = if whole {
+        (std::iter::once(0..all_rows).collect(), bins_out.area)
     } else {
         Bins::passes_of(setups_out, height, options.max_bin_entries, per_pass).map_err(too_many)?
     };
-    let area = if whole { bins_out.area } else { Bins::bounds_area(setups_out) };
     if area > options.max_fill {
         return Err(Error::invalid(
             "scene",

@@ -230,9 +230,8 @@ impl Scene {
 /// The mesh an object of the scene file `scene` names: a built-in shape, or a file beside the
 /// scene (inside its folder unless `load` allows references anywhere).
 fn load_object_mesh(scene: &Path, spec: &str, load: &crate::mesh::LoadOptions) -> Result<Mesh> {
-    let looks_like_file = spec.contains(['/', '\\']) || (Path::new(spec).extension().is_some() && !spec.contains(':'));
     let beside = scene.parent().unwrap_or(Path::new(".")).join(spec);
-    if !looks_like_file && !beside.exists() {
+    if !crate::mesh::looks_like_file(spec) && !beside.exists() {
         return crate::mesh::builtin_within(spec, load.max_triangles());
     }
     let file = crate::input::resolve_reference(scene, spec, false, load.references)

@@ -58,7 +58,7 @@ struct SceneJson {
     nodes: Vec<usize>,
 }
 
-#[derive(Deserialize)]
+#[derive(Deserialize, Default)]
 struct Node {
     #[serde(default)]
     children: Vec<usize>,
@@ -512,34 +512,27 @@ pub(crate) fn parse_gltf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Re
         .map(|s| root.scenes.get(s).ok_or_else(|| bad(format!("the default scene {s} does not exist"))))
         .transpose()?;
     let scene = scene.or_else(|| root.scenes.first());
+    // A file with meshes and no nodes at all shows each mesh once, untransformed.
+    let loose: Vec<Node> = if root.nodes.is_empty() {
+        (0..root.meshes.len()).map(|m| Node { mesh: Some(m), ..Node::default() }).collect()
+    } else {
+        Vec::new()
+    };
+    let nodes = if loose.is_empty() { &root.nodes } else { &loose };
     let roots: Vec<usize> = match scene {
-        Some(s) => s.nodes.clone(),
-        None => (0..root.nodes.len()).collect(),
+        Some(s) if !loose.is_empty() && !s.nodes.is_empty() => {
+            return Err(bad(format!("node {} does not exist", s.nodes[0])));
+        }
+        Some(s) if loose.is_empty() => s.nodes.clone(),
+        _ => (0..nodes.len()).collect(),
     };
     let mut out = Mesh { name: super::name_from_path(path), ..Mesh::default() };
     let (max_triangles, max_instances) = (options.max_triangles(), options.max_instances());
     let (mut skipped, mut visits, mut triangles) = (0usize, 0u64, 0u64);
     let mut cache: HashMap<(usize, usize), PrimitiveData> = HashMap::new();
-    // (A file with meshes and no nodes at all shows each mesh once, untransformed.)
-    let loose = if root.nodes.is_empty() { 0..root.meshes.len() } else { 0..0 };
-    let loose: Vec<Node> = loose
-        .map(|m| Node {
-            children: Vec::new(),
-            mesh: Some(m),
-            matrix: None,
-            translation: None,
-            rotation: None,
-            scale: None,
-        })
-        .collect();
     let mut stack: Vec<(usize, Mat4, usize)> = roots.into_iter().map(|n| (n, Mat4::IDENTITY, 0)).collect();
-    stack.extend((0..loose.len()).map(|i| (usize::MAX - i, Mat4::IDENTITY, 0)));
     while let Some((n, parent, depth)) = stack.pop() {
-        let node = match root.nodes.get(n) {
-            Some(node) => node,
-            None if n > usize::MAX - loose.len() => &loose[usize::MAX - n],
-            None => return Err(bad(format!("node {n} does not exist"))),
-        };
+        let node = nodes.get(n).ok_or_else(|| bad(format!("node {n} does not exist")))?;
         // A node graph that reuses nodes (40 levels of 2 children is 2^40 visits) is bounded
         // by the instance budget, and a cycle by the depth.
         visits += 1;

@@ -201,6 +201,20 @@ impl Format {
     }
 }
 
+/// Whether a mesh spec names a file rather than a built-in shape, by its look alone: a `/` or
+/// `\\`, or an extension without the `:` of a shape's parameters (`sphere:64x32`).
+pub(crate) fn looks_like_file(spec: &str) -> bool {
+    spec.contains(['/', '\\']) || (Path::new(spec).extension().is_some() && !spec.contains(':'))
+}
+
+/// An error naming what `bytes` are, when they are a format phong does not read.
+fn refuse_unsupported(bytes: &[u8], path: &Path) -> Result<()> {
+    match unsupported_format(bytes) {
+        Some(what) => Err(Error::Mesh { path: path.to_owned(), line: None, message: what.to_owned() }),
+        None => Ok(()),
+    }
+}
+
 /// Whether the start of `bytes` is binary data rather than text with a stray byte: more than
 /// one byte in 16 is a NUL or another control character. (Binary data is taken for a binary
 /// STL, whose reader then says what is wrong with its header; an OBJ file with a NUL byte in
@@ -280,9 +294,7 @@ impl Mesh {
     /// As [`Mesh::load`].
     pub fn load_with_up(spec: &str, options: &LoadOptions) -> Result<(Self, Up)> {
         let path = Path::new(spec);
-        let looks_like_file =
-            spec.contains('/') || spec.contains('\\') || (path.extension().is_some() && !spec.contains(':'));
-        if path.exists() || looks_like_file {
+        if path.exists() || looks_like_file(spec) {
             Self::load_file_with_up(path, options)
         } else {
             Ok((shapes::builtin_within(spec, options.max_triangles())?, Up::Y))
@@ -305,9 +317,7 @@ impl Mesh {
     /// As [`Mesh::load_file`].
     pub fn load_file_with_up(path: &Path, options: &LoadOptions) -> Result<(Self, Up)> {
         let bytes = crate::input::read_file(path, options.max_file_bytes())?;
-        if let Some(what) = unsupported_format(&bytes) {
-            return Err(Error::Mesh { path: path.to_owned(), line: None, message: what.to_owned() });
-        }
+        refuse_unsupported(&bytes, path)?;
         let format = Format::sniff(&bytes);
         Ok((Self::from_bytes_as(format, &bytes, path, options)?, format.up(&bytes)))
     }
@@ -318,9 +328,7 @@ impl Mesh {
     /// # Errors
     /// As [`Mesh::load_file`].
     pub fn from_bytes(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Self> {
-        if let Some(what) = unsupported_format(bytes) {
-            return Err(Error::Mesh { path: path.to_owned(), line: None, message: what.to_owned() });
-        }
+        refuse_unsupported(bytes, path)?;
         Self::from_bytes_as(Format::sniff(bytes), bytes, path, options)
     }
 

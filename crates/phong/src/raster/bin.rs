@@ -7,7 +7,7 @@
 //! thread binning everything was 1 ms of the 100k torus's 11 ms frame on 2 threads.)
 //!
 //! A frame's bins hold one entry per triangle per tile it touches: 100k full-screen
-//! triangles at 16384 x 16384 would be 6.5 billion. [`Bins::passes`] cuts such a frame into
+//! triangles at 16384 x 16384 would be 6.5 billion. [`Bins::passes_of`] cuts such a frame into
 //! passes of whole tile rows of at most [`PASS_ENTRIES`] entries each, binned and drawn one
 //! after another, so that binning memory stays bounded whatever the triangles' sizes.
 
@@ -38,14 +38,15 @@ pub(crate) const PASS_ENTRIES: u64 = 1 << 26;
 impl Bins {
     /// The tile rows of each pass for `setups` in an image of `height` pixels: one pass of
     /// every row when its entries fit `per_pass` ([`PASS_ENTRIES`]; all but pathological
-    /// frames: the count is a multiply per setup), else runs of rows that do. `Err(entries)`
+    /// frames: the count is a multiply per setup), else runs of rows that do, with the pixels
+    /// of every setup's bounds, summed (as [`Bins::area`] over all passes). `Err(entries)`
     /// when the frame has more than `budget` entries.
     pub(crate) fn passes_of(
         setups: &Setups,
         height: u32,
         budget: u64,
         per_pass: u64,
-    ) -> Result<Vec<std::ops::Range<usize>>, u64> {
+    ) -> Result<(Vec<std::ops::Range<usize>>, u64), u64> {
         let rows = (height as usize).div_ceil(TILE);
         let span = |b: [i32; 4]| {
             let [x0, y0, x1, y1] = b.map(|v| v as usize / TILE);
@@ -57,16 +58,17 @@ impl Bins {
                 part.backs.iter().for_each(|b| f(b.bounds));
             }
         };
-        let mut total = 0u64;
+        let (mut total, mut area) = (0u64, 0u64);
         each(&mut |b| {
             let (w, y0, y1) = span(b);
             total += (w * (y1 - y0 + 1)) as u64;
+            area += pixels(b);
         });
         if total > budget {
             return Err(total);
         }
         if total <= per_pass {
-            return Ok(std::iter::once(0..rows).collect());
+            return Ok((std::iter::once(0..rows).collect(), area));
         }
         let mut per_row = vec![0u64; rows];
         each(&mut |b| {
@@ -83,7 +85,7 @@ impl Bins {
             sum += n;
         }
         passes.push(start..rows);
-        Ok(passes)
+        Ok((passes, area))
     }
 
     /// Bins every setup by its pixel bounds, reusing the lists' memory.
@@ -137,17 +139,6 @@ impl Bins {
             .reduce(|| (true, 0), |a, b| (a.0 && b.0, a.1 + b.1));
         self.area = area;
         fits
-    }
-
-    /// The pixels of every setup's bounds, summed (as [`Bins::area`] over all passes).
-    pub(crate) fn bounds_area(setups: &Setups) -> u64 {
-        let mut area = 0u64;
-        for (_, part) in setups.chunks() {
-            for b in part.tris.iter().map(|t| t.bounds).chain(part.backs.iter().map(|b| b.bounds)) {
-                area += pixels(b);
-            }
-        }
-        area
     }
 
     /// The ids of the setups touching tile `t` (of the rows binned), in draw order, as
