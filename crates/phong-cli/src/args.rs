@@ -470,8 +470,9 @@ pub struct RenderArgs {
     /// [default: <mesh name>.png, or the current folder for several]
     #[arg(short, long, value_name = "OUT.png")]
     pub output: Option<PathBuf>,
-    /// Crease angle in degrees for files without normals: edges sharper than this stay sharp.
-    /// [default: 30 for STL and PLY; OBJ smooth everywhere, as MODEL.md]
+    /// Crease angle in degrees for files without normals (and OBJ files without smoothing
+    /// groups): edges sharper than this stay sharp; 180 smooths everywhere, as the
+    /// references do. [default: 60]
     #[arg(long, value_name = "DEG", value_parser = parse_f32, allow_hyphen_values = true)]
     pub crease: Option<f32>,
     /// Weight face normals by the corner's angle instead of the face's area.
@@ -639,10 +640,11 @@ pub struct Batch {
 const MESH_EXTENSIONS: &[&str] = &["obj", "stl", "ply", "gltf", "glb", "off", "3mf"];
 
 /// A thumbnail's budgets when no flag gives them: a file manager previews whatever lands in
-/// Downloads, and a preview is not worth more of the desktop than this.
-pub const THUMBNAIL_MAX_TRIANGLES: u64 = 5_000_000;
+/// Downloads, and a preview is not worth more of the desktop than this. A 10M-triangle
+/// scan (900 MB as OBJ, some 1.4 GB of memory to load) still previews.
+pub const THUMBNAIL_MAX_TRIANGLES: u64 = 12_000_000;
 /// See [`THUMBNAIL_MAX_TRIANGLES`].
-pub const THUMBNAIL_MAX_FILE_BYTES: u64 = 512 << 20;
+pub const THUMBNAIL_MAX_FILE_BYTES: u64 = 1 << 30;
 /// See [`THUMBNAIL_MAX_TRIANGLES`]: a few seconds of drawing at worst.
 pub const THUMBNAIL_MAX_BIN_ENTRIES: u64 = 1 << 24;
 /// See [`THUMBNAIL_MAX_TRIANGLES`]: 4096 x 4096 sixteen times over, about a second at worst.

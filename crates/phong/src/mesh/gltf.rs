@@ -26,7 +26,7 @@ pub(crate) fn is_gltf(bytes: &[u8]) -> bool {
 
 #[derive(Deserialize)]
 #[serde(rename_all = "camelCase")]
-struct Root {
+struct Root<'a> {
     asset: Option<Asset>,
     scene: Option<usize>,
     #[serde(default)]
@@ -39,8 +39,8 @@ struct Root {
     accessors: Vec<Accessor>,
     #[serde(default)]
     buffer_views: Vec<BufferView>,
-    #[serde(default)]
-    buffers: Vec<Buffer>,
+    #[serde(default, borrow)]
+    buffers: Vec<Buffer<'a>>,
     #[serde(default)]
     extensions_used: Vec<String>,
     #[serde(default)]
@@ -135,8 +135,10 @@ struct BufferView {
 
 #[derive(Deserialize)]
 #[serde(rename_all = "camelCase")]
-struct Buffer {
-    uri: Option<String>,
+struct Buffer<'a> {
+    /// Borrowed from the file where it can be (a data URI is most of a `.gltf` file).
+    #[serde(borrow)]
+    uri: Option<std::borrow::Cow<'a, str>>,
     byte_length: u64,
 }
 
@@ -183,7 +185,7 @@ struct PrimitiveData {
 
 /// The parsed file with its buffers' bytes, for reading accessors.
 struct File<'a> {
-    root: Root,
+    root: Root<'a>,
     buffers: Vec<std::borrow::Cow<'a, [u8]>>,
     quantized: bool,
     /// The most elements an accessor may have (three per triangle of the budget).

@@ -40,7 +40,7 @@ pub struct Mesh {
 
 /// Whether every component of every vector is finite (its exponent field is not all ones,
 /// which marks infinity and NaN), folded without short-circuit so the compiler vectorises it.
-fn all_finite(v: &[Vec3]) -> bool {
+pub(crate) fn all_finite(v: &[Vec3]) -> bool {
     const EXPONENT: u32 = 0x7f80_0000;
     v.par_chunks(CHECK_CHUNK).all(|v| {
         v.iter().fold(true, |ok, p| {
@@ -53,8 +53,10 @@ fn all_finite(v: &[Vec3]) -> bool {
 /// Items per parallel task of the checks every frame runs.
 const CHECK_CHUNK: usize = 1 << 14;
 
-/// The crease angle used for files without usable normals (STL, PLY without `nx ny nz`).
-pub const DEFAULT_CREASE_DEG: f32 = 30.0;
+/// The crease angle used for files without usable normals, whatever their format (as
+/// Unity's model importer). Measured on the 3.7k-triangle Stanford bunny: at 30 degrees
+/// facets show on its chin, ears and base; at 60 it is smooth, and a cube keeps its edges.
+pub const DEFAULT_CREASE_DEG: f32 = 60.0;
 
 /// The most triangles a file or scene may have, after instancing, unless raised: some 90
 /// bytes each to load and draw, so about 1 GB at the limit.
@@ -69,8 +71,9 @@ pub use crate::input::{References, DEFAULT_MAX_FILE_BYTES};
 /// is taken, so that a small file cannot demand a large amount).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LoadOptions {
-    /// Crease angle in degrees for computed normals. `None`: 30 degrees for STL and PLY; for
-    /// OBJ, smooth everywhere (MODEL.md's area-weighted normals, which the references use).
+    /// Crease angle in degrees for computed normals (an OBJ file's smoothing groups, where
+    /// it has them, decide instead). `None`: [`DEFAULT_CREASE_DEG`]. 180 is MODEL.md's plain
+    /// area-weighted normals, which the references use.
     pub crease_deg: Option<f32>,
     /// How face normals are weighted at a vertex.
     pub weighting: NormalWeighting,
@@ -93,7 +96,7 @@ pub(crate) fn name_from_path(path: &Path) -> String {
 }
 
 impl LoadOptions {
-    /// The crease angle for formats without normals (STL, PLY and glTF without them).
+    /// The crease angle for files without normals.
     pub(crate) fn soup_crease_deg(&self) -> f32 {
         self.crease_deg.unwrap_or(DEFAULT_CREASE_DEG)
     }
@@ -360,15 +363,26 @@ impl Mesh {
     }
 
     /// A mesh from unconnected triangles (a "soup", as STL stores them): vertices welded by
-    /// position, degenerate triangles dropped (with a warning), crease-angle normals.
+    /// position, then as [`Mesh::from_welded`].
     pub(crate) fn from_soup(
         path: &Path,
         positions: Vec<Vec3>,
         triangles: Vec<[u32; 3]>,
         options: &LoadOptions,
     ) -> Result<Self> {
+        let (positions, triangles) = normals::weld(&positions, &triangles);
+        Self::from_welded(path, positions, triangles, options)
+    }
+
+    /// A mesh from indexed triangles without normals: degenerate triangles dropped (with a
+    /// warning), crease-angle normals.
+    pub(crate) fn from_welded(
+        path: &Path,
+        positions: Vec<Vec3>,
+        mut triangles: Vec<[u32; 3]>,
+        options: &LoadOptions,
+    ) -> Result<Self> {
         let crease_deg = options.soup_crease_deg();
-        let (positions, mut triangles) = normals::weld(&positions, &triangles);
         let dropped = normals::drop_degenerate(&positions, &mut triangles);
         let (positions, normals, triangles) = crease_normals(&positions, &triangles, crease_deg, options.weighting);
         let name = name_from_path(path);

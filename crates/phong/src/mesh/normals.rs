@@ -8,7 +8,8 @@
 //! the corner's angle (less sensitive to how a surface happens to be triangulated).
 
 use glam::{DVec3, Vec3};
-use std::collections::HashMap; // for weld
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 /// How face normals are weighted when summed at a vertex.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -22,6 +23,10 @@ pub enum NormalWeighting {
 
 /// Positions and triangles with vertices split where the crease angle requires, and their
 /// normals. `crease_deg >= 180` smooths everything (plain area- or angle-weighted normals).
+///
+/// Vertices are independent, so they are done in parallel runs; each run numbers its own
+/// output vertices, and the runs are laid end to end in vertex order (the result is the
+/// same for any number of threads).
 #[must_use]
 pub fn crease_normals(
     positions: &[Vec3],
@@ -30,24 +35,33 @@ pub fn crease_normals(
     weighting: NormalWeighting,
 ) -> (Vec<Vec3>, Vec<Vec3>, Vec<[u32; 3]>) {
     let p = |i: u32| positions[i as usize].as_dvec3();
-    // Unit face normals, and each corner's weight.
-    let faces: Vec<(DVec3, [f64; 3])> = triangles
-        .iter()
+    // Each face's cross product: its normal times twice its area, all a corner needs of its
+    // face under area weighting (12 bytes a face; a 10M-triangle mesh is common).
+    let cross: Vec<Vec3> = triangles
+        .par_iter()
         .map(|t| {
             let [a, b, c] = t.map(p);
-            let n = (b - a).cross(c - a);
-            let w = match weighting {
-                NormalWeighting::Area => [n.length(); 3],
-                NormalWeighting::Angle => {
-                    let angle = |o: DVec3, u: DVec3, v: DVec3| (u - o).angle_between(v - o);
-                    [angle(a, b, c), angle(b, c, a), angle(c, a, b)].map(|x| if x.is_finite() { x } else { 0.0 })
-                }
-            };
-            (n.normalize_or_zero(), w)
+            (b - a).cross(c - a).as_vec3()
         })
         .collect();
+    let angles: Vec<[f32; 3]> = match weighting {
+        NormalWeighting::Area => Vec::new(),
+        NormalWeighting::Angle => triangles
+            .par_iter()
+            .map(|t| {
+                let [a, b, c] = t.map(p);
+                let angle = |o: DVec3, u: DVec3, v: DVec3| (u - o).angle_between(v - o);
+                [angle(a, b, c), angle(b, c, a), angle(c, a, b)].map(|x| if x.is_finite() { x as f32 } else { 0.0 })
+            })
+            .collect(),
+    };
+    let normal = |c: u32| cross[c as usize / 3].as_dvec3().normalize_or_zero();
+    let weight = |c: u32| match weighting {
+        NormalWeighting::Area => cross[c as usize / 3].as_dvec3().length(),
+        NormalWeighting::Angle => f64::from(angles[c as usize / 3][c as usize % 3]),
+    };
     // The corners around each vertex, as one flat array with offsets (a vector per vertex
-    // cost more memory than the mesh itself).
+    // cost more memory than the mesh itself), and where each corner went in it.
     let mut offset = vec![0u32; positions.len() + 1];
     for t in triangles {
         for &v in t {
@@ -58,55 +72,115 @@ pub fn crease_normals(
         offset[i + 1] += offset[i];
     }
     let mut fill = offset.clone();
-    let mut corners = vec![0u32; 3 * triangles.len()]; // face * 3 + k
-    for (f, t) in triangles.iter().enumerate() {
-        for (k, &v) in t.iter().enumerate() {
-            corners[fill[v as usize] as usize] = (3 * f + k) as u32;
+    let mut corners = vec![0u32; 3 * triangles.len()];
+    let slot_of: Vec<u32> = triangles
+        .as_flattened()
+        .iter()
+        .enumerate()
+        .map(|(c, &v)| {
+            let s = fill[v as usize];
+            corners[s as usize] = c as u32;
             fill[v as usize] += 1;
-        }
-    }
+            s
+        })
+        .collect();
+    drop(fill);
     let cos_crease = f64::from(crease_deg.clamp(0.0, 180.0)).to_radians().cos();
     let smooth = crease_deg >= 180.0;
-    let mut out_pos = Vec::with_capacity(positions.len());
-    let mut out_nrm: Vec<Vec3> = Vec::with_capacity(positions.len());
-    let mut out_tri = vec![[0u32; 3]; triangles.len()];
-    let mut many = ManyFaces::default();
-    for v in 0..positions.len() {
-        let around = &corners[offset[v] as usize..offset[v + 1] as usize];
-        let first = out_nrm.len();
-        let mut emit = |n: Vec3, out_nrm: &mut Vec<Vec3>| match out_nrm[first..].iter().position(|&m| m == n) {
-            // Corners of this vertex with the same normal share one output vertex.
-            Some(i) => first + i,
-            None => {
-                out_pos.push(positions[v]);
-                out_nrm.push(n);
-                out_nrm.len() - 1
-            }
-        };
-        if around.len() > FEW_FACES {
-            many.corners(around, &faces, smooth, cos_crease, |c, n| {
-                let index = emit(n, &mut out_nrm);
-                out_tri[c as usize / 3][c as usize % 3] = index as u32;
-            });
-            continue;
-        }
-        for &c in around {
-            let (f, k) = (c as usize / 3, c as usize % 3);
-            let nf = faces[f].0;
-            let mut sum = DVec3::ZERO;
-            for &d in around {
-                let (g, kg) = (d as usize / 3, d as usize % 3);
-                let (ng, wg) = faces[g];
-                if smooth || ng.dot(nf) >= cos_crease {
-                    sum += ng * wg[kg];
+    // Runs of vertices, each with its corners' slots; a run overwrites each of its slots
+    // with the corner's output vertex, numbered within the run.
+    let mut runs: Vec<(std::ops::Range<usize>, &mut [u32])> = Vec::new();
+    let mut rest = corners.as_mut_slice();
+    for from in (0..positions.len()).step_by(CREASE_RUN) {
+        let to = (from + CREASE_RUN).min(positions.len());
+        let (run, tail) = rest.split_at_mut((offset[to] - offset[from]) as usize);
+        runs.push((from..to, run));
+        rest = tail;
+    }
+    let made: Vec<(Vec<Vec3>, Vec<Vec3>)> = runs
+        .into_par_iter()
+        .map(|(vertices, slots)| {
+            let (mut out_pos, mut out_nrm) = (Vec::new(), Vec::new());
+            let mut many = ManyFaces::default();
+            let mut made = Vec::new();
+            let mut faces: Vec<(DVec3, f64)> = Vec::with_capacity(FEW_FACES);
+            let base = offset[vertices.start] as usize;
+            for v in vertices {
+                let range = offset[v] as usize - base..offset[v + 1] as usize - base;
+                let around = &slots[range.clone()];
+                let first = out_nrm.len();
+                made.clear();
+                let mut emit = |n: Vec3| match out_nrm[first..].iter().position(|&m| m == n) {
+                    // Corners of this vertex with the same normal share one output vertex.
+                    Some(i) => (first + i) as u32,
+                    None => {
+                        out_pos.push(positions[v]);
+                        out_nrm.push(n);
+                        (out_nrm.len() - 1) as u32
+                    }
+                };
+                if around.len() > FEW_FACES {
+                    let mut by_corner = Vec::with_capacity(around.len());
+                    many.corners(around, normal, weight, smooth, cos_crease, |c, n| by_corner.push((c, n)));
+                    // ManyFaces answers in its own order: put the answers back in the slots'.
+                    by_corner.sort_unstable_by_key(|&(c, _)| c);
+                    made.extend(around.iter().map(|c| {
+                        let i = by_corner.binary_search_by_key(c, |&(c, _)| c).expect("every corner answered");
+                        by_corner[i].1
+                    }));
+                    let made_here: Vec<u32> = made.iter().map(|&n| emit(n)).collect();
+                    slots[range].copy_from_slice(&made_here);
+                    continue;
+                }
+                // Each face's unit normal and weight once, then the pairs.
+                faces.clear();
+                faces.extend(around.iter().map(|&c| (normal(c), weight(c))));
+                for &(nf, _) in &faces {
+                    let mut sum = DVec3::ZERO;
+                    for &(ng, wg) in &faces {
+                        if smooth || ng.dot(nf) >= cos_crease {
+                            sum += ng * wg;
+                        }
+                    }
+                    made.push(sum.normalize_or_zero().as_vec3());
+                }
+                for (slot, &n) in slots[range].iter_mut().zip(&made) {
+                    *slot = emit(n);
                 }
             }
-            let index = emit(sum.normalize_or_zero().as_vec3(), &mut out_nrm);
-            out_tri[f][k] = index as u32;
-        }
+            (out_pos, out_nrm)
+        })
+        .collect();
+    // Runs laid end to end: each slot's number becomes global.
+    let mut run_base = Vec::with_capacity(made.len());
+    let mut total = 0u32;
+    for (pos, _) in &made {
+        run_base.push(total);
+        total += pos.len() as u32;
+    }
+    let mut slots_of_runs: Vec<&mut [u32]> = Vec::new();
+    let mut rest = corners.as_mut_slice();
+    for from in (0..positions.len()).step_by(CREASE_RUN) {
+        let to = (from + CREASE_RUN).min(positions.len());
+        let (run, tail) = rest.split_at_mut((offset[to] - offset[from]) as usize);
+        slots_of_runs.push(run);
+        rest = tail;
+    }
+    slots_of_runs.into_par_iter().zip(&run_base).for_each(|(run, &b)| run.iter_mut().for_each(|s| *s += b));
+    let out_tri: Vec<[u32; 3]> = slot_of
+        .par_chunks_exact(3)
+        .map(|s| [corners[s[0] as usize], corners[s[1] as usize], corners[s[2] as usize]])
+        .collect();
+    let (mut out_pos, mut out_nrm) = (Vec::with_capacity(total as usize), Vec::with_capacity(total as usize));
+    for (pos, nrm) in made {
+        out_pos.extend(pos);
+        out_nrm.extend(nrm);
     }
     (out_pos, out_nrm, out_tri)
 }
+
+/// Vertices a parallel run of [`crease_normals`] takes.
+const CREASE_RUN: usize = 1 << 15;
 
 /// Up to this many faces at a vertex, each corner sums the faces within the crease angle
 /// of its own, pair by pair; beyond it, by [`ManyFaces`], so that a vertex shared by 100k
@@ -137,13 +211,12 @@ impl ManyFaces {
     fn corners(
         &mut self,
         around: &[u32],
-        faces: &[(DVec3, [f64; 3])],
+        normal: impl Fn(u32) -> DVec3,
+        weight: impl Fn(u32) -> f64,
         smooth: bool,
         cos_crease: f64,
         mut out: impl FnMut(u32, Vec3),
     ) {
-        let normal = |c: u32| faces[c as usize / 3].0;
-        let weight = |c: u32| faces[c as usize / 3].1[c as usize % 3];
         if smooth {
             let sum: DVec3 = around.iter().map(|&c| normal(c) * weight(c)).sum();
             let n = sum.normalize_or_zero().as_vec3();
@@ -209,21 +282,193 @@ impl ManyFaces {
 }
 
 /// Merges vertices at bit-identical positions (files such as STL repeat every vertex once
-/// per triangle), keeping the first occurrence's index order.
+/// per triangle; `-0` and `0` are one position), keeping the order of first occurrences.
 #[must_use]
 pub fn weld(positions: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<Vec3>, Vec<[u32; 3]>) {
-    let mut index: HashMap<[u32; 3], u32> = HashMap::with_capacity(positions.len());
-    let mut out = Vec::new();
-    let remap: Vec<u32> = positions
-        .iter()
-        .map(|p| {
-            *index.entry(p.to_array().map(f32::to_bits)).or_insert_with(|| {
-                out.push(*p);
-                (out.len() - 1) as u32
-            })
+    let (out, remap) = weld_by(positions.len(), |i| positions[i]);
+    (out, triangles.iter().map(|t| t.map(|i| remap[i as usize])).collect())
+}
+
+/// [`weld`] of `count` positions read through `at`, so that a reader can weld straight from
+/// its file's bytes: the distinct positions in order of first occurrence, and each input
+/// position's index among them.
+///
+/// A memory-bound pass: one hash table for every corner of a 10M-triangle mesh misses the
+/// cache on nearly every lookup (the standard `HashMap`, SipHash and sized for every corner,
+/// took 15 s; a plain open-addressing table 4.6 s). So the positions are hashed into
+/// [`WELD_BUCKETS`] buckets, each with its own small table that stays in cache, a block of
+/// corners at a time, and the buckets of a block are welded in parallel.
+pub fn weld_by(count: usize, at: impl Fn(usize) -> Vec3 + Sync) -> (Vec<Vec3>, Vec<u32>) {
+    let seed = seed();
+    let hash = |k: &[u32; 3]| {
+        let h = (u64::from(k[0]) | u64::from(k[1]) << 32).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            ^ (u64::from(k[2]) ^ seed).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
+        (h ^ h >> 29).wrapping_mul(0x1656_67B1_9E37_79F9)
+    };
+    let bucket_bits = WELD_BUCKETS.trailing_zeros();
+    let local_bits = 32 - bucket_bits;
+    let bucket = |k: &[u32; 3]| (hash(k) >> (64 - bucket_bits)) as usize;
+    let mut tables: Vec<WeldTable> = (0..WELD_BUCKETS).map(|_| WeldTable::default()).collect();
+    // Each corner's bucket and index in its bucket's table, packed; written by the bucket's
+    // task (relaxed stores of disjoint corners: plain stores on the machine).
+    let provisional: Vec<AtomicU32> = (0..count).map(|_| AtomicU32::new(0)).collect();
+    let parts = rayon::current_num_threads().max(1);
+    let mut sorted: Vec<WeldPart> = (0..parts).map(|_| Default::default()).collect();
+    for block in (0..count).step_by(WELD_BLOCK) {
+        let end = (block + WELD_BLOCK).min(count);
+        // The block's corners, grouped by bucket (a counting sort), in one part per thread.
+        let step = (end - block).div_ceil(parts);
+        // (Each part's buffers live across blocks: fresh pages cost more than the sort.)
+        sorted.par_iter_mut().enumerate().for_each(|(p, (entries, start, keys))| {
+            let from = (block + p * step).min(end);
+            let to = (from + step).min(end);
+            keys.clear();
+            keys.extend((from..to).map(|i| {
+                let k = weld_key(at(i));
+                (k, bucket(&k) as u16)
+            }));
+            start.clear();
+            start.resize(WELD_BUCKETS + 1, 0);
+            for &(_, b) in keys.iter() {
+                start[b as usize + 1] += 1;
+            }
+            for b in 0..WELD_BUCKETS {
+                start[b + 1] += start[b];
+            }
+            let mut fill = start.clone();
+            entries.resize(keys.len(), (0, [0; 3]));
+            for (i, &(k, b)) in keys.iter().enumerate() {
+                entries[fill[b as usize]] = ((from + i) as u32, k);
+                fill[b as usize] += 1;
+            }
+        });
+        let overflow = tables.par_iter_mut().enumerate().any(|(b, table)| {
+            for (entries, start, _) in &sorted {
+                for &(corner, k) in &entries[start[b]..start[b + 1]] {
+                    let id = table.insert(corner, k, hash(&k));
+                    provisional[corner as usize].store((b as u32) << local_bits | id, Ordering::Relaxed);
+                }
+            }
+            table.firsts.len() >> local_bits != 0
+        });
+        if overflow {
+            // A bucket with more distinct positions than its share of an index: only a file
+            // made to collide gets here. One table, in cache or not.
+            return weld_one_table(count, &at, hash);
+        }
+    }
+    let mut provisional: Vec<u32> = provisional.into_par_iter().map(AtomicU32::into_inner).collect();
+    // Renumber in order of first occurrence, which keeps neighbouring triangles' vertices
+    // close in memory for the renderer, whatever the hash.
+    let mut base = vec![0usize; WELD_BUCKETS + 1];
+    for (b, t) in tables.iter().enumerate() {
+        base[b + 1] = base[b] + t.firsts.len();
+    }
+    let mut first = vec![false; count];
+    for t in &tables {
+        for &c in &t.firsts {
+            first[c as usize] = true;
+        }
+    }
+    drop(tables);
+    let unpack = |p: u32| base[(p >> local_bits) as usize] + (p & ((1 << local_bits) - 1)) as usize;
+    let mut final_id = vec![0u32; base[WELD_BUCKETS]];
+    let mut out = Vec::with_capacity(base[WELD_BUCKETS]);
+    for (c, &is_first) in first.iter().enumerate() {
+        if is_first {
+            final_id[unpack(provisional[c])] = out.len() as u32;
+            out.push(at(c));
+        }
+    }
+    drop(first);
+    provisional.par_iter_mut().for_each(|p| *p = final_id[unpack(*p)]);
+    (out, provisional)
+}
+
+/// One thread's part of a block: its corners (corner, position bits) grouped by bucket,
+/// where each bucket starts, and the keys and buckets it sorted from.
+type WeldPart = (Vec<(u32, [u32; 3])>, Vec<usize>, Vec<([u32; 3], u16)>);
+
+/// Corners hashed together before their buckets are welded: 16 bytes each, 64 MB a block.
+const WELD_BLOCK: usize = 1 << 22;
+
+/// Buckets of the weld: a 10M-triangle mesh's 5M positions make some 5k per bucket, a
+/// table of 100 kB.
+const WELD_BUCKETS: usize = 1024;
+
+/// The bits of a position that weld: `-0` is `0`.
+fn weld_key(p: Vec3) -> [u32; 3] {
+    p.to_array().map(|c| if c == 0.0 { 0 } else { c.to_bits() })
+}
+
+/// A per-process seed for the weld's hash, so that no file can be made whose positions all
+/// land in one bucket and one probe chain (the time would grow with the square of its size).
+fn seed() -> u64 {
+    use std::hash::{BuildHasher, RandomState};
+    RandomState::new().hash_one(0x5eed_u64)
+}
+
+/// One bucket's open-addressing table: slots hold indices into `keys`, `hashes` and
+/// `firsts`.
+#[derive(Default)]
+struct WeldTable {
+    slots: Vec<u32>,
+    keys: Vec<[u32; 3]>,
+    hashes: Vec<u64>,
+    /// Each distinct position's first corner.
+    firsts: Vec<u32>,
+}
+
+impl WeldTable {
+    const EMPTY: u32 = u32::MAX;
+
+    /// The index of position `k` (of hash `h`), added with `corner` as its first if new.
+    fn insert(&mut self, corner: u32, k: [u32; 3], h: u64) -> u32 {
+        if (self.keys.len() + 1) * 2 > self.slots.len() {
+            self.grow();
+        }
+        let mask = self.slots.len() - 1;
+        let mut s = h as usize & mask;
+        loop {
+            match self.slots[s] {
+                Self::EMPTY => {
+                    let id = self.keys.len() as u32;
+                    self.slots[s] = id;
+                    self.keys.push(k);
+                    self.hashes.push(h);
+                    self.firsts.push(corner);
+                    return id;
+                }
+                id if self.keys[id as usize] == k => return id,
+                _ => s = (s + 1) & mask,
+            }
+        }
+    }
+
+    fn grow(&mut self) {
+        self.slots = vec![Self::EMPTY; (self.slots.len() * 2).max(64)];
+        let mask = self.slots.len() - 1;
+        for (id, &h) in self.hashes.iter().enumerate() {
+            let mut s = h as usize & mask;
+            while self.slots[s] != Self::EMPTY {
+                s = (s + 1) & mask;
+            }
+            self.slots[s] = id as u32;
+        }
+    }
+}
+
+/// [`weld_by`] with one table for every corner, for the files whose positions crowd one
+/// bucket.
+fn weld_one_table(count: usize, at: &impl Fn(usize) -> Vec3, hash: impl Fn(&[u32; 3]) -> u64) -> (Vec<Vec3>, Vec<u32>) {
+    let mut table = WeldTable::default();
+    let remap = (0..count)
+        .map(|i| {
+            let k = weld_key(at(i));
+            table.insert(i as u32, k, hash(&k))
         })
         .collect();
-    (out, triangles.iter().map(|t| t.map(|i| remap[i as usize])).collect())
+    (table.firsts.iter().map(|&c| at(c as usize)).collect(), remap)
 }
 
 /// Drops triangles with a repeated vertex or no area; returns how many were dropped.

@@ -1,61 +1,81 @@
-//! Wavefront OBJ files, read by `tobj`: positions, and normals when every face corner has
-//! one (else area-weighted vertex normals); polygons fanned into triangles; all objects and
-//! groups of the file in one mesh; materials (`mtllib`) ignored.
+//! Wavefront OBJ files, read here: positions, and normals when every face corner names one
+//! (else crease-angle normals, or the file's smoothing groups where it has them); polygons
+//! fanned into triangles; all objects and groups of the file in one mesh; materials
+//! (`mtllib`) ignored.
 //!
-//! `tobj` says what went wrong but not where, so on any failure (and for numbers it accepts
-//! but the renderer cannot draw, such as `nan`) this module scans the text itself to name
-//! the line and what it expected there.
+//! The file is read in chunks of lines in parallel (a 10M-triangle file is 900 MB of text):
+//! a first pass counts each chunk's lines and `v`, `vt` and `vn` statements, so that the
+//! second, which parses, knows what a relative index (`-1`) means in each chunk. Every
+//! error names its line and what was expected there.
 
-use super::{area_weighted_normals, LoadOptions, Mesh};
+use super::{LoadOptions, Mesh};
 use crate::error::{Error, Result};
 use glam::Vec3;
+use rayon::prelude::*;
 use std::collections::HashMap;
 use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
 
-/// [`parse_obj_flagged`], then crease-angle normals where the file had none and a crease is asked for.
+/// Parses OBJ text (`path` is for messages), with the normals `options` asks for where the
+/// file has none.
 pub(crate) fn parse_obj_with(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Mesh> {
-    let wild = as_written_in_the_wild(bytes);
-    let (bytes, short) = match &wild {
-        Some((text, short)) => (text.as_slice(), *short),
-        None => (bytes, 0),
+    let joined = continued_lines_joined(bytes);
+    let bytes = joined.as_deref().unwrap_or(bytes);
+    let parsed = read(bytes, path, options.max_triangles())?;
+    let name = super::name_from_path(path);
+    let mut warnings = Vec::new();
+    if parsed.short_faces > 0 {
+        warnings.push(format!(
+            "{}: dropped {} faces with fewer than 3 corners",
+            crate::error::shown_path(path),
+            parsed.short_faces
+        ));
+    }
+    if parsed.has_mtl {
+        warnings
+            .push(format!("{}: materials (mtllib) are not read; phong uses its own", crate::error::shown_path(path)));
+    }
+    if parsed.triangles.is_empty() {
+        let why = match parsed.short_faces {
+            0 => String::new(),
+            n => format!(" (its {n} faces all have fewer than 3 corners)"),
+        };
+        return Err(Error::EmptyMesh { what: format!("{}{why}", crate::error::shown_path(path)) });
+    }
+    let Parsed { positions, normals, triangles, corner_normals, groups, .. } = parsed;
+    let mut mesh = match (corner_normals, groups) {
+        (Some(corner_normals), _) => {
+            let (positions, normals, triangles) = with_file_normals(&positions, &normals, triangles, &corner_normals);
+            Mesh { name, positions, normals, triangles, warnings }
+        }
+        (None, Some(groups)) => {
+            let (positions, triangles) = split_by_group(&positions, &triangles, &groups);
+            let normals = super::area_weighted_normals(&positions, &triangles);
+            Mesh { name, positions, normals, triangles, warnings }
+        }
+        (None, None) => {
+            let crease = options.soup_crease_deg();
+            let (positions, normals, triangles) =
+                super::crease_normals(&positions, &triangles, crease, options.weighting);
+            Mesh { name, positions, normals, triangles, warnings }
+        }
     };
-    let (mut mesh, had_normals) = parse_obj_flagged(bytes, path)?;
-    if short > 0 {
-        mesh.warnings
-            .push(format!("{}: dropped {short} faces with fewer than 3 corners", crate::error::shown_path(path)));
-    }
-    let has_mtl = bytes.windows(7).any(|w| w == b"mtllib ");
-    if has_mtl {
-        mesh.warnings.push(format!("{}: materials (mtllib) are not read; phong uses its own", path.display()));
-    }
-    if let (Some(crease), false) = (options.crease_deg, had_normals) {
-        let (p, n, t) = super::crease_normals(&mesh.positions, &mesh.triangles, crease, options.weighting);
-        (mesh.positions, mesh.normals, mesh.triangles) = (p, n, t);
-    }
-    options.check_triangles(path, mesh.triangles.len() as u64)?;
+    mesh.positions.shrink_to_fit();
+    mesh.validate().map_err(|e| mesh_error(path, None, e.to_string()))?;
     Ok(mesh)
 }
 
-/// OBJ as files have it, made plain for `tobj`: a `\\` at the end of a line continues it
-/// (the specification allows it; `tobj` refused such files), and a face of fewer than three
-/// corners is dropped (commented out) and counted, as degenerate triangles are elsewhere.
-/// Line numbers stay those of the file: a joined line's newlines follow it. `None` (no copy)
-/// for the files that need neither, which is nearly all.
-fn as_written_in_the_wild(bytes: &[u8]) -> Option<(Vec<u8>, usize)> {
-    let continued = bytes.contains(&b'\\');
-    let short_face = |line: &[u8]| {
-        let line = line.trim_ascii_start();
-        (line.starts_with(b"f ") || line.starts_with(b"f\t") || line == b"f")
-            && line[1..]
-                .split(|&b| b == b'#')
-                .next()
-                .unwrap_or(&[])
-                .split(|b| b.is_ascii_whitespace())
-                .filter(|c| !c.is_empty())
-                .count()
-                < 3
-    };
-    if !continued && !bytes.split(|&b| b == b'\n').any(short_face) {
+/// Parses OBJ text as [`parse_obj_with`] with the default options.
+#[cfg(test)]
+pub(crate) fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
+    parse_obj_with(bytes, path, &LoadOptions::default())
+}
+
+/// A `\` at the end of a line continues it (the specification allows it). Line numbers stay
+/// those of the file: a joined line's newlines follow it. `None` (no copy) for the files
+/// without one, which is nearly all.
+fn continued_lines_joined(bytes: &[u8]) -> Option<Vec<u8>> {
+    if !bytes.contains(&b'\\') {
         return None;
     }
     let mut joined = Vec::with_capacity(bytes.len());
@@ -77,231 +97,526 @@ fn as_written_in_the_wild(bytes: &[u8]) -> Option<(Vec<u8>, usize)> {
         }
     }
     joined.pop();
-    let mut short = 0;
-    let mut out = Vec::with_capacity(joined.len());
-    for (i, line) in joined.split(|&b| b == b'\n').enumerate() {
-        if i > 0 {
-            out.push(b'\n');
-        }
-        if short_face(line) {
-            short += 1;
-            out.push(b'#');
-        }
-        out.extend_from_slice(line);
-    }
-    Some((out, short))
-}
-
-/// A byte-level look at the `f` lines: whether every corner names a normal (`v//vn` or
-/// `v/vt/vn`), and whether some face is odd in a way `tobj` lets through (fewer than three
-/// corners, an index 0), for the full scan to explain.
-fn faces_at_a_glance(bytes: &[u8]) -> (bool, bool) {
-    let (mut normals, mut odd) = (true, false);
-    for line in bytes.split(|&b| b == b'\n') {
-        let line = line.trim_ascii_start();
-        if !(line.starts_with(b"f ") || line.starts_with(b"f\t")) {
-            continue;
-        }
-        let body = line[2..].split(|&b| b == b'#').next().unwrap_or(&[]);
-        let mut corners = 0;
-        for corner in body.split(|b| b.is_ascii_whitespace()).filter(|c| !c.is_empty()) {
-            corners += 1;
-            let mut fields = corner.split(|&b| b == b'/');
-            let first = fields.next().unwrap_or(&[]);
-            odd |= first.is_empty() || first == b"0" || first == b"-0";
-            normals &= fields.nth(1).is_some_and(|n| !n.is_empty());
-        }
-        odd |= corners < 3;
-    }
-    (normals, odd)
+    Some(joined)
 }
 
 fn mesh_error(path: &Path, line: Option<usize>, message: impl Into<String>) -> Error {
     Error::Mesh { path: path.to_owned(), line, message: message.into() }
 }
 
-/// Parses OBJ text; `path` is only for messages.
-#[cfg(test)]
-pub(crate) fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
-    parse_obj_flagged(bytes, path).map(|(mesh, _)| mesh)
+/// What a file holds, its indices resolved.
+struct Parsed {
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    triangles: Vec<[u32; 3]>,
+    /// Each triangle's corners' normal indices, when every corner of the file names one.
+    corner_normals: Option<Vec<[u32; 3]>>,
+    /// Each triangle's smoothing group (0: none), when the file has `s` statements.
+    groups: Option<Vec<u32>>,
+    short_faces: usize,
+    has_mtl: bool,
 }
 
-/// Parses OBJ text (`path` is only for messages), and tells whether every face corner named a normal.
-fn parse_obj_flagged(bytes: &[u8], path: &Path) -> Result<(Mesh, bool)> {
-    // tobj first; the line-by-line scan (as slow again as tobj: a 1M-triangle file took 3.5 s
-    // with both) runs only to say where a file tobj refuses, or whose numbers are not finite,
-    // is wrong. Whether every corner names a normal needs only a byte scan of the faces.
-    let diagnose = |fallback: String| match scan(bytes) {
-        Err((line, message)) => mesh_error(path, Some(line), message),
-        Ok(_) => mesh_error(path, None, fallback),
-    };
-    let options = tobj::LoadOptions { triangulate: true, single_index: false, ..Default::default() };
-    let (models, _materials) = tobj::load_obj_buf(&mut std::io::Cursor::new(bytes), &options, |_| {
-        Err(tobj::LoadError::OpenFileFailed) // MTL files are not read: phong's materials are its own
+/// Bytes of text a parallel chunk takes (it ends at a line's end).
+const CHUNK_BYTES: usize = 4 << 20;
+
+/// A smoothing group not yet known: the chunk has not seen an `s` statement, so its faces
+/// are in the group of the chunks before it.
+const INHERITED: u32 = u32::MAX;
+
+/// What the first pass counts in a chunk.
+#[derive(Clone, Copy, Default)]
+struct Counts {
+    lines: usize,
+    v: u64,
+    vt: u64,
+    vn: u64,
+    s: u64,
+}
+
+/// What the second pass makes of a chunk.
+#[derive(Default)]
+struct Chunk {
+    triangles: Vec<[u32; 3]>,
+    corner_normals: Vec<[u32; 3]>,
+    /// Whether every corner so far named a normal.
+    all_normals: bool,
+    groups: Vec<u32>,
+    /// The group in force at the chunk's end.
+    last_group: u32,
+    short_faces: usize,
+    has_mtl: bool,
+    /// The largest index that referred ahead of its statement, per kind (v, vt, vn), with
+    /// its line (in the chunk) and corner: valid only if the whole file has that many.
+    ahead: [Option<(u64, usize, String)>; 3],
+}
+
+/// The file's chunks: ranges of whole lines.
+fn chunks(bytes: &[u8]) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let mut from = 0;
+    while from < bytes.len() {
+        let mut to = (from + CHUNK_BYTES).min(bytes.len());
+        if to < bytes.len() {
+            to = bytes[to..].iter().position(|&b| b == b'\n').map_or(bytes.len(), |i| to + i + 1);
+        }
+        out.push(from..to);
+        from = to;
+    }
+    out
+}
+
+/// The lines of a chunk, `\r` and comments cut, with their numbers in the chunk (from 0).
+fn lines(text: &[u8]) -> impl Iterator<Item = (usize, &[u8])> {
+    let mut from = 0;
+    let ends = memchr::memchr_iter(b'\n', text).chain(std::iter::once(text.len()));
+    ends.enumerate().filter_map(move |(n, end)| {
+        if from > text.len() {
+            return None;
+        }
+        let line = &text[from..end];
+        from = end + 1;
+        let line = match memchr::memchr(b'#', line) {
+            Some(i) => &line[..i],
+            None => line,
+        };
+        Some((n, line.trim_ascii()))
     })
-    .map_err(|e| diagnose(format!("not a readable OBJ file: {e}")))?;
-    let (every_corner_has_a_normal, odd_face) = faces_at_a_glance(bytes);
-    if odd_face {
-        return Err(diagnose("a face phong cannot draw".into()));
-    }
-    if models.iter().any(|m| m.mesh.positions.iter().chain(&m.mesh.normals).any(|v| !v.is_finite())) {
-        return Err(diagnose("a number that is not finite".into()));
-    }
-
-    let mut positions: Vec<Vec3> = Vec::new();
-    let mut normals: Vec<Vec3> = Vec::new();
-    let mut triangles = Vec::new();
-    for model in &models {
-        let m = &model.mesh;
-        let pos = |i: u32| -> Result<Vec3> {
-            let i = i as usize * 3;
-            m.positions.get(i..i + 3).map(|p| Vec3::new(p[0], p[1], p[2])).ok_or_else(|| {
-                mesh_error(path, None, format!("a face indexes vertex {} of {}", i / 3 + 1, m.positions.len() / 3))
-            })
-        };
-        if every_corner_has_a_normal {
-            // One output vertex per distinct (position, normal) pair.
-            let mut corners: HashMap<(u32, u32), u32> = HashMap::new();
-            let mut index = Vec::with_capacity(m.indices.len());
-            for (&p, &n) in m.indices.iter().zip(&m.normal_indices) {
-                let next = positions.len() as u32;
-                let v = match corners.get(&(p, n)) {
-                    Some(&v) => v,
-                    None => {
-                        positions.push(pos(p)?);
-                        let k = n as usize * 3;
-                        let nv = m.normals.get(k..k + 3).ok_or_else(|| {
-                            mesh_error(
-                                path,
-                                None,
-                                format!("a face indexes normal {} of {}", n + 1, m.normals.len() / 3),
-                            )
-                        })?;
-                        normals.push(Vec3::new(nv[0], nv[1], nv[2]));
-                        corners.insert((p, n), next);
-                        next
-                    }
-                };
-                index.push(v);
-            }
-            triangles.extend(index.chunks_exact(3).map(|t| [t[0], t[1], t[2]]));
-        } else {
-            let base = positions.len() as u32;
-            for i in 0..(m.positions.len() / 3) as u32 {
-                positions.push(pos(i)?);
-            }
-            triangles.extend(m.indices.chunks_exact(3).map(|t| [t[0] + base, t[1] + base, t[2] + base]));
-        }
-    }
-    if !every_corner_has_a_normal {
-        normals = area_weighted_normals(&positions, &triangles);
-    }
-    let name = super::name_from_path(path);
-    // Nothing to draw, or a normal index tobj let through: the scan says where, if anywhere.
-    if triangles.is_empty() || normals.len() != positions.len() {
-        if let Err((line, message)) = scan(bytes) {
-            return Err(mesh_error(path, Some(line), message));
-        }
-    }
-    if triangles.is_empty() {
-        return Err(Error::EmptyMesh { what: path.display().to_string() });
-    }
-    let mesh = Mesh { name, positions, normals, triangles, warnings: Vec::new() };
-    mesh.validate().map_err(|e| mesh_error(path, None, e.to_string()))?;
-    Ok((mesh, every_corner_has_a_normal))
 }
 
-/// Checks every line the renderer reads, and tells whether every face corner names a normal
-/// (`tobj` makes one up for corners without). On the first line that a renderer cannot take:
-/// its number and what was expected there.
-fn scan(bytes: &[u8]) -> std::result::Result<bool, (usize, String)> {
-    let found = |line: usize, m: String| Err((line, m));
-    let (mut vertices, mut normals, mut texcoords) = (0i64, 0i64, 0i64);
-    let mut every_corner_has_a_normal = true;
-    for (n, raw) in bytes.split(|&b| b == b'\n').enumerate() {
-        let line = n + 1;
-        let Ok(text) = std::str::from_utf8(raw) else {
-            return found(line, "is not UTF-8 text; expected an OBJ statement".into());
-        };
-        let text = text.split('#').next().unwrap_or("").trim();
-        let mut words = text.split_whitespace();
-        let Some(keyword) = words.next() else { continue };
-        let rest: Vec<&str> = words.collect();
-        let numbers = |what: &str| -> Option<String> {
-            if rest.len() < 3 {
-                return Some(format!("'{keyword}' has {} numbers; expected {what} x y z", rest.len()));
+/// The keyword of a line and the rest.
+fn keyword(line: &[u8]) -> (&[u8], &[u8]) {
+    match line.iter().position(u8::is_ascii_whitespace) {
+        Some(i) => (&line[..i], line[i..].trim_ascii_start()),
+        None => (line, &[]),
+    }
+}
+
+fn words(rest: &[u8]) -> impl Iterator<Item = &[u8]> {
+    rest.split(u8::is_ascii_whitespace).filter(|w| !w.is_empty())
+}
+
+/// The first pass over a chunk. It classifies lines with the same functions as the second,
+/// which writes a vertex in the slot this pass counted for it.
+fn count(text: &[u8]) -> Counts {
+    let mut c = Counts::default();
+    for (_, line) in lines(text) {
+        c.lines += 1;
+        match keyword(line).0 {
+            b"v" => c.v += 1,
+            b"vt" => c.vt += 1,
+            b"vn" => c.vn += 1,
+            b"s" => c.s += 1,
+            _ => {}
+        }
+    }
+    // A chunk ends with its last line's newline: the empty "line" after it is not one.
+    if text.last() == Some(&b'\n') {
+        c.lines -= 1;
+    }
+    c
+}
+
+/// Reads the statements phong draws; on the first line it cannot take, its number and
+/// what was expected there.
+fn read(bytes: &[u8], path: &Path, max_triangles: u64) -> Result<Parsed> {
+    let ranges = chunks(bytes);
+    let counts: Vec<Counts> = ranges.par_iter().map(|r| count(&bytes[r.clone()])).collect();
+    // Each chunk's counts before it.
+    let mut before = Vec::with_capacity(counts.len());
+    let mut sum = Counts::default();
+    for c in &counts {
+        before.push(sum);
+        sum =
+            Counts { lines: sum.lines + c.lines, v: sum.v + c.v, vt: sum.vt + c.vt, vn: sum.vn + c.vn, s: sum.s + c.s };
+    }
+    let total = sum;
+    if total.v > u64::from(u32::MAX) || total.vn > u64::from(u32::MAX) {
+        return Err(mesh_error(path, None, format!("{} vertices: more than phong can index", total.v)));
+    }
+    let mut positions = vec![Vec3::ZERO; total.v as usize];
+    let mut normals = vec![Vec3::ZERO; total.vn as usize];
+    // Each chunk writes its own vertices and normals.
+    let mut slices = Vec::with_capacity(ranges.len());
+    let (mut rest_p, mut rest_n) = (positions.as_mut_slice(), normals.as_mut_slice());
+    for c in &counts {
+        let (p, tail_p) = rest_p.split_at_mut(c.v as usize);
+        let (n, tail_n) = rest_n.split_at_mut(c.vn as usize);
+        slices.push((p, n));
+        (rest_p, rest_n) = (tail_p, tail_n);
+    }
+    let triangles_so_far = AtomicU64::new(0);
+    let chunks: Vec<std::result::Result<Chunk, (usize, String)>> = ranges
+        .par_iter()
+        .zip(slices)
+        .zip(&before)
+        .map(|((range, (p, n)), at)| {
+            parse_chunk(&bytes[range.clone()], p, n, at, &total, &triangles_so_far, max_triangles)
+                .map_err(|(line, m)| (at.lines + line + 1, m))
+        })
+        .collect();
+    let mut parts = Vec::with_capacity(chunks.len());
+    for chunk in chunks {
+        match chunk {
+            Ok(c) => parts.push(c),
+            Err((_, m)) if m.starts_with(BUDGET) => {
+                let n = triangles_so_far.load(Ordering::Relaxed);
+                return Err(mesh_error(
+                    path,
+                    None,
+                    format!("over {n} triangles, over the triangle budget of {max_triangles} (raise it with --max-triangles)"),
+                ));
             }
-            for w in &rest[..3] {
-                match w.parse::<f32>() {
-                    Ok(v) if v.is_finite() => {}
-                    Ok(_) => return Some(format!("'{w}' is not a finite number; expected {what} x y z")),
-                    Err(_) => return Some(format!("'{w}' is not a number; expected {what} x y z")),
+            Err((line, m)) => return Err(mesh_error(path, Some(line), m)),
+        }
+    }
+    // An index that referred ahead is an error only if the file never defined it.
+    for (c, at) in parts.iter().zip(&before) {
+        for (k, (defined, what)) in
+            [(total.v, "vertex"), (total.vt, "texture coordinate"), (total.vn, "normal")].into_iter().enumerate()
+        {
+            if let Some((i, line, corner)) = &c.ahead[k] {
+                if *i > defined {
+                    return Err(mesh_error(
+                        path,
+                        Some(at.lines + line + 1),
+                        format!("'{corner}': {what} {i} does not exist; the file defines {defined}"),
+                    ));
                 }
             }
-            None
-        };
-        match keyword {
-            "v" => {
-                if let Some(m) = numbers("a vertex position") {
-                    return found(line, m);
-                }
-                vertices += 1;
+        }
+    }
+    let all_normals = total.vn > 0 && parts.iter().all(|c| c.all_normals);
+    let has_groups = total.s > 0;
+    let n: usize = parts.iter().map(|c| c.triangles.len()).sum();
+    let mut triangles = Vec::with_capacity(n);
+    let mut corner_normals = Vec::with_capacity(if all_normals { n } else { 0 });
+    let mut groups = Vec::with_capacity(if has_groups { n } else { 0 });
+    let (mut short_faces, mut has_mtl, mut group) = (0, false, 0);
+    for c in parts {
+        triangles.extend_from_slice(&c.triangles);
+        if all_normals {
+            corner_normals.extend_from_slice(&c.corner_normals);
+        }
+        if has_groups {
+            groups.extend(c.groups.iter().map(|&g| if g == INHERITED { group } else { g }));
+            if c.last_group != INHERITED {
+                group = c.last_group;
             }
-            "vn" => {
-                if let Some(m) = numbers("a normal") {
-                    return found(line, m);
-                }
-                normals += 1;
+        }
+        short_faces += c.short_faces;
+        has_mtl |= c.has_mtl;
+    }
+    Ok(Parsed {
+        positions,
+        normals,
+        triangles,
+        corner_normals: all_normals.then_some(corner_normals),
+        groups: has_groups.then_some(groups),
+        short_faces,
+        has_mtl,
+    })
+}
+
+/// How a chunk says the file went over the triangle budget (the count is the file's).
+const BUDGET: &str = "over the triangle budget";
+
+/// Parses one chunk: its vertices and normals into `positions` and `normals`, its faces
+/// fanned into triangles with indices resolved (`at` counts what came before it).
+fn parse_chunk(
+    text: &[u8],
+    positions: &mut [Vec3],
+    normals: &mut [Vec3],
+    at: &Counts,
+    total: &Counts,
+    triangles_so_far: &AtomicU64,
+    max_triangles: u64,
+) -> std::result::Result<Chunk, (usize, String)> {
+    let mut c = Chunk { all_normals: true, last_group: INHERITED, ..Chunk::default() };
+    let (mut v, mut vt, mut vn) = (0usize, 0u64, 0usize);
+    let mut corners: Vec<(u32, u32)> = Vec::new();
+    let mut counted = 0usize;
+    for (line, text) in lines(text) {
+        let (key, rest) = keyword(text);
+        match key {
+            b"" => {}
+            b"v" => {
+                positions[v] = xyz(key, rest, "a vertex position").map_err(|m| (line, m))?;
+                v += 1;
             }
-            "vt" => texcoords += 1,
-            "f" => {
-                if rest.len() < 3 {
-                    return found(line, format!("a face with {} corners; expected at least 3", rest.len()));
+            b"vn" => {
+                normals[vn] = xyz(key, rest, "a normal").map_err(|m| (line, m))?;
+                vn += 1;
+            }
+            b"vt" => vt += 1,
+            b"f" => {
+                corners.clear();
+                for corner in words(rest) {
+                    if corners.len() as u64 > max_triangles + 2 {
+                        return Err((line, BUDGET.into()));
+                    }
+                    let known = [at.v + v as u64, at.vt + vt, at.vn + vn as u64];
+                    corners.push(self::corner(corner, known, total, line, &mut c.ahead).map_err(|m| (line, m))?);
                 }
-                for corner in &rest {
-                    let fields: Vec<&str> = corner.split('/').collect();
-                    let check = |field: &str, count: i64, what: &str| -> Option<String> {
-                        match field.parse::<i64>() {
-                            Err(_) => {
-                                Some(format!("'{corner}' is not a face corner; expected v, v/vt, v//vn or v/vt/vn"))
-                            }
-                            Ok(0) => {
-                                Some(format!("'{corner}': {what} index 0; OBJ indices start at 1 (or -1 from the end)"))
-                            }
-                            Ok(i) if i > count || -i > count => {
-                                Some(format!("'{corner}': {what} {i} does not exist; {count} defined so far"))
-                            }
-                            Ok(_) => None,
-                        }
-                    };
-                    if fields.len() > 3 {
-                        return found(
-                            line,
-                            format!("'{corner}' is not a face corner; expected v, v/vt, v//vn or v/vt/vn"),
-                        );
+                if corners.len() < 3 {
+                    c.short_faces += 1;
+                    continue;
+                }
+                let named = corners.iter().all(|&(_, n)| n != NONE);
+                c.all_normals &= named;
+                if !c.all_normals {
+                    c.corner_normals = Vec::new();
+                }
+                for k in 1..corners.len() - 1 {
+                    let (a, b, d) = (corners[0], corners[k], corners[k + 1]);
+                    c.triangles.push([a.0, b.0, d.0]);
+                    if c.all_normals {
+                        c.corner_normals.push([a.1, b.1, d.1]);
                     }
-                    if let Some(m) = check(fields[0], vertices, "vertex") {
-                        return found(line, m);
-                    }
-                    if let Some(t) = fields.get(1).filter(|t| !t.is_empty()) {
-                        if let Some(m) = check(t, texcoords, "texture coordinate") {
-                            return found(line, m);
-                        }
-                    }
-                    match fields.get(2).filter(|n| !n.is_empty()) {
-                        Some(n) => {
-                            if let Some(m) = check(n, normals, "normal") {
-                                return found(line, m);
-                            }
-                        }
-                        None => every_corner_has_a_normal = false,
+                    if total.s > 0 {
+                        c.groups.push(c.last_group);
                     }
                 }
+                // The budget is the file's: chunks add what they made every so often.
+                if c.triangles.len() - counted >= 1 << 12 {
+                    let all = triangles_so_far.fetch_add((c.triangles.len() - counted) as u64, Ordering::Relaxed);
+                    counted = c.triangles.len();
+                    if all + counted as u64 > max_triangles {
+                        return Err((line, BUDGET.into()));
+                    }
+                }
+            }
+            b"s" => {
+                let w = words(rest).next().unwrap_or(b"off");
+                c.last_group =
+                    std::str::from_utf8(w).ok().and_then(|w| w.parse::<u32>().ok()).unwrap_or(0).min(INHERITED - 1);
+            }
+            b"mtllib" => c.has_mtl = true,
+            _ if std::str::from_utf8(key).is_err() => {
+                return Err((line, "is not UTF-8 text; expected an OBJ statement".into()));
             }
             _ => {}
         }
     }
-    Ok(every_corner_has_a_normal)
+    let all = triangles_so_far.fetch_add((c.triangles.len() - counted) as u64, Ordering::Relaxed);
+    if all + (c.triangles.len() - counted) as u64 > max_triangles {
+        return Err((0, BUDGET.into()));
+    }
+    Ok(c)
+}
+
+/// A corner without a normal.
+const NONE: u32 = u32::MAX;
+
+/// The three numbers of a `v` or `vn` statement (a `v` may add a weight or a colour).
+fn xyz(key: &[u8], rest: &[u8], what: &str) -> std::result::Result<Vec3, String> {
+    let key = String::from_utf8_lossy(key);
+    let mut out = [0.0f32; 3];
+    let mut words = words(rest);
+    for (k, slot) in out.iter_mut().enumerate() {
+        let Some(w) = words.next() else {
+            return Err(format!("'{key}' has {k} numbers; expected {what} x y z"));
+        };
+        let shown = || crate::error::quoted(&String::from_utf8_lossy(w));
+        match decimal(w).or_else(|| std::str::from_utf8(w).ok().and_then(|w| w.parse::<f32>().ok())) {
+            Some(x) if x.is_finite() => *slot = x,
+            Some(_) => return Err(format!("{} is not a finite number; expected {what} x y z", shown())),
+            None => return Err(format!("{} is not a number; expected {what} x y z", shown())),
+        }
+    }
+    Ok(Vec3::from_array(out))
+}
+
+/// A plain decimal (`-0.25`, `1e-3`) as the nearest `f32`, by the exact fast path:
+/// `m * 10^e` is one correctly rounded `f64` operation when `m < 2^53` and `|e| <= 22`,
+/// and rounding that `f64` to `f32` is the correct rounding of the decimal unless the `f64`
+/// lies exactly halfway between two `f32`s. `None` for anything else (the standard parser
+/// takes those: more digits, `inf`, `nan`, halfway cases), and for numbers it would refuse.
+fn decimal(w: &[u8]) -> Option<f32> {
+    const POW10: [f64; 23] = [
+        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19,
+        1e20, 1e21, 1e22,
+    ];
+    let (negative, mut rest) = match w {
+        [b'-', r @ ..] => (true, r),
+        [b'+', r @ ..] => (false, r),
+        _ => (false, w),
+    };
+    let (mut m, mut digits, mut scale) = (0u64, 0u32, 0i32);
+    let mut any = false;
+    while let [d @ b'0'..=b'9', r @ ..] = rest {
+        if m != 0 || *d != b'0' {
+            digits = digits.saturating_add(1);
+        }
+        m = m.wrapping_mul(10).wrapping_add(u64::from(d - b'0'));
+        (rest, any) = (r, true);
+    }
+    if let [b'.', r @ ..] = rest {
+        rest = r;
+        while let [d @ b'0'..=b'9', r @ ..] = rest {
+            if m != 0 || *d != b'0' {
+                digits = digits.saturating_add(1);
+            }
+            m = m.wrapping_mul(10).wrapping_add(u64::from(d - b'0'));
+            (rest, any, scale) = (r, true, scale.saturating_sub(1));
+        }
+    }
+    if !any || digits > 15 {
+        return None;
+    }
+    if let [b'e' | b'E', r @ ..] = rest {
+        let (sign, mut r) = match r {
+            [b'-', t @ ..] => (-1, t),
+            [b'+', t @ ..] => (1, t),
+            _ => (1, r),
+        };
+        let mut e = 0i32;
+        let mut any = false;
+        while let [d @ b'0'..=b'9', t @ ..] = r {
+            e = (e * 10 + i32::from(d - b'0')).min(1000);
+            (r, any) = (t, true);
+        }
+        if !any {
+            return None;
+        }
+        (rest, scale) = (r, scale.saturating_add(sign * e));
+    }
+    if !rest.is_empty() || scale.unsigned_abs() > 22 {
+        return None;
+    }
+    let x = if scale >= 0 { m as f64 * POW10[scale as usize] } else { m as f64 / POW10[(-scale) as usize] };
+    if x.to_bits() & 0x1FFF_FFFF == 0x1000_0000 {
+        return None;
+    }
+    let x = x as f32;
+    Some(if negative { -x } else { x })
+}
+
+/// One face corner, `v`, `v/vt`, `v//vn` or `v/vt/vn`: its position and normal (or
+/// [`NONE`]) as indices from 0 into the file's. `known` counts what came before it.
+fn corner(
+    corner: &[u8],
+    known: [u64; 3],
+    total: &Counts,
+    line: usize,
+    ahead: &mut [Option<(u64, usize, String)>; 3],
+) -> std::result::Result<(u32, u32), String> {
+    let shown = || String::from_utf8_lossy(corner).chars().take(40).collect::<String>();
+    let not_a_corner = || format!("'{}' is not a face corner; expected v, v/vt, v//vn or v/vt/vn", shown());
+    let mut fields = corner.split(|&b| b == b'/');
+    let mut resolved = [NONE; 3];
+    let defined = [total.v, total.vt, total.vn];
+    for (k, what) in ["vertex", "texture coordinate", "normal"].into_iter().enumerate() {
+        let field = match fields.next() {
+            Some(f) if !f.is_empty() => f,
+            Some(_) if k > 0 => continue,
+            None if k > 0 => break,
+            _ => return Err(not_a_corner()),
+        };
+        let i = integer(field).ok_or_else(not_a_corner)?;
+        let index = match i {
+            0 => return Err(format!("'{}': {what} index 0; OBJ indices start at 1 (or -1 from the end)", shown())),
+            i if i < 0 => {
+                let back = i.unsigned_abs();
+                if back > known[k] {
+                    return Err(format!("'{}': {what} {i} does not exist; {} defined so far", shown(), known[k]));
+                }
+                known[k] - back
+            }
+            i => {
+                let i = i as u64;
+                if i > known[k] {
+                    if i > defined[k] {
+                        return Err(format!("'{}': {what} {i} does not exist; {} defined so far", shown(), known[k]));
+                    }
+                    if ahead[k].as_ref().is_none_or(|(j, _, _)| i > *j) {
+                        ahead[k] = Some((i, line, shown()));
+                    }
+                }
+                i - 1
+            }
+        };
+        resolved[k] = index as u32;
+    }
+    if fields.next().is_some() {
+        return Err(not_a_corner());
+    }
+    Ok((resolved[0], resolved[2]))
+}
+
+/// A decimal integer with an optional sign; `None` for anything else or one past `i64`.
+fn integer(field: &[u8]) -> Option<i64> {
+    let (negative, digits) = match field {
+        [b'-', rest @ ..] => (true, rest),
+        [b'+', rest @ ..] => (false, rest),
+        _ => (false, field),
+    };
+    if digits.is_empty() || digits.len() > 18 || !digits.iter().all(u8::is_ascii_digit) {
+        return None;
+    }
+    let n = digits.iter().fold(0i64, |n, &d| n * 10 + i64::from(d - b'0'));
+    Some(if negative { -n } else { n })
+}
+
+/// One output vertex per distinct (position, normal) pair of the corners. Most files pair
+/// each position with one normal: those keep their positions as they are, and only the
+/// corners that pair a position with a second normal make new vertices.
+fn with_file_normals(
+    positions: &[Vec3],
+    normals: &[Vec3],
+    mut triangles: Vec<[u32; 3]>,
+    corner_normals: &[[u32; 3]],
+) -> (Vec<Vec3>, Vec<Vec3>, Vec<[u32; 3]>) {
+    let mut normal_of = vec![NONE; positions.len()];
+    let mut out_pos = positions.to_vec();
+    let mut extra: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut out_nrm_index: Vec<u32> = Vec::new();
+    for (t, n) in triangles.iter_mut().zip(corner_normals) {
+        for (p, &n) in t.iter_mut().zip(n) {
+            let first = &mut normal_of[*p as usize];
+            if *first == NONE {
+                *first = n;
+            } else if *first != n {
+                let next = (out_pos.len()) as u32;
+                let v = *extra.entry((*p, n)).or_insert_with(|| {
+                    out_pos.push(positions[*p as usize]);
+                    out_nrm_index.push(n);
+                    next
+                });
+                *p = v;
+            }
+        }
+    }
+    // A position no corner uses keeps a normal of its own (it is never drawn).
+    let normal = |n: u32| if n == NONE { Vec3::Z } else { normals[n as usize] };
+    let out_nrm = normal_of.iter().chain(&out_nrm_index).map(|&n| normal(n)).collect();
+    (out_pos, out_nrm, triangles)
+}
+
+/// A vertex per (position, smoothing group) for the faces of a group, and one per corner
+/// for faces in none (group 0: faceted), so that area-weighted normals smooth exactly
+/// within each group.
+fn split_by_group(positions: &[Vec3], triangles: &[[u32; 3]], groups: &[u32]) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let mut out_pos = Vec::with_capacity(positions.len());
+    let mut index: HashMap<(u32, u32), u32> = HashMap::new();
+    let out_tri = triangles
+        .iter()
+        .zip(groups)
+        .map(|(t, &g)| {
+            t.map(|p| {
+                let mut make = || {
+                    out_pos.push(positions[p as usize]);
+                    (out_pos.len() - 1) as u32
+                };
+                if g == 0 {
+                    make()
+                } else {
+                    *index.entry((p, g)).or_insert_with(make)
+                }
+            })
+        })
+        .collect();
+    (out_pos, out_tri)
 }
 
 #[cfg(test)]
@@ -358,7 +673,6 @@ mod tests {
             ("v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n", 2, "not a finite number"),
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", 4, "does not exist"),
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", 4, "start at 1"),
-            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n", 4, "at least 3"),
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/a 2 3\n", 4, "not a face corner"),
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1//2 2//1 3//1\n", 4, "normal 2 does not exist"),
             ("v 0 0 0\nv \u{fffd} 1 2\n", 2, "not a number"),
@@ -382,8 +696,135 @@ mod tests {
     }
 
     #[test]
+    fn only_short_faces_is_an_empty_mesh_that_says_so() {
+        let e = parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n").unwrap_err().to_string();
+        assert!(e.contains("1 faces all have fewer than 3 corners"), "{e}");
+    }
+
+    #[test]
     fn no_faces_is_an_empty_mesh() {
         assert!(matches!(parse("v 0 0 0\n"), Err(Error::EmptyMesh { .. })));
         assert!(matches!(parse(""), Err(Error::EmptyMesh { .. })));
+    }
+
+    /// The unit cube's corners and faces (counter-clockwise from outside), with a
+    /// statement before each face.
+    fn cube(before_face: impl Fn(usize) -> &'static str) -> String {
+        let mut t = String::new();
+        for i in 0..8 {
+            t += &format!("v {} {} {}\n", i & 1, (i >> 1) & 1, (i >> 2) & 1);
+        }
+        let faces = [[1, 3, 4, 2], [5, 6, 8, 7], [1, 2, 6, 5], [3, 7, 8, 4], [1, 5, 7, 3], [2, 4, 8, 6]];
+        for (k, f) in faces.iter().enumerate() {
+            t += before_face(k);
+            t += &format!("f {} {} {} {}\n", f[0], f[1], f[2], f[3]);
+        }
+        t
+    }
+
+    /// Smoothing groups decide where the normals are shared: `s off` facets every face,
+    /// one group smooths the whole cube, and a face in a group of its own keeps its edges.
+    #[test]
+    fn smoothing_groups_are_honoured() {
+        let flat = parse(&cube(|k| if k == 0 { "s off\n" } else { "" })).unwrap();
+        assert_eq!(flat.positions.len(), 36, "a vertex per corner");
+        let smooth = parse(&cube(|k| if k == 0 { "s 1\n" } else { "" })).unwrap();
+        assert_eq!(smooth.positions.len(), 8);
+        for (p, n) in smooth.positions.iter().zip(&smooth.normals) {
+            // Each corner's normal points away from the cube's centre, near the diagonal
+            // (area weighting counts a face once or twice, as its quad was split).
+            let d = (*p - Vec3::splat(0.5)).normalize();
+            assert!(n.dot(d) > 0.9 && (*n * d).cmpgt(Vec3::ZERO).all(), "{p} {n}");
+        }
+        let mixed = parse(&cube(|k| match k {
+            0 => "s 1\n",
+            5 => "s 2\n",
+            _ => "",
+        }))
+        .unwrap();
+        // The last face (x = 1) has its own four vertices, with the face's normal.
+        assert_eq!(mixed.positions.len(), 12);
+        let last = mixed.triangles.last().unwrap();
+        assert!(last.iter().all(|&i| mixed.normals[i as usize] == Vec3::X), "{:?}", mixed.normals);
+    }
+
+    /// Without smoothing groups or normals, the crease angle keeps the cube's edges.
+    #[test]
+    fn a_cube_without_normals_keeps_its_edges() {
+        let m = parse(&cube(|_| "")).unwrap();
+        assert_eq!(m.positions.len(), 24, "each corner splits into its three faces' normals");
+        let smooth = parse_obj_with(
+            cube(|_| "").as_bytes(),
+            Path::new("t.obj"),
+            &LoadOptions { crease_deg: Some(180.0), ..LoadOptions::default() },
+        )
+        .unwrap();
+        assert_eq!(smooth.positions.len(), 8, "--crease 180 is the plain area weighting");
+    }
+
+    /// A file of many chunks: relative indices and line numbers mean what they mean in the
+    /// whole file, whichever chunk they fall in.
+    #[test]
+    fn chunks_agree_with_the_whole_file() {
+        let mut t = String::from("v 0 0 0\n");
+        let n = 3 * CHUNK_BYTES / 40;
+        for i in 0..n {
+            t += &format!("v {i} 1 0\nv {i} 0 1\nf -3 -2 -1\n");
+        }
+        let m = parse(&t).unwrap();
+        assert_eq!(m.triangles.len(), n);
+        // Triangle i is the first vertex with the two before it (the first vertex, then
+        // two per triangle).
+        for (i, tr) in m.triangles.iter().enumerate().step_by(997) {
+            let p = tr.map(|k| m.positions[k as usize]);
+            assert_eq!(p[1], Vec3::new(i as f32, 1.0, 0.0), "{i}");
+            assert!(p[0] == Vec3::ZERO || i > 0);
+        }
+        let lines = t.lines().count();
+        t += "f 1 2 999999999\n";
+        match parse(&t) {
+            Err(Error::Mesh { line: Some(l), message, .. }) => {
+                assert_eq!(l, lines + 1, "{message}");
+                assert!(message.contains("does not exist"), "{message}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    /// An index that refers ahead is read when the file defines it later, and an error that
+    /// names its line when it never does.
+    #[test]
+    fn indices_may_refer_ahead_but_not_past_the_end() {
+        let m = parse("f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n").unwrap();
+        assert_eq!(m.triangles.len(), 1);
+        match parse("v 0 0 0\nv 1 0 0\nf 1 2 3\nf 1 2 4\nv 0 1 0\n") {
+            Err(Error::Mesh { line: Some(4), message, .. }) => assert!(message.contains("vertex 4"), "{message}"),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    /// The fast decimal path gives the standard parser's `f32` for the numbers files have.
+    #[test]
+    fn decimals_read_as_the_standard_parser_reads_them() {
+        let mut x = 0x1234_5678u32;
+        for _ in 0..200_000 {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            let f = f32::from_bits(x);
+            if !f.is_finite() {
+                continue;
+            }
+            for text in [format!("{f}"), format!("{f:e}"), format!("{:.6}", f), format!("{:.3}", f64::from(f) * 1e-3)] {
+                assert_eq!(
+                    decimal(text.as_bytes()).map(f32::to_bits).unwrap_or(text.parse::<f32>().unwrap().to_bits()),
+                    text.parse::<f32>().unwrap().to_bits(),
+                    "{text}"
+                );
+            }
+        }
+        for bad in ["", "-", ".", "1e", "1.2.3", "0x10", "1,5", "--1"] {
+            assert_eq!(decimal(bad.as_bytes()), None, "{bad}");
+        }
     }
 }

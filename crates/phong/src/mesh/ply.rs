@@ -103,6 +103,15 @@ pub(crate) fn parse_ply(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
         )));
     }
     options.check_triangles(path, fdef.count as u64)?;
+    let order = |name: &str| header.elements.get_index_of(name);
+    // (Faces before vertices, which nothing writes but the format allows, take the reader
+    // that reads everything before it looks at the indices.)
+    if !matches!(header.encoding, Encoding::Ascii) && order("vertex") < order("face") {
+        let big = matches!(header.encoding, Encoding::BinaryBigEndian);
+        let start = payload_start(bytes).ok_or_else(|| bad("no end of the header".into()))?;
+        let (positions, normals, triangles) = binary(&header, &bytes[start..], big, path, options.max_triangles())?;
+        return finish(path, positions, normals, triangles, options);
+    }
     // Elements are read into compact structs in the header's order (the crate's generic
     // element, a map per vertex, took 35 times the mesh's size in memory).
     let (vp, fp, sp) = (Parser::<Vertex>::new(), Parser::<Face>::new(), Parser::<Skip>::new());
@@ -155,17 +164,159 @@ pub(crate) fn parse_ply(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
         }
     }
     drop(faces);
-    if has_normals {
-        let name = super::name_from_path(path);
-        if triangles.is_empty() {
-            return Err(Error::EmptyMesh { what: path.display().to_string() });
+    finish(path, positions, has_normals.then_some(normals), triangles, options)
+}
+
+/// The mesh of a file's positions, normals (if it has them) and triangles.
+fn finish(
+    path: &Path,
+    positions: Vec<Vec3>,
+    normals: Option<Vec<Vec3>>,
+    triangles: Vec<[u32; 3]>,
+    options: &LoadOptions,
+) -> Result<Mesh> {
+    match normals {
+        Some(normals) => {
+            if triangles.is_empty() {
+                return Err(Error::EmptyMesh { what: path.display().to_string() });
+            }
+            let mesh = Mesh { name: super::name_from_path(path), positions, normals, triangles, warnings: Vec::new() };
+            mesh.validate()?;
+            Ok(mesh)
         }
-        let mesh = Mesh { name, positions, normals, triangles, warnings: Vec::new() };
-        mesh.validate()?;
-        Ok(mesh)
-    } else {
-        Mesh::from_soup(path, positions, triangles, options)
+        None => Mesh::from_soup(path, positions, triangles, options),
     }
+}
+
+/// Where the payload starts: after the line `end_header`.
+fn payload_start(bytes: &[u8]) -> Option<usize> {
+    let at = bytes.windows(10).take(1 << 20).position(|w| w == b"end_header")?;
+    Some(at + bytes[at..].iter().position(|&b| b == b'\n')? + 1)
+}
+
+/// Positions, normals (when the file has them) and triangles.
+type Payload = (Vec<Vec3>, Option<Vec<Vec3>>, Vec<[u32; 3]>);
+
+/// A binary file's payload, read here item by item in the header's order (`ply-rs` reads
+/// each item through a map of property names: 6 s for 10M triangles). Positions, normals
+/// when the vertices have `nx ny nz`, and the faces fanned into triangles.
+fn binary(
+    header: &ply_rs_bw::ply::Header,
+    payload: &[u8],
+    big: bool,
+    path: &Path,
+    max_triangles: u64,
+) -> Result<Payload> {
+    let bad = |message: String| Error::Mesh { path: path.to_owned(), line: None, message };
+    let read = |t: &ScalarType, at: usize| -> Option<f64> {
+        let b = payload.get(at..at + scalar_bytes(t) as usize)?;
+        macro_rules! num {
+            ($ty:ty) => {{
+                let a = b.try_into().ok()?;
+                f64::from(if big { <$ty>::from_be_bytes(a) } else { <$ty>::from_le_bytes(a) })
+            }};
+        }
+        Some(match t {
+            ScalarType::Char => num!(i8),
+            ScalarType::UChar => num!(u8),
+            ScalarType::Short => num!(i16),
+            ScalarType::UShort => num!(u16),
+            ScalarType::Int => num!(i32),
+            ScalarType::UInt => num!(u32),
+            ScalarType::Float => num!(f32),
+            ScalarType::Double => num!(f64),
+        })
+    };
+    let (mut positions, mut normals, mut triangles) = (Vec::new(), None, Vec::new());
+    let mut at = 0usize;
+    for def in header.elements.values() {
+        let ends = |i: usize| {
+            bad(format!("the file ends inside {} {} of {}", crate::error::shown(&def.name), i + 1, def.count))
+        };
+        // What each property is to phong: a coordinate (0..6 for x y z nx ny nz), the
+        // corner list, or bytes to pass.
+        let role = |name: &str| match (def.name.as_str(), name) {
+            ("vertex", "x") => Some(0),
+            ("vertex", "y") => Some(1),
+            ("vertex", "z") => Some(2),
+            ("vertex", "nx") => Some(3),
+            ("vertex", "ny") => Some(4),
+            ("vertex", "nz") => Some(5),
+            ("face", "vertex_indices" | "vertex_index") => Some(6),
+            _ => None,
+        };
+        let props: Vec<(&PropertyType, Option<usize>)> =
+            def.properties.values().map(|p| (&p.data_type, role(&p.name))).collect();
+        let has = |k: usize| props.iter().any(|(t, r)| *r == Some(k) && matches!(t, PropertyType::Scalar(_)));
+        let vertex = def.name == "vertex";
+        if vertex {
+            if !(has(0) && has(1) && has(2)) {
+                return Err(bad("vertex 1: x, y and z are not all numbers".into()));
+            }
+            positions.reserve_exact(def.count);
+            if has(3) && has(4) && has(5) {
+                normals = Some(Vec::with_capacity(def.count));
+            }
+        }
+        let face = def.name == "face";
+        if face && !props.iter().any(|(t, r)| *r == Some(6) && matches!(t, PropertyType::List(..))) {
+            return Err(bad("face 1: no list 'vertex_indices'".into()));
+        }
+        let mut corners: Vec<i64> = Vec::new();
+        for i in 0..def.count {
+            let mut value = [0.0f64; 6];
+            for &(t, r) in &props {
+                match t {
+                    PropertyType::Scalar(t) => {
+                        if let Some(k) = r.filter(|&k| k < 6) {
+                            value[k] = read(t, at).ok_or_else(|| ends(i))?;
+                        }
+                        at += scalar_bytes(t) as usize;
+                    }
+                    PropertyType::List(count_type, item) => {
+                        let n = read(count_type, at).ok_or_else(|| ends(i))?;
+                        at += scalar_bytes(count_type) as usize;
+                        let size = scalar_bytes(item) as usize;
+                        if !(n >= 0.0 && n * size as f64 <= (payload.len() - at) as f64) {
+                            return Err(ends(i));
+                        }
+                        let n = n as usize;
+                        if r == Some(6) {
+                            corners.clear();
+                            corners.extend((0..n).map(|k| read(item, at + k * size).unwrap_or(-1.0) as i64));
+                        }
+                        at += n * size;
+                    }
+                }
+            }
+            if vertex {
+                if let Some(k) = value.iter().position(|x| !x.is_finite()) {
+                    let name = ["x", "y", "z", "nx", "ny", "nz"][k];
+                    return Err(bad(format!("vertex {}: {name} = {}, not finite", i + 1, value[k])));
+                }
+                let v = value.map(|x| x as f32);
+                positions.push(Vec3::new(v[0], v[1], v[2]));
+                if let Some(normals) = &mut normals {
+                    normals.push(Vec3::new(v[3], v[4], v[5]));
+                }
+            } else if face {
+                if corners.len() < 3 {
+                    return Err(bad(format!("face {}: {} corners; expected at least 3", i + 1, corners.len())));
+                }
+                if let Some(&k) = corners.iter().find(|&&k| k < 0 || k as usize >= positions.len()) {
+                    return Err(bad(format!("face {}: vertex index {k} is not in 0..{}", i + 1, positions.len())));
+                }
+                if (triangles.len() + corners.len()) as u64 > max_triangles + 2 {
+                    return Err(bad(format!(
+                        "over {max_triangles} triangles, over the triangle budget (raise it with --max-triangles)"
+                    )));
+                }
+                triangles
+                    .extend((1..corners.len() - 1).map(|k| [corners[0], corners[k], corners[k + 1]].map(|c| c as u32)));
+            }
+        }
+    }
+    Ok((positions, normals, triangles))
 }
 
 /// A vertex: x y z nx ny nz, and which of them the file gave (bit k for value k).
@@ -307,5 +458,56 @@ element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0
         let other = ASCII.replace("element face", "element junk 400000000\nproperty float w\nelement face");
         let e = parse_ply(other.as_bytes(), Path::new("o.ply"), &LoadOptions::default()).unwrap_err().to_string();
         assert!(e.contains("at least"), "{e}");
+    }
+
+    /// The binary reader (ours) and the ASCII reader (`ply-rs`) agree on a file with the
+    /// properties and elements that real files carry around the mesh: colours, a list in
+    /// the vertices, an element before and after, quads and a pentagon.
+    #[test]
+    fn binary_and_ascii_readers_agree_around_other_properties() {
+        let header = |format: &str| {
+            format!(
+                "ply\nformat {format} 1.0\ncomment made here\nelement camera 1\nproperty float k\n\
+element vertex 6\nproperty float x\nproperty uchar red\nproperty float y\nproperty list uchar short tags\n\
+property float z\nelement face 3\nproperty uchar flags\nproperty list uchar int vertex_indices\n\
+property float quality\nelement material 1\nproperty list uchar float rgb\nend_header\n"
+            )
+        };
+        let vertices =
+            [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0], [0.5, 2.0, 0.5], [-0.5, 1.5, 0.25]];
+        let faces: [&[i32]; 3] = [&[0, 1, 2], &[0, 2, 3], &[3, 2, 4, 5, 0]];
+        let mut ascii = header("ascii") + "7.5\n";
+        let mut binary = header("binary_little_endian").into_bytes();
+        binary.extend(7.5f32.to_le_bytes());
+        for (i, v) in vertices.iter().enumerate() {
+            ascii += &format!("{} 200 {} 2 {i} -1 {}\n", v[0], v[1], v[2]);
+            binary.extend(v[0].to_le_bytes());
+            binary.push(200);
+            binary.extend(v[1].to_le_bytes());
+            binary.push(2);
+            binary.extend((i as i16).to_le_bytes());
+            binary.extend((-1i16).to_le_bytes());
+            binary.extend(v[2].to_le_bytes());
+        }
+        for f in faces {
+            ascii += &format!("9 {} {} 0.5\n", f.len(), f.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(" "));
+            binary.push(9);
+            binary.push(f.len() as u8);
+            binary.extend(f.iter().flat_map(|i| i.to_le_bytes()));
+            binary.extend(0.5f32.to_le_bytes());
+        }
+        ascii += "3 1 0.5 0\n";
+        binary.push(3);
+        binary.extend([1.0f32, 0.5, 0.0].iter().flat_map(|c| c.to_le_bytes()));
+        let a = parse_ply(ascii.as_bytes(), Path::new("a.ply"), &LoadOptions::default()).unwrap();
+        let b = parse_ply(&binary, Path::new("b.ply"), &LoadOptions::default()).unwrap();
+        // 1 + 2 + 3 triangles from the faces' corner counts.
+        assert_eq!(b.triangles.len(), faces.iter().map(|f| f.len() - 2).sum::<usize>());
+        assert_eq!((a.positions, a.normals, a.triangles), (b.positions, b.normals, b.triangles));
+        // Cut anywhere in the payload, the binary file is an error, never a panic.
+        let payload = binary.len() - (binary.windows(11).position(|w| w == b"end_header\n").unwrap() + 11);
+        for cut in 1..payload {
+            assert!(parse_ply(&binary[..binary.len() - cut], Path::new("c.ply"), &LoadOptions::default()).is_err());
+        }
     }
 }

@@ -53,22 +53,33 @@ pub(crate) fn parse_stl(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
         bytes.windows(6).filter(|w| w == b"facet ").count() as u64
     };
     options.check_triangles(path, triangles)?;
-    let positions = if binary { binary_soup(bytes) } else { ascii_soup(bytes, path)? };
+    let not_finite = |i: usize, p: Vec3| bad(format!("vertex {} is {p}, not finite", i + 1));
+    if binary {
+        // Welded straight from the file's bytes: a soup of every corner would be as big as
+        // the file again.
+        let corners = 3 * triangles as usize;
+        let (positions, remap) = super::normals::weld_by(corners, |i| binary_corner(bytes, i));
+        if !super::all_finite(&positions) {
+            let i = (0..corners).find(|&i| !binary_corner(bytes, i).is_finite()).expect("one is not finite");
+            return Err(not_finite(i, binary_corner(bytes, i)));
+        }
+        let tris = remap.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
+        return Mesh::from_welded(path, positions, tris, options);
+    }
+    let positions = ascii_soup(bytes, path)?;
     if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
-        return Err(bad(format!("vertex {} is {}, not finite", i + 1, positions[i])));
+        return Err(not_finite(i, positions[i]));
     }
     let tris: Vec<[u32; 3]> = (0..positions.len() as u32 / 3).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
     Mesh::from_soup(path, positions, tris, options)
 }
 
-/// A binary file's corners, three per triangle (its size already checked against its count).
-fn binary_soup(bytes: &[u8]) -> Vec<Vec3> {
-    let f = |b: &[u8]| f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-    bytes[84..]
-        .chunks_exact(50)
-        .flat_map(|t| (0..3).map(move |k| &t[12 + 12 * k..24 + 12 * k]))
-        .map(|v| Vec3::new(f(&v[0..4]), f(&v[4..8]), f(&v[8..12])))
-        .collect()
+/// Corner `i` of a binary file (three per triangle; its size already checked against its
+/// count).
+fn binary_corner(bytes: &[u8], i: usize) -> Vec3 {
+    let at = 84 + 50 * (i / 3) + 12 + 12 * (i % 3);
+    let f = |k: usize| f32::from_le_bytes([bytes[at + k], bytes[at + k + 1], bytes[at + k + 2], bytes[at + k + 3]]);
+    Vec3::new(f(0), f(4), f(8))
 }
 
 /// An ASCII file's corners, three per facet, from every `solid` block in it; on a line that
