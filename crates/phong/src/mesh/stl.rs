@@ -78,7 +78,8 @@ pub(crate) fn parse_stl(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
 /// count).
 fn binary_corner(bytes: &[u8], i: usize) -> Vec3 {
     let at = 84 + 50 * (i / 3) + 12 + 12 * (i % 3);
-    let f = |k: usize| f32::from_le_bytes([bytes[at + k], bytes[at + k + 1], bytes[at + k + 2], bytes[at + k + 3]]);
+    let b: &[u8; 12] = bytes[at..at + 12].try_into().expect("twelve bytes");
+    let f = |k: usize| f32::from_le_bytes([b[k], b[k + 1], b[k + 2], b[k + 3]]);
     Vec3::new(f(0), f(4), f(8))
 }
 
