@@ -42,6 +42,7 @@ def main():
     ap.add_argument("--threads", default="2")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--phong", default=PHONG, help="the phong binary (default: target/release/phong)")
+    ap.add_argument("--chart", metavar="OUT.svg", help="also draw this run's ratios as a bar chart (docs/speed.svg)")
     a = ap.parse_args()
     reps = 1 if a.quick else a.reps
     speculars = ["phong"] if a.quick else ["phong", "blinn"]
@@ -78,6 +79,41 @@ def main():
     under = sum(best[c][1] / best[c][0] <= 0.25 for c in cases)
     under_paired = sum(statistics.median(paired[c]) <= 0.25 for c in cases)
     print(f"\n{under} of {len(cases)} at or under 0.25 (lowest medians); {under_paired} (paired)")
+    if a.chart:
+        with open(a.chart, "w") as f:
+            f.write(chart(cases, best, paired, a.threads))
+        print(f"chart: {a.chart}", file=sys.stderr)
+
+
+def chart(cases, best, paired, threads):
+    """An SVG bar per case: phong's time as a fraction of llvmpipe's (lowest medians), the
+    paired ratio as a tick, and the 0.25 goal and 1.0 (as fast as llvmpipe) as lines."""
+    bar, gap, left, top, width = 18, 6, 260, 40, 420
+    height = top + len(cases) * (bar + gap) + 40
+    scale = width / 1.0
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{left + width + 80}" height="{height}" '
+           f'font-family="DejaVu Sans, sans-serif" font-size="12">',
+           f'<rect width="100%" height="100%" fill="white"/>',
+           f'<text x="10" y="22" font-size="14">phong frame time / llvmpipe frame time ({threads} threads each, '
+           f'lower is faster)</text>']
+    for x, label in [(0.25, "0.25"), (0.5, "0.5"), (1.0, "1.0 (equal)")]:
+        out.append(f'<line x1="{left + x * scale}" y1="{top - 6}" x2="{left + x * scale}" '
+                   f'y2="{height - 30}" stroke="#999" stroke-dasharray="{"" if x == 0.25 else "3,3"}"/>')
+        out.append(f'<text x="{left + x * scale - 10}" y="{height - 14}" fill="#555">{label}</text>')
+    for i, case in enumerate(cases):
+        y = top + i * (bar + gap)
+        g, p = best[case]
+        r, q = p / g, statistics.median(paired[case])
+        colour = "#2a7ab0" if r <= 0.25 else "#d08020"
+        out.append(f'<text x="{left - 8}" y="{y + bar - 5}" text-anchor="end">'
+                   f'{case[0].split(":")[0]} {case[1]} {case[2]}/{case[3]}</text>')
+        out.append(f'<rect x="{left}" y="{y}" width="{min(r, 1.2) * scale:.1f}" height="{bar}" fill="{colour}"/>')
+        out.append(f'<line x1="{left + min(q, 1.2) * scale:.1f}" y1="{y - 2}" x2="{left + min(q, 1.2) * scale:.1f}" '
+                   f'y2="{y + bar + 2}" stroke="black" stroke-width="2"/>')
+        out.append(f'<text x="{left + min(r, 1.2) * scale + 6:.1f}" y="{y + bar - 5}">{r:.2f} '
+                   f'({p:.1f} / {g:.1f} ms)</text>')
+    out.append("</svg>")
+    return "\n".join(out) + "\n"
 
 
 if __name__ == "__main__":

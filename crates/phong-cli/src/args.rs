@@ -484,14 +484,14 @@ pub struct RenderArgs {
     /// Same as `--up-axis z`.
     #[arg(long, conflicts_with = "up_axis")]
     pub z_up: bool,
-    /// Which axis of a mesh file is up: `y` (phong's own, and MODEL.md's default scene),
+    /// Which axis of a mesh file is up: `y` (phong's own, and docs/model.md's default scene),
     /// `z` (turned a quarter about X), or `auto`: Z for STL (but Y for files `phong export`
     /// wrote) and 3MF, Y for the others, as `thumbnail` takes them. [default: y]
     #[arg(long, value_enum, value_name = "AXIS")]
     pub up_axis: Option<UpArg>,
     /// A standard view of the scene, framed by its bounds to fill the image with a small
     /// margin: front, back, left, right, top, bottom, or iso (three-quarter, from above the
-    /// front and right). [default: MODEL.md's camera at 0,0,3]
+    /// front and right). [default: docs/model.md's camera at 0,0,3]
     #[arg(long, value_enum, value_name = "VIEW", conflicts_with_all = ["eye", "target"])]
     pub view: Option<ViewArg>,
     /// Image size. [default: 512x512]
@@ -562,11 +562,11 @@ pub struct RenderArgs {
     #[arg(long, value_name = "LIST", value_parser = parse_terms)]
     pub terms: Option<phong::Terms>,
     /// Anti-aliasing: N samples per pixel on a square grid (4, 9, 16, ... 64), supersampled
-    /// and averaged in linear light. [default: 1, off, as MODEL.md]
+    /// and averaged in linear light. [default: 1, off, as docs/model.md]
     #[arg(long, value_name = "N")]
     pub aa: Option<u32>,
     /// Encode the output with the sRGB curve for display (beyond the lecture, whose WebGL page
-    /// and MODEL.md write linear values). Mid-tones come out brighter, as a monitor expects.
+    /// and docs/model.md write linear values). Mid-tones come out brighter, as a monitor expects.
     #[arg(long)]
     pub srgb: bool,
     /// Worker threads. [default: one per core]

@@ -176,10 +176,17 @@ fn run_bench(b: args::BenchArgs) -> Result<()> {
     let (o, threads) = (&job.options, rayon::current_num_threads());
     let size = format!("{}x{}", o.width, o.height);
     if b.json {
-        print_out(&format!(
-            "{{\"mesh\": \"{name}\", \"triangles\": {triangles}, \"size\": \"{size}\", \"shading\": \"{:?}\", \"specular\": \"{:?}\", \"threads\": {threads}, \"frames\": {}, \"ms_median\": {median:.3}, \"ms_min\": {min:.3}, \"ms_max\": {max:.3}, \"ms_vertex\": {vertex:.3}, \"ms_setup\": {setup:.3}, \"ms_bin\": {bin:.3}, \"ms_tiles\": {tiles:.3}, \"set_up\": {set_up}, \"warmup_frames\": {warmed}}}\n",
-            o.shading, o.specular, b.frames
-        ))?;
+        // serde_json escapes what a file's name may hold (a quote broke the hand-made line).
+        let ms = |x: f64| (x * 1000.0).round() / 1000.0;
+        let line = serde_json::json!({
+            "mesh": name, "triangles": triangles, "size": size,
+            "shading": format!("{:?}", o.shading), "specular": format!("{:?}", o.specular),
+            "threads": threads, "frames": b.frames,
+            "ms_median": ms(median), "ms_min": ms(min), "ms_max": ms(max),
+            "ms_vertex": ms(vertex), "ms_setup": ms(setup), "ms_bin": ms(bin), "ms_tiles": ms(tiles),
+            "set_up": set_up, "warmup_frames": warmed,
+        });
+        print_out(&format!("{line}\n"))?;
     } else {
         print_out(&format!(
             "{name} ({triangles} tris) {size} {:?}/{:?}, {threads} threads: {median:.2} ms/frame median over {} (min {min:.2}, max {max:.2})\n  stages (medians): vertex {vertex:.2} ms, setup {setup:.2} ms, bin {bin:.2} ms, raster+shade {tiles:.2} ms; {set_up} triangles set up; after {warmed} frames of warm-up\n",

@@ -75,11 +75,17 @@ fn bench_prints_one_json_line_after_its_warm_up() {
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8(o.stdout).unwrap();
     assert_eq!(out.lines().count(), 1, "{out}");
-    assert!(out.contains("\"frames\": 4,") && out.contains("\"warmup_frames\": 5}"), "{out}");
+    let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!((json["frames"].as_u64(), json["warmup_frames"].as_u64()), (Some(4), Some(5)), "{out}");
     let o = phong(dir.path(), &[&args[..], &["--warmup", "2", "--warmup-ms", "50"]].concat());
-    let out = String::from_utf8(o.stdout).unwrap();
-    let warmed: u32 = out.rsplit("\"warmup_frames\": ").next().unwrap().trim_end_matches(['}', '\n']).parse().unwrap();
-    assert!(warmed >= 2, "{out}");
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(json["warmup_frames"].as_u64().unwrap() >= 2, "{json}");
+    // A file's name is the mesh's name: quotes in it stay inside the JSON string.
+    let quoted = dir.path().join("a \"quoted\" name.obj");
+    std::fs::write(&quoted, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let o = phong(dir.path(), &["bench", quoted.to_str().unwrap(), "--size", "16x16", "--frames", "2", "--json"]);
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(json["mesh"], "a \"quoted\" name", "{json}");
 }
 
 #[test]
@@ -488,7 +494,7 @@ fn drawn_bounds(img: &phong::Image, bg: [u8; 3]) -> (u32, u32, u32, u32) {
 }
 
 /// `--view` frames the scene's bounds to fill the image with a 5% margin, whatever the
-/// aspect; `--up-axis auto` stands an STL on Z; without them the image is MODEL.md's.
+/// aspect; `--up-axis auto` stands an STL on Z; without them the image is docs/model.md's.
 #[test]
 fn views_frame_the_bounds_and_stl_stands_on_z() {
     let dir = tempfile::tempdir().unwrap();

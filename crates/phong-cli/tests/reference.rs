@@ -71,7 +71,7 @@ fn images_match_opengl_on_llvmpipe() {
             .current_dir(here)
             .arg("render")
             .arg(mesh)
-            // The references implement MODEL.md's plain area-weighted normals for files
+            // The references implement docs/model.md's plain area-weighted normals for files
             // without normals (the bunny): phong's crease angle of 180 is that rule.
             .args(["--crease", "180"])
             .args(flags)

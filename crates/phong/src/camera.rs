@@ -1,4 +1,4 @@
-//! The camera: `lookAt` and `gluPerspective`, as MODEL.md defines them (right-handed, Y up,
+//! The camera: `lookAt` and `gluPerspective`, as docs/model.md defines them (right-handed, Y up,
 //! column vectors, looking down -Z in eye space, depth mapped to [-1, 1] in NDC).
 
 use crate::error::{Error, Result};
@@ -22,7 +22,7 @@ pub struct Camera {
 }
 
 impl Default for Camera {
-    /// MODEL.md's default: eye (0, 0, 3), target origin, up +Y, fovy 45, near 0.1, far 100.
+    /// docs/model.md's default: eye (0, 0, 3), target origin, up +Y, fovy 45, near 0.1, far 100.
     fn default() -> Self {
         Self { eye: Vec3::new(0.0, 0.0, 3.0), target: Vec3::ZERO, up: Vec3::Y, fov_y_deg: 45.0, near: 0.1, far: 100.0 }
     }

@@ -1,4 +1,4 @@
-//! Colours: linear RGB triples in `[0, 1]`, the conversion to 8 bits that MODEL.md fixes, and
+//! Colours: linear RGB triples in `[0, 1]`, the conversion to 8 bits that docs/model.md fixes, and
 //! (beyond the lecture, on request) sRGB encoding for display.
 
 use glam::Vec3;
@@ -6,7 +6,7 @@ use glam::Vec3;
 /// A linear RGB colour or reflectance, one `f32` per channel (`x` = red).
 pub type Rgb = Vec3;
 
-/// `round(255 * c)` per channel, after clamping to `[0, 1]` (MODEL.md: no sRGB encoding).
+/// `round(255 * c)` per channel, after clamping to `[0, 1]` (docs/model.md: no sRGB encoding).
 #[must_use]
 #[inline]
 pub fn to_rgb8(c: Rgb) -> [u8; 3] {
@@ -23,10 +23,10 @@ pub(crate) fn to_rgb8_x8(c: [wide::f32x8; 3]) -> [[i32; 8]; 3] {
 }
 
 /// How linear colours become 8-bit values.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize), serde(rename_all = "lowercase"))]
 pub enum Encoding {
-    /// `round(255 c)`: MODEL.md's, the lecture's and the references' (WebGL without an sRGB
+    /// `round(255 c)`: docs/model.md's, the lecture's and the references' (WebGL without an sRGB
     /// framebuffer writes the shader's value as it is).
     #[default]
     Linear,

@@ -62,6 +62,7 @@ pub enum Error {
     #[error("encoding PNG: {0}")]
     Png(#[from] png::EncodingError),
     /// GIF encoding failed.
+    #[cfg(feature = "figures")]
     #[error("encoding GIF: {0}")]
     Gif(#[from] gif::EncodingError),
 }

@@ -91,6 +91,7 @@ pub fn read_file(path: &Path, max_bytes: u64) -> Result<Vec<u8>> {
 
 /// Reads exactly `len` bytes from the start of `path` (a glTF buffer's declared
 /// `byteLength`), whatever the file's size beyond them.
+#[cfg_attr(not(feature = "formats"), allow(dead_code))] // (glTF buffers)
 pub(crate) fn read_prefix(path: &Path, len: u64, max_bytes: u64) -> Result<Vec<u8>> {
     read_bounded(path, max_bytes, Some(len))
 }
@@ -145,6 +146,7 @@ fn open_nonblocking(path: &Path) -> std::io::Result<std::fs::File> {
 ///
 /// # Errors
 /// A message saying why the reference is refused (for the caller to place in its file).
+#[cfg_attr(not(any(feature = "formats", feature = "scene-files")), allow(dead_code))] // (references: glTF buffers, scene meshes)
 pub(crate) fn resolve_reference(
     model: &Path,
     reference: &str,
@@ -196,6 +198,7 @@ pub(crate) fn resolve_reference(
 }
 
 /// `scheme:` at the start (RFC 3986: a letter, then letters, digits, `+`, `-`, `.`).
+#[cfg_attr(not(any(feature = "formats", feature = "scene-files")), allow(dead_code))] // (references: glTF buffers, scene meshes)
 fn has_scheme(s: &str) -> bool {
     let Some((scheme, _)) = s.split_once(':') else { return false };
     let mut chars = scheme.chars();
@@ -204,6 +207,7 @@ fn has_scheme(s: &str) -> bool {
 }
 
 /// `%XX` escapes decoded (glTF's URIs are URI-encoded, so `..%2F` is `../`).
+#[cfg_attr(not(any(feature = "formats", feature = "scene-files")), allow(dead_code))] // (references: glTF buffers, scene meshes)
 fn percent_decode(s: &str) -> std::result::Result<String, String> {
     let bytes = s.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());

@@ -6,11 +6,12 @@
 //! (`view_from_world`). Eye space has the camera at the origin looking down -Z; front faces
 //! are counter-clockwise. Pixel centres are at `(x + 0.5, y + 0.5)`, row 0 at the top; edge
 //! pixels follow the top-left rule. Colours are linear and written as `round(255 c)`.
-//! `shared/MODEL.md` (in the project's repository) is the normative definition.
+//! `docs/model.md` is the definition of every image.
 
 pub mod camera;
 pub mod color;
 pub mod error;
+#[cfg(feature = "figures")]
 pub mod figure;
 pub mod input;
 pub mod light;
@@ -20,6 +21,8 @@ mod output;
 mod raster;
 mod render;
 pub mod scene;
+#[cfg(feature = "scene-files")]
+mod scene_file;
 pub mod shading;
 #[doc(hidden)]
 pub mod stages;

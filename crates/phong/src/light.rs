@@ -4,10 +4,10 @@ use crate::color::Rgb;
 use glam::{DMat4, Vec3};
 
 /// The frame a light position is given in.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize), serde(rename_all = "lowercase"))]
 pub enum LightSpace {
-    /// Eye space: the light moves with the camera (the lecture's and MODEL.md's default).
+    /// Eye space: the light moves with the camera (the lecture's and docs/model.md's default).
     #[default]
     Eye,
     /// World space: the light stays put while the camera moves.

@@ -31,11 +31,11 @@ pub struct RenderOptions {
     /// Which faces to skip.
     pub cull: Cull,
     /// Anti-aliasing: samples per pixel, on a square grid (1, 4, 9, ... 64; 1 is off, as
-    /// MODEL.md). Supersampling: the scene is rendered `sqrt(aa)` times wider and higher, and
+    /// docs/model.md). Supersampling: the scene is rendered `sqrt(aa)` times wider and higher, and
     /// each pixel is the mean of its block of samples, so edges, highlights and small
     /// triangles are all smoothed, at `aa` times the cost.
     pub aa: u32,
-    /// How colours become 8 bits: linear as MODEL.md says, or sRGB for display.
+    /// How colours become 8 bits: linear as docs/model.md says, or sRGB for display.
     pub encoding: Encoding,
     /// The most bytes the frame's pictures may take (the image, and with anti-aliasing the
     /// supersampled one): checked before they are allocated.

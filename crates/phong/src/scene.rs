@@ -1,49 +1,13 @@
-//! Scenes: objects (a mesh, a transform, a material), a camera, a light and a background;
-//! built in code, or read from a TOML scene file.
-//!
-//! ```toml
-//! size = [640, 480]            # the render settings are optional, as every field here
-//! shading = "phong"            # flat | gouraud | phong
-//! specular = "blinn"           # phong | blinn
-//! cull = "none"                # none | back | front
-//! background = [0, 0, 0]
-//!
-//! [camera]
-//! eye = [0, 1, 4]
-//! target = [0, 0, 0]
-//! up = [0, 1, 0]
-//! fov = 45                     # degrees, vertical
-//! near = 0.1
-//! far = 100
-//!
-//! [light]
-//! position = [10, 10, 0]
-//! space = "eye"                # eye | world
-//! la = [1, 1, 1]
-//! ld = [1, 1, 1]
-//! ls = [1, 1, 1]
-//!
-//! [[object]]
-//! mesh = "teapot"              # a built-in shape, or a file relative to this one
-//! material = "oro"             # any library name; ka/kd/ks/shininess override it
-//! fit = true                   # first fit the mesh into the unit sphere (default)
-//! scale = 0.8                  # a number or [x, y, z]; then rotate (degrees about X, Y, Z)
-//! rotate = [0, 30, 0]
-//! translate = [-0.6, 0, 0]
-//! ```
+//! Scenes: objects (a mesh, a transform, a material), a camera, a light and a background,
+//! built in code (`scene_file.rs` reads them from TOML).
 
 use crate::camera::Camera;
 use crate::color::Rgb;
 use crate::error::{Error, Result};
-use crate::light::{Light, LightSpace};
+use crate::light::Light;
 use crate::material::Material;
 use crate::mesh::Mesh;
-use crate::raster::Cull;
-use crate::render::RenderOptions;
-use crate::shading::{ShadingModel, SpecularModel};
-use glam::{DMat4, DVec3, Vec3};
-use serde::Deserialize;
-use std::path::Path;
+use glam::{DMat4, Vec3};
 use std::sync::Arc;
 
 /// A mesh placed in the world with a material.
@@ -71,7 +35,7 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// MODEL.md's default scene for one mesh: fitted to the unit sphere, default camera and
+    /// docs/model.md's default scene for one mesh: fitted to the unit sphere, default camera and
     /// light, black background.
     #[must_use]
     pub fn single(mesh: Mesh, material: Material) -> Self {
@@ -109,203 +73,4 @@ impl Scene {
         }
         Ok(())
     }
-
-    /// Reads a TOML scene file; meshes named by relative paths are found beside it.
-    /// Returns the scene and the render settings it gives (defaults for those it omits).
-    ///
-    /// # Errors
-    /// [`Error::Scene`] with line and column for malformed files; the errors of
-    /// [`Mesh::load`] and [`Material::named`] for what it names.
-    pub fn load_toml(path: &Path) -> Result<(Self, RenderOptions)> {
-        Self::load_toml_with(path, &crate::mesh::LoadOptions::default())
-    }
-
-    /// [`Scene::load_toml`], reading the mesh files it names with `load` (crease angle,
-    /// normal weighting, the triangle limit).
-    ///
-    /// # Errors
-    /// As [`Scene::load_toml`].
-    pub fn load_toml_with(path: &Path, load: &crate::mesh::LoadOptions) -> Result<(Self, RenderOptions)> {
-        let bytes = crate::input::read_file(path, load.max_file_bytes())?;
-        let text = String::from_utf8(bytes)
-            .map_err(|e| Error::Scene { path: path.to_owned(), message: format!("not UTF-8 text: {e}") })?;
-        let file: SceneFile = toml::from_str(&text)
-            .map_err(|e| Error::Scene { path: path.to_owned(), message: format_toml_error(&text, &e) })?;
-        let bad = |message: String| Error::Scene { path: path.to_owned(), message };
-        let mut options = RenderOptions::default();
-        if let Some([w, h]) = file.size {
-            (options.width, options.height) = (w, h);
-        }
-        options.shading = file.shading.unwrap_or(options.shading);
-        options.specular = file.specular.unwrap_or(options.specular);
-        options.cull = file.cull.unwrap_or(options.cull);
-
-        let c = file.camera.unwrap_or_default();
-        let d = Camera::default();
-        let camera = Camera {
-            eye: c.eye.map_or(d.eye, Vec3::from),
-            target: c.target.map_or(d.target, Vec3::from),
-            up: c.up.map_or(d.up, Vec3::from),
-            fov_y_deg: c.fov.unwrap_or(d.fov_y_deg),
-            near: c.near.unwrap_or(d.near),
-            far: c.far.unwrap_or(d.far),
-        };
-        let l = file.light.unwrap_or_default();
-        let dl = Light::default();
-        let light = Light {
-            la: l.la.map_or(dl.la, Vec3::from),
-            ld: l.ld.map_or(dl.ld, Vec3::from),
-            ls: l.ls.map_or(dl.ls, Vec3::from),
-            position: l.position.map_or(dl.position, Vec3::from),
-            space: l.space.unwrap_or(LightSpace::Eye),
-        };
-        if file.object.is_empty() {
-            return Err(bad("no [[object]]: a scene needs at least one".into()));
-        }
-        let objects_asked = file.object.len() as u64;
-        if objects_asked > load.max_instances() {
-            return Err(bad(format!(
-                "{objects_asked} objects, over the instance budget of {} (raise it with --max-instances)",
-                load.max_instances()
-            )));
-        }
-        // One mesh per distinct name, shared by the objects that use it (3000 teapots are
-        // one teapot in memory), and the triangles of every object counted against the budget.
-        let mut meshes: std::collections::HashMap<String, Arc<Mesh>> = std::collections::HashMap::new();
-        let mut triangles = 0u64;
-        let mut objects = Vec::new();
-        for (i, o) in file.object.into_iter().enumerate() {
-            let mesh = match meshes.get(&o.mesh) {
-                Some(m) => Arc::clone(m),
-                None => {
-                    let m = Arc::new(load_object_mesh(path, &o.mesh, load).map_err(|e| match e {
-                        Error::Shape(m) => bad(format!("object {}: {m}", i + 1)),
-                        e => e,
-                    })?);
-                    meshes.insert(o.mesh.clone(), Arc::clone(&m));
-                    m
-                }
-            };
-            triangles = triangles.saturating_add(mesh.triangles.len() as u64);
-            if triangles > load.max_triangles() {
-                return Err(bad(format!(
-                    "over {} triangles by object {} of {objects_asked}, over the triangle budget (raise it with --max-triangles)",
-                    load.max_triangles(),
-                    i + 1
-                )));
-            }
-            let base = match &o.material {
-                Some(name) => Material::named(name)?,
-                None => Material::default(),
-            };
-            let material = Material {
-                ka: o.ka.map_or(base.ka, Vec3::from),
-                kd: o.kd.map_or(base.kd, Vec3::from),
-                ks: o.ks.map_or(base.ks, Vec3::from),
-                shininess: o.shininess.unwrap_or(base.shininess),
-            };
-            material.validate().map_err(|e| bad(format!("object {} ({}): {e}", i + 1, o.mesh)))?;
-            let fit = if o.fit.unwrap_or(true) { mesh.unit_sphere_fit() } else { DMat4::IDENTITY };
-            let scale = match o.scale {
-                None => DVec3::ONE,
-                Some(Scale::Uniform(s)) => DVec3::splat(s),
-                Some(Scale::Axes(v)) => DVec3::from(v),
-            };
-            let [rx, ry, rz] = o.rotate.unwrap_or([0.0; 3]).map(f64::to_radians);
-            let world_from_object = DMat4::from_translation(DVec3::from(o.translate.unwrap_or([0.0; 3])))
-                * DMat4::from_rotation_z(rz)
-                * DMat4::from_rotation_y(ry)
-                * DMat4::from_rotation_x(rx)
-                * DMat4::from_scale(scale)
-                * fit;
-            objects.push(Object { mesh, world_from_object, material });
-        }
-        let scene = Self { objects, camera, light, background: file.background.map_or(Vec3::ZERO, Vec3::from) };
-        scene.validate().map_err(|e| bad(e.to_string()))?;
-        options.validate().map_err(|e| bad(e.to_string()))?;
-        Ok((scene, options))
-    }
-}
-
-/// The mesh an object of the scene file `scene` names: a built-in shape, or a file beside the
-/// scene (inside its folder unless `load` allows references anywhere).
-fn load_object_mesh(scene: &Path, spec: &str, load: &crate::mesh::LoadOptions) -> Result<Mesh> {
-    let beside = scene.parent().unwrap_or(Path::new(".")).join(spec);
-    if !crate::mesh::looks_like_file(spec) && !beside.exists() {
-        return crate::mesh::builtin_within(spec, load.max_triangles());
-    }
-    let file = crate::input::resolve_reference(scene, spec, false, load.references)
-        .map_err(|message| Error::Scene { path: scene.to_owned(), message })?;
-    Mesh::load_file(&file, load)
-}
-
-/// "line L, column C: message".
-fn format_toml_error(text: &str, e: &toml::de::Error) -> String {
-    let msg = e.message().trim().to_owned();
-    match e.span() {
-        Some(span) => {
-            let before = &text[..span.start.min(text.len())];
-            let line = before.matches('\n').count() + 1;
-            let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-            format!("line {line}, column {col}: {msg}")
-        }
-        None => msg,
-    }
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SceneFile {
-    size: Option<[u32; 2]>,
-    shading: Option<ShadingModel>,
-    specular: Option<SpecularModel>,
-    cull: Option<Cull>,
-    background: Option<[f32; 3]>,
-    camera: Option<CameraFile>,
-    light: Option<LightFile>,
-    #[serde(default)]
-    object: Vec<ObjectFile>,
-}
-
-#[derive(Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-struct CameraFile {
-    eye: Option<[f32; 3]>,
-    target: Option<[f32; 3]>,
-    up: Option<[f32; 3]>,
-    fov: Option<f32>,
-    near: Option<f32>,
-    far: Option<f32>,
-}
-
-#[derive(Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-struct LightFile {
-    position: Option<[f32; 3]>,
-    space: Option<LightSpace>,
-    la: Option<[f32; 3]>,
-    ld: Option<[f32; 3]>,
-    ls: Option<[f32; 3]>,
-}
-
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum Scale {
-    Uniform(f64),
-    Axes([f64; 3]),
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ObjectFile {
-    mesh: String,
-    material: Option<String>,
-    ka: Option<[f32; 3]>,
-    kd: Option<[f32; 3]>,
-    ks: Option<[f32; 3]>,
-    shininess: Option<f32>,
-    fit: Option<bool>,
-    scale: Option<Scale>,
-    rotate: Option<[f64; 3]>,
-    translate: Option<[f64; 3]>,
 }

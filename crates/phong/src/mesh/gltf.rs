@@ -17,13 +17,6 @@ use serde::Deserialize;
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
-/// Whether `bytes` are glTF: the GLB magic, or a JSON object (whatever order its keys come
-/// in; no other format phong reads starts with `{`).
-pub(crate) fn is_gltf(bytes: &[u8]) -> bool {
-    let text = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
-    bytes.starts_with(b"glTF") || text.trim_ascii_start().starts_with(b"{")
-}
-
 #[derive(Deserialize)]
 #[serde(rename_all = "camelCase")]
 struct Root<'a> {
@@ -680,7 +673,7 @@ mod tests {
     fn a_written_gltf_reads_back_bit_exact() {
         let m = builtin("teapot:3").unwrap();
         let text = write_gltf(&m);
-        assert!(is_gltf(text.as_bytes()));
+        assert!(super::super::is_gltf(text.as_bytes()));
         let back = parse_gltf(text.as_bytes(), Path::new("t.gltf"), &LoadOptions::default()).unwrap();
         assert_eq!((back.positions, back.normals, back.triangles), (m.positions, m.normals, m.triangles));
     }

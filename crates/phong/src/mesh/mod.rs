@@ -1,10 +1,12 @@
 //! Triangle meshes: the one in-memory form every loader and generator produces, and the
 //! geometry helpers the default scene needs (vertex normals, the unit-sphere fit).
 
+#[cfg(feature = "formats")]
 mod gltf;
 mod normals;
 mod obj;
 mod off;
+#[cfg(feature = "formats")]
 mod ply;
 mod shapes;
 mod stl;
@@ -13,6 +15,7 @@ mod teapot_data;
 #[cfg(feature = "format-3mf")]
 mod threemf;
 
+#[cfg(feature = "formats")]
 pub use gltf::glb;
 pub use normals::{crease_normals, NormalWeighting};
 pub use shapes::{builtin, builtin_within, BUILTIN_SHAPES};
@@ -72,7 +75,7 @@ pub use crate::input::{References, DEFAULT_MAX_FILE_BYTES};
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LoadOptions {
     /// Crease angle in degrees for computed normals (an OBJ file's smoothing groups, where
-    /// it has them, decide instead). `None`: [`DEFAULT_CREASE_DEG`]. 180 is MODEL.md's plain
+    /// it has them, decide instead). `None`: [`DEFAULT_CREASE_DEG`]. 180 is docs/model.md's plain
     /// area-weighted normals, which the references use.
     pub crease_deg: Option<f32>,
     /// How face normals are weighted at a vertex.
@@ -192,7 +195,7 @@ impl Format {
             Self::Ply
         } else if cfg!(feature = "format-3mf") && bytes.starts_with(b"PK\x03\x04") {
             Self::ThreeMf
-        } else if gltf::is_gltf(bytes) {
+        } else if is_gltf(bytes) {
             Self::Gltf
         } else if off::is_off(bytes) {
             Self::Off
@@ -201,6 +204,23 @@ impl Format {
         } else {
             Self::Obj
         }
+    }
+}
+
+/// Whether `bytes` are glTF: the GLB magic, or a JSON object (whatever order its keys come
+/// in; no other format phong reads starts with `{`).
+fn is_gltf(bytes: &[u8]) -> bool {
+    let text = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
+    bytes.starts_with(b"glTF") || text.trim_ascii_start().starts_with(b"{")
+}
+
+/// The error for a format this build of phong leaves out.
+#[cfg(any(not(feature = "formats"), not(feature = "format-3mf")))]
+fn left_out(path: &Path, what: &str, feature: &str) -> Error {
+    Error::Mesh {
+        path: path.to_owned(),
+        line: None,
+        message: format!("{what}, which this phong, built without the feature {feature}, does not read"),
     }
 }
 
@@ -346,18 +366,19 @@ impl Mesh {
         }
         match format {
             Format::Stl => stl::parse_stl(bytes, path, options),
+            #[cfg(feature = "formats")]
             Format::Ply => ply::parse_ply(bytes, path, options),
+            #[cfg(feature = "formats")]
             Format::Gltf => gltf::parse_gltf(bytes, path, options),
+            #[cfg(not(feature = "formats"))]
+            Format::Ply => Err(left_out(path, "a PLY file", "formats")),
+            #[cfg(not(feature = "formats"))]
+            Format::Gltf => Err(left_out(path, "a glTF file", "formats")),
             Format::Off => off::parse_off(bytes, path, options),
             #[cfg(feature = "format-3mf")]
             Format::ThreeMf => threemf::parse_3mf(bytes, path, options),
             #[cfg(not(feature = "format-3mf"))]
-            Format::ThreeMf => Err(Error::Mesh {
-                path: path.to_owned(),
-                line: None,
-                message: "a ZIP archive (3MF?), which this phong, built without the feature format-3mf, does not read"
-                    .into(),
-            }),
+            Format::ThreeMf => Err(left_out(path, "a ZIP archive (3MF?)", "format-3mf")),
             Format::Obj => obj::parse_obj_with(bytes, path, options),
         }
     }
@@ -516,18 +537,20 @@ impl Mesh {
     }
 
     /// Writes the mesh as glTF 2.0 JSON with an embedded buffer (a `.gltf` file).
+    #[cfg(feature = "formats")]
     #[must_use]
     pub fn to_gltf(&self) -> String {
         gltf::write_gltf(self)
     }
 
     /// Writes the mesh as binary glTF 2.0 (a `.glb` file).
+    #[cfg(feature = "formats")]
     #[must_use]
     pub fn to_glb(&self) -> Vec<u8> {
         gltf::write_glb(self)
     }
 
-    /// MODEL.md's fit: `scale(1/r) * translate(-c)`, `c` the centre of the bounding box and
+    /// docs/model.md's fit: `scale(1/r) * translate(-c)`, `c` the centre of the bounding box and
     /// `r` the largest distance of a vertex from `c` (so the mesh fits in the unit sphere).
     #[must_use]
     pub fn unit_sphere_fit(&self) -> DMat4 {

@@ -4,7 +4,7 @@
 //!
 //! Each face corner gets the weighted sum of the normals of the faces around its vertex that
 //! lie within the crease angle of its own face; corners of one vertex with equal sums share
-//! an output vertex. Weights: face area (the default, as MODEL.md's area-weighted normals) or
+//! an output vertex. Weights: face area (the default, as docs/model.md's area-weighted normals) or
 //! the corner's angle (less sensitive to how a surface happens to be triangulated).
 
 use glam::{DVec3, Vec3};

@@ -50,7 +50,7 @@ fn normal(cp: &[DVec3; 16], u: f64, v: f64) -> DVec3 {
 
 /// The teapot at tessellation level `n` (quads per patch edge), Y up, spout towards +X.
 pub(super) fn teapot(n: u32) -> Mesh {
-    // The data is Z up; turn it to MODEL.md's Y up: (x, y, z) -> (x, z, -y).
+    // The data is Z up; turn it to docs/model.md's Y up: (x, y, z) -> (x, z, -y).
     let y_up = |p: [f32; 3]| DVec3::new(f64::from(p[0]), f64::from(p[2]), -f64::from(p[1]));
     let mut positions: Vec<Vec3> = Vec::new();
     let mut normals: Vec<Vec3> = Vec::new();

@@ -1,6 +1,6 @@
 //! Clipping in homogeneous clip space, before the divide by `w`.
 //!
-//! Every triangle is clipped against the near and far planes (MODEL.md: crossing the near
+//! Every triangle is clipped against the near and far planes (docs/model.md: crossing the near
 //! plane clips, it does not drop) and against a guard band of `GUARD` times the viewport in x
 //! and y, which keeps snapped coordinates small enough for exact 64-bit edge functions at
 //! 16384 x 16384. Triangles inside every plane (nearly all) pass untouched; triangles outside

@@ -7,7 +7,7 @@
 //! and for Gouraud its colour there, painted as the test passes). Lighting happens after, once
 //! per visible pixel (`crate::shading`).
 //!
-//! Conventions (MODEL.md): pixel centres at `(x + 0.5, y + 0.5)`, row 0 at the top (NDC
+//! Conventions (docs/model.md): pixel centres at `(x + 0.5, y + 0.5)`, row 0 at the top (NDC
 //! y = +1), window depth `z_ndc / 2 + 1/2` against a buffer cleared to 1 (the far plane).
 
 mod bin;
@@ -25,10 +25,10 @@ pub(crate) use rasterize::{rasterize_tile, ColorPlanes, Visibility, EMPTY, LANE}
 pub(crate) use setup::{setup_triangles, Barycentrics, Plane, Planes, Setup, Setups, Target, MAX_TRIANGLES, NO_WALK};
 
 /// Which faces to skip. A front face is counter-clockwise in normalised device coordinates.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize), serde(rename_all = "lowercase"))]
 pub enum Cull {
-    /// Draw both sides (MODEL.md's default).
+    /// Draw both sides (docs/model.md's default).
     #[default]
     None,
     /// Skip faces seen from behind.

@@ -1,4 +1,4 @@
-//! The Phong illumination model, in eye space, as one pure function (MODEL.md, and the
+//! The Phong illumination model, in eye space, as one pure function (docs/model.md, and the
 //! lecture's slides "Luz ambiente", "Reflexión difusa", "Reflexión especular").
 //!
 //! Symbols: `p` surface point, `n` unit normal, `l` unit vector to the light, `v` unit vector
@@ -346,7 +346,7 @@ mod tests {
     }
 
     /// With exponent 0 the highlight is Ks Ls wherever N.L > 0, even when R.V <= 0
-    /// (MODEL.md takes pow(0, 0) as 1).
+    /// (docs/model.md takes pow(0, 0) as 1).
     #[test]
     fn zero_exponent_is_a_flat_highlight() {
         let p = Vec3::new(0.0, 0.0, -1.0);

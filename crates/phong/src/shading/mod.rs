@@ -10,8 +10,8 @@ pub use illumination::illuminate;
 pub use vertex::normal_matrix;
 
 /// Which specular term the illumination model uses.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize), serde(rename_all = "lowercase"))]
 pub enum SpecularModel {
     /// Phong's `(R.V)^s` with `R = reflect(-L, N)`.
     #[default]
@@ -21,8 +21,8 @@ pub enum SpecularModel {
 }
 
 /// Where the illumination model is evaluated.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize), serde(rename_all = "lowercase"))]
 pub enum ShadingModel {
     /// Once per triangle, at its centroid, with its face normal.
     Flat,

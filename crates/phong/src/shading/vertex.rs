@@ -194,7 +194,7 @@ impl Transformed {
     }
 }
 
-/// Where MODEL.md's flat shading lights a triangle: once, at the centroid, with the face
+/// Where docs/model.md's flat shading lights a triangle: once, at the centroid, with the face
 /// normal `normalize(cross(b - a, c - a))` taken to eye space by the normal matrix. (For a
 /// transform that keeps orientation this is the eye-space cross product; under a mirror it
 /// still points out of the surface.) Centroid and normal in f64, as the references compute
