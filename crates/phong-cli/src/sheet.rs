@@ -1,11 +1,14 @@
 //! `phong sheet` and `phong materials --sheet`: what varies along the rows and the columns,
 //! the scenes of the cells, and their labels in English or Spanish.
 
-use crate::args::{parse_f32, parse_vec3, MaterialFlags, RenderArgs};
+use crate::args::{self, parse_f32, parse_vec3, MaterialFlags, RenderArgs};
+use crate::output::{secs, set_threads, show_progress, write_image};
 use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
 use phong::figure::{Labels, SheetLayout, Style};
 use phong::{Image, RenderOptions, Scene, ShadingModel, SpecularModel, Terms};
+use std::path::PathBuf;
+use std::time::Instant;
 
 /// The language of the labels.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -352,6 +355,46 @@ pub fn materials_sheet(lecture_only: bool, lang: Lang, cell: u32, aa: u32, dark:
     let labels = Labels { title: title.into(), rows: Vec::new(), cols: Vec::new(), captions };
     let layout = SheetLayout::fit(grid_rows as u32, cols as u32, cell, cell, (cell / 16).max(4), &labels, &style);
     Ok(layout.compose(&cells, &labels, &style)?)
+}
+
+/// `phong sheet`.
+pub fn run(s: &args::SheetArgs) -> Result<()> {
+    set_threads(s.render.threads)?;
+    let start = Instant::now();
+    let plan = SheetPlan {
+        rows: Axis::parse(&s.rows, &s.render.input).context("--rows")?,
+        cols: Axis::parse(&s.cols, &s.render.input).context("--cols")?,
+        lang: s.lang,
+        title: s.title.clone(),
+        cell: s.render.size.unwrap_or((256, 256)),
+        gap: s.gap,
+        dark: s.dark,
+    };
+    let total = plan.rows.values.len() * plan.cols.values.len();
+    let progress = show_progress(s.render.quiet);
+    let report = |done: usize| {
+        if progress {
+            eprint!("\r\x1b[Kphong: [{done}/{total}] cells");
+        }
+    };
+    let image = render_sheet(&s.render, &plan, &report)?;
+    if progress {
+        eprint!("\r\x1b[K");
+    }
+    let out = s.render.output.clone().unwrap_or_else(|| PathBuf::from("sheet.png"));
+    write_image(&image, &out)?;
+    if !s.render.quiet {
+        eprintln!(
+            "phong: wrote {} ({}x{}, {} x {} cells) in {:.2} s",
+            if out.as_os_str() == "-" { "standard output".into() } else { out.display().to_string() },
+            image.width,
+            image.height,
+            plan.rows.values.len(),
+            plan.cols.values.len(),
+            secs(start)
+        );
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -1,7 +1,8 @@
 //! `phong turntable`: N frames of the camera (or the light) circling the scene, written as an
 //! animated PNG, a GIF, or a numbered PNG sequence, with a progress bar on a terminal.
 
-use crate::args::Job;
+use crate::args::{self, Job};
+use crate::output::{secs, set_threads, show_progress};
 use anyhow::{bail, Context, Result};
 use phong::figure::{orbit, AnimationFormat, AnimationWriter, Orbit};
 use std::path::{Path, PathBuf};
@@ -79,7 +80,7 @@ fn bar(done: u32, total: u32, start: Instant) {
 }
 
 /// Renders and writes the turntable; returns what it wrote, for the closing line.
-pub fn run(job: &Job, target: &Target, spin: &Spin) -> Result<String> {
+pub fn write_frames(job: &Job, target: &Target, spin: &Spin) -> Result<String> {
     let mut renderer = phong::Renderer::new();
     let start = Instant::now();
     let step = spin.degrees / f64::from(spin.frames);
@@ -134,6 +135,48 @@ pub fn run(job: &Job, target: &Target, spin: &Spin) -> Result<String> {
         eprint!("\r\x1b[K");
     }
     Ok(result)
+}
+
+/// `phong turntable`.
+pub fn run(t: &args::TurntableArgs) -> Result<()> {
+    set_threads(t.render.threads)?;
+    let start = Instant::now();
+    let input = t.render.input.first().map_or("teapot", String::as_str);
+    if t.render.input.len() > 1 {
+        anyhow::bail!("a turntable turns one mesh or scene; got {}", t.render.input.len());
+    }
+    let job = t.render.job_for(input, Some("-".into()))?;
+    let name = job.scene.objects.iter().map(|o| o.mesh.name.as_str()).next().unwrap_or("scene").to_owned();
+    let out = t.render.output.clone().unwrap_or_else(|| PathBuf::from(format!("{name}-turntable.png")));
+    if out.as_os_str() == "-" {
+        anyhow::bail!("a turntable cannot go to standard output; name a file");
+    }
+    let target = Target::parse(&out)?;
+    let spin = Spin {
+        frames: t.frames,
+        fps: t.fps,
+        orbit: match t.orbit {
+            args::OrbitArg::Camera => phong::figure::Orbit::Camera,
+            args::OrbitArg::Light => phong::figure::Orbit::Light,
+        },
+        degrees: f64::from(t.degrees),
+        progress: show_progress(t.render.quiet),
+    };
+    let wrote = write_frames(&job, &target, &spin)?;
+    if !t.render.quiet {
+        for w in &job.warnings {
+            eprintln!("phong: warning: {w}");
+        }
+        eprintln!(
+            "phong: wrote {wrote} ({} frames of {}x{} at {} fps) in {:.2} s",
+            t.frames,
+            job.options.width,
+            job.options.height,
+            t.fps,
+            secs(start)
+        );
+    }
+    Ok(())
 }
 
 #[cfg(test)]
