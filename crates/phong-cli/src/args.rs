@@ -360,34 +360,6 @@ pub struct MaterialsArgs {
     pub threads: Option<u16>,
 }
 
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum ShadingArg {
-    Flat,
-    Gouraud,
-    Phong,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum SpecularArg {
-    /// (R.V)^s
-    Phong,
-    /// (N.H)^s, H = normalize(L + V)
-    Blinn,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum CullArg {
-    None,
-    Back,
-    Front,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum SpaceArg {
-    Eye,
-    World,
-}
-
 /// The budgets a file must keep to, and where its references may lead (README, "Untrusted
 /// files"): checked before the memory is taken.
 #[derive(Args, Clone, Debug, Default)]
@@ -514,16 +486,16 @@ pub struct RenderArgs {
     pub shininess: Option<f32>,
     /// Where lighting is evaluated: per triangle, per vertex or per pixel. [default: phong]
     #[arg(long, short)]
-    pub shading: Option<ShadingArg>,
+    pub shading: Option<ShadingModel>,
     /// Specular term: Phong's reflection vector or Blinn's half vector. [default: phong]
     #[arg(long)]
-    pub specular: Option<SpecularArg>,
+    pub specular: Option<SpecularModel>,
     /// Light position, in eye space unless --light-space world. [default: 10,10,0]
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub light: Option<Vec3>,
     /// Frame of --light: eye (moves with the camera) or world. [default: eye]
     #[arg(long)]
-    pub light_space: Option<SpaceArg>,
+    pub light_space: Option<LightSpace>,
     /// Ambient light intensity La. [default: 1,1,1]
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub la: Option<Vec3>,
@@ -556,7 +528,7 @@ pub struct RenderArgs {
     pub bg: Option<Vec3>,
     /// Skip back faces (or front faces). [default: none]
     #[arg(long)]
-    pub cull: Option<CullArg>,
+    pub cull: Option<Cull>,
     /// Show only these terms of the model: ambient, diffuse, specular, comma-separated (or
     /// all), as the lecture's slides show each alone. [default: all]
     #[arg(long, value_name = "LIST", value_parser = parse_terms)]
@@ -887,26 +859,9 @@ impl RenderArgs {
         if let Some((w, h)) = self.size {
             (options.width, options.height) = (w, h);
         }
-        if let Some(s) = self.shading {
-            options.shading = match s {
-                ShadingArg::Flat => ShadingModel::Flat,
-                ShadingArg::Gouraud => ShadingModel::Gouraud,
-                ShadingArg::Phong => ShadingModel::Phong,
-            };
-        }
-        if let Some(s) = self.specular {
-            options.specular = match s {
-                SpecularArg::Phong => SpecularModel::Phong,
-                SpecularArg::Blinn => SpecularModel::Blinn,
-            };
-        }
-        if let Some(c) = self.cull {
-            options.cull = match c {
-                CullArg::None => Cull::None,
-                CullArg::Back => Cull::Back,
-                CullArg::Front => Cull::Front,
-            };
-        }
+        options.shading = self.shading.unwrap_or(options.shading);
+        options.specular = self.specular.unwrap_or(options.specular);
+        options.cull = self.cull.unwrap_or(options.cull);
         if let Some(aa) = self.aa {
             options.aa = aa;
         }
@@ -926,12 +881,7 @@ impl RenderArgs {
         }
         let light = &mut scene.light;
         light.position = self.light.unwrap_or(light.position);
-        if let Some(s) = self.light_space {
-            light.space = match s {
-                SpaceArg::Eye => LightSpace::Eye,
-                SpaceArg::World => LightSpace::World,
-            };
-        }
+        light.space = self.light_space.unwrap_or(light.space);
         light.la = self.la.unwrap_or(light.la);
         light.ld = self.ld.unwrap_or(light.ld);
         light.ls = self.ls.unwrap_or(light.ls);

@@ -6,6 +6,7 @@ use glam::{DMat4, Vec3};
 /// The frame a light position is given in.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Deserialize), serde(rename_all = "lowercase"))]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum LightSpace {
     /// Eye space: the light moves with the camera (the lecture's and docs/model.md's default).
     #[default]

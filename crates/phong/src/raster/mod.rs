@@ -27,6 +27,7 @@ pub(crate) use setup::{setup_triangles, Barycentrics, Plane, Planes, Setup, Setu
 /// Which faces to skip. A front face is counter-clockwise in normalised device coordinates.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Deserialize), serde(rename_all = "lowercase"))]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Cull {
     /// Draw both sides (docs/model.md's default).
     #[default]

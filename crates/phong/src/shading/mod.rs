@@ -12,6 +12,7 @@ pub use vertex::normal_matrix;
 /// Which specular term the illumination model uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Deserialize), serde(rename_all = "lowercase"))]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum SpecularModel {
     /// Phong's `(R.V)^s` with `R = reflect(-L, N)`.
     #[default]
@@ -23,6 +24,7 @@ pub enum SpecularModel {
 /// Where the illumination model is evaluated.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Deserialize), serde(rename_all = "lowercase"))]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum ShadingModel {
     /// Once per triangle, at its centroid, with its face normal.
     Flat,
