@@ -43,7 +43,20 @@ def main():
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--phong", default=PHONG, help="the phong binary (default: target/release/phong)")
     ap.add_argument("--chart", metavar="OUT.svg", help="also draw this run's ratios as a bar chart (docs/speed.svg)")
+    ap.add_argument("--redraw", metavar="TABLE.md", help="draw --chart from a table this script printed, running nothing")
     a = ap.parse_args()
+    if a.redraw:
+        cases, best, paired = [], {}, {}
+        for line in open(a.redraw):
+            cells = [c.strip() for c in line.strip().strip("|").split("|")]
+            if len(cells) == 8 and cells[0] not in ("mesh", "---"):
+                case = tuple(cells[:4])
+                cases.append(case)
+                best[case] = (float(cells[4]), float(cells[5]))
+                paired[case] = [float(cells[7])]
+        with open(a.chart, "w") as f:
+            f.write(chart(cases, best, paired, a.threads))
+        return
     reps = 1 if a.quick else a.reps
     speculars = ["phong"] if a.quick else ["phong", "blinn"]
     tmp = tempfile.mkdtemp()
@@ -89,17 +102,19 @@ def chart(cases, best, paired, threads):
     """An SVG bar per case: phong's time as a fraction of llvmpipe's (lowest medians), the
     paired ratio as a tick, and the 0.25 goal and 1.0 (as fast as llvmpipe) as lines."""
     bar, gap, left, top, width = 18, 6, 260, 40, 420
-    height = top + len(cases) * (bar + gap) + 40
+    height = top + len(cases) * (bar + gap) + 60
     scale = width / 1.0
     out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{left + width + 80}" height="{height}" '
            f'font-family="DejaVu Sans, sans-serif" font-size="12">',
            f'<rect width="100%" height="100%" fill="white"/>',
            f'<text x="10" y="22" font-size="14">phong frame time / llvmpipe frame time ({threads} threads each, '
-           f'lower is faster)</text>']
+           f'lower is faster)</text>',
+           f'<text x="10" y="{height - 14}" fill="#555">bar: best medians (blue: at or under 0.25); '
+           f'tick: paired ratio</text>']
     for x, label in [(0.25, "0.25"), (0.5, "0.5"), (1.0, "1.0 (equal)")]:
         out.append(f'<line x1="{left + x * scale}" y1="{top - 6}" x2="{left + x * scale}" '
-                   f'y2="{height - 30}" stroke="#999" stroke-dasharray="{"" if x == 0.25 else "3,3"}"/>')
-        out.append(f'<text x="{left + x * scale - 10}" y="{height - 14}" fill="#555">{label}</text>')
+                   f'y2="{height - 50}" stroke="#999" stroke-dasharray="{"" if x == 0.25 else "3,3"}"/>')
+        out.append(f'<text x="{left + x * scale - 10}" y="{height - 34}" fill="#555">{label}</text>')
     for i, case in enumerate(cases):
         y = top + i * (bar + gap)
         g, p = best[case]
@@ -110,7 +125,7 @@ def chart(cases, best, paired, threads):
         out.append(f'<rect x="{left}" y="{y}" width="{min(r, 1.2) * scale:.1f}" height="{bar}" fill="{colour}"/>')
         out.append(f'<line x1="{left + min(q, 1.2) * scale:.1f}" y1="{y - 2}" x2="{left + min(q, 1.2) * scale:.1f}" '
                    f'y2="{y + bar + 2}" stroke="black" stroke-width="2"/>')
-        out.append(f'<text x="{left + min(r, 1.2) * scale + 6:.1f}" y="{y + bar - 5}">{r:.2f} '
+        out.append(f'<text x="{left + min(max(r, q), 1.2) * scale + 8:.1f}" y="{y + bar - 5}">{r:.2f} '
                    f'({p:.1f} / {g:.1f} ms)</text>')
     out.append("</svg>")
     return "\n".join(out) + "\n"
