@@ -342,7 +342,11 @@ impl Mesh {
         let bytes = crate::input::read_file(path, options.max_file_bytes())?;
         refuse_unsupported(&bytes, path)?;
         let format = Format::sniff(&bytes);
-        Ok((Self::from_bytes_as(format, &bytes, path, options)?, format.up(&bytes)))
+        let up = format.up(&bytes);
+        if format == Format::Stl && !bytes.is_empty() {
+            return Ok((stl::parse_stl(std::borrow::Cow::Owned(bytes), path, options)?, up));
+        }
+        Ok((Self::from_bytes_as(format, &bytes, path, options)?, up))
     }
 
     /// Parses a mesh file's contents, the format chosen by [`Format::sniff`]; `path` names it
@@ -365,7 +369,7 @@ impl Mesh {
             return Err(Error::EmptyMesh { what: format!("{} (an empty file)", path.display()) });
         }
         match format {
-            Format::Stl => stl::parse_stl(bytes, path, options),
+            Format::Stl => stl::parse_stl(std::borrow::Cow::Borrowed(bytes), path, options),
             #[cfg(feature = "formats")]
             Format::Ply => ply::parse_ply(bytes, path, options),
             #[cfg(feature = "formats")]

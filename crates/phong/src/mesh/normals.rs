@@ -357,7 +357,9 @@ pub fn weld_by(count: usize, at: impl Fn(usize) -> Vec3 + Sync) -> (Vec<Vec3>, V
             return weld_one_table(count, &at, hash);
         }
     }
-    let mut provisional: Vec<u32> = provisional.into_par_iter().map(AtomicU32::into_inner).collect();
+    drop(sorted);
+    // (Collected in place: the standard library reuses the allocation of a same-sized type.)
+    let mut provisional: Vec<u32> = provisional.into_iter().map(AtomicU32::into_inner).collect();
     // Renumber in order of first occurrence, which keeps neighbouring triangles' vertices
     // close in memory for the renderer, whatever the hash.
     let mut base = vec![0usize; WELD_BUCKETS + 1];

@@ -9,6 +9,7 @@
 use super::{LoadOptions, Mesh};
 use crate::error::{Error, Result};
 use glam::Vec3;
+use std::borrow::Cow;
 use std::path::Path;
 
 /// Whether `bytes` are a binary STL file: the size matches the count in the header exactly
@@ -28,7 +29,11 @@ pub(crate) fn is_ascii_stl(bytes: &[u8]) -> bool {
     text.trim_start().starts_with("solid") && (text.contains("facet") || bytes.len() < 512)
 }
 
-pub(crate) fn parse_stl(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Mesh> {
+/// Reads an STL file. Given the file's bytes to own, a binary file lets them go once welded
+/// (they are most of the peak memory of a big file).
+pub(crate) fn parse_stl(bytes: Cow<'_, [u8]>, path: &Path, options: &LoadOptions) -> Result<Mesh> {
+    let owned = bytes;
+    let bytes: &[u8] = &owned;
     let bad = |message: String| Error::Mesh { path: path.to_owned(), line: None, message };
     let binary = is_binary_stl(bytes);
     if !binary {
@@ -63,7 +68,9 @@ pub(crate) fn parse_stl(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
             let i = (0..corners).find(|&i| !binary_corner(bytes, i).is_finite()).expect("one is not finite");
             return Err(not_finite(i, binary_corner(bytes, i)));
         }
+        drop(owned);
         let tris = remap.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
+        drop(remap);
         return Mesh::from_welded(path, positions, tris, options);
     }
     let positions = ascii_soup(bytes, path)?;
@@ -143,6 +150,11 @@ fn ascii_soup(bytes: &[u8], path: &Path) -> Result<Vec<Vec3>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The reader on borrowed bytes, as the fuzzers and `Mesh::from_bytes` call it.
+    fn parse_stl(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Mesh> {
+        super::parse_stl(Cow::Borrowed(bytes), path, options)
+    }
 
     /// Two `solid` blocks (a part of two bodies): both read, and a facet's count checked.
     #[test]
