@@ -562,7 +562,7 @@ pub(crate) fn parse_gltf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Re
                 let positions: Vec<Vec3> = data.positions.iter().map(|&p| world.transform_point3(p)).collect();
                 let (positions, normals, tris) = match &data.normals {
                     Some(n) => (positions, n.iter().map(|&n| normal_matrix * n).collect(), data.triangles.clone()),
-                    None => crease_normals(&positions, &data.triangles, options.soup_crease_deg(), options.weighting),
+                    None => crease_normals(&positions, &data.triangles, options.crease_deg(), options.weighting),
                 };
                 let base = u32::try_from(out.positions.len()).map_err(|_| bad("over 4 billion vertices".into()))?;
                 out.positions.extend(positions);

@@ -23,6 +23,7 @@ pub use shapes::{builtin, builtin_within, BUILTIN_SHAPES};
 use crate::error::{Error, Result};
 use glam::{DMat4, Vec3};
 use rayon::prelude::*;
+use std::borrow::Cow;
 use std::path::Path;
 
 /// An indexed triangle mesh in object space, front faces counter-clockwise.
@@ -100,7 +101,7 @@ pub(crate) fn name_from_path(path: &Path) -> String {
 
 impl LoadOptions {
     /// The crease angle for files without normals.
-    pub(crate) fn soup_crease_deg(&self) -> f32 {
+    pub(crate) fn crease_deg(&self) -> f32 {
         self.crease_deg.unwrap_or(DEFAULT_CREASE_DEG)
     }
 
@@ -343,10 +344,7 @@ impl Mesh {
         refuse_unsupported(&bytes, path)?;
         let format = Format::sniff(&bytes);
         let up = format.up(&bytes);
-        if format == Format::Stl && !bytes.is_empty() {
-            return Ok((stl::parse_stl(std::borrow::Cow::Owned(bytes), path, options)?, up));
-        }
-        Ok((Self::from_bytes_as(format, &bytes, path, options)?, up))
+        Ok((Self::parse(format, Cow::Owned(bytes), path, options)?, up))
     }
 
     /// Parses a mesh file's contents, the format chosen by [`Format::sniff`]; `path` names it
@@ -365,25 +363,31 @@ impl Mesh {
     /// # Errors
     /// As [`Mesh::load_file`].
     pub fn from_bytes_as(format: Format, bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Self> {
+        Self::parse(format, Cow::Borrowed(bytes), path, options)
+    }
+
+    /// Parses `bytes` as `format`. A reader given the bytes to own may let them go before it
+    /// is done (a binary STL's, once welded).
+    fn parse(format: Format, bytes: Cow<'_, [u8]>, path: &Path, options: &LoadOptions) -> Result<Self> {
         if bytes.is_empty() {
             return Err(Error::EmptyMesh { what: format!("{} (an empty file)", path.display()) });
         }
         match format {
-            Format::Stl => stl::parse_stl(std::borrow::Cow::Borrowed(bytes), path, options),
+            Format::Stl => stl::parse_stl(bytes, path, options),
             #[cfg(feature = "formats")]
-            Format::Ply => ply::parse_ply(bytes, path, options),
+            Format::Ply => ply::parse_ply(&bytes, path, options),
             #[cfg(feature = "formats")]
-            Format::Gltf => gltf::parse_gltf(bytes, path, options),
+            Format::Gltf => gltf::parse_gltf(&bytes, path, options),
             #[cfg(not(feature = "formats"))]
             Format::Ply => Err(left_out(path, "a PLY file", "formats")),
             #[cfg(not(feature = "formats"))]
             Format::Gltf => Err(left_out(path, "a glTF file", "formats")),
-            Format::Off => off::parse_off(bytes, path, options),
+            Format::Off => off::parse_off(&bytes, path, options),
             #[cfg(feature = "format-3mf")]
-            Format::ThreeMf => threemf::parse_3mf(bytes, path, options),
+            Format::ThreeMf => threemf::parse_3mf(&bytes, path, options),
             #[cfg(not(feature = "format-3mf"))]
             Format::ThreeMf => Err(left_out(path, "a ZIP archive (3MF?)", "format-3mf")),
-            Format::Obj => obj::parse_obj_with(bytes, path, options),
+            Format::Obj => obj::parse_obj_with(&bytes, path, options),
         }
     }
 
@@ -407,7 +411,7 @@ impl Mesh {
         mut triangles: Vec<[u32; 3]>,
         options: &LoadOptions,
     ) -> Result<Self> {
-        let crease_deg = options.soup_crease_deg();
+        let crease_deg = options.crease_deg();
         let dropped = normals::drop_degenerate(&positions, &mut triangles);
         let (positions, normals, triangles) = crease_normals(&positions, &triangles, crease_deg, options.weighting);
         let name = name_from_path(path);

@@ -89,15 +89,7 @@ pub fn crease_normals(
     let smooth = crease_deg >= 180.0;
     // Runs of vertices, each with its corners' slots; a run overwrites each of its slots
     // with the corner's output vertex, numbered within the run.
-    let mut runs: Vec<(std::ops::Range<usize>, &mut [u32])> = Vec::new();
-    let mut rest = corners.as_mut_slice();
-    for from in (0..positions.len()).step_by(CREASE_RUN) {
-        let to = (from + CREASE_RUN).min(positions.len());
-        let (run, tail) = rest.split_at_mut((offset[to] - offset[from]) as usize);
-        runs.push((from..to, run));
-        rest = tail;
-    }
-    let made: Vec<(Vec<Vec3>, Vec<Vec3>)> = runs
+    let made: Vec<(Vec<Vec3>, Vec<Vec3>)> = runs(&mut corners, &offset)
         .into_par_iter()
         .map(|(vertices, slots)| {
             let (mut out_pos, mut out_nrm) = (Vec::new(), Vec::new());
@@ -158,15 +150,10 @@ pub fn crease_normals(
         run_base.push(total);
         total += pos.len() as u32;
     }
-    let mut slots_of_runs: Vec<&mut [u32]> = Vec::new();
-    let mut rest = corners.as_mut_slice();
-    for from in (0..positions.len()).step_by(CREASE_RUN) {
-        let to = (from + CREASE_RUN).min(positions.len());
-        let (run, tail) = rest.split_at_mut((offset[to] - offset[from]) as usize);
-        slots_of_runs.push(run);
-        rest = tail;
-    }
-    slots_of_runs.into_par_iter().zip(&run_base).for_each(|(run, &b)| run.iter_mut().for_each(|s| *s += b));
+    runs(&mut corners, &offset)
+        .into_par_iter()
+        .zip(&run_base)
+        .for_each(|((_, run), &b)| run.iter_mut().for_each(|s| *s += b));
     let out_tri: Vec<[u32; 3]> = slot_of
         .par_chunks_exact(3)
         .map(|s| [corners[s[0] as usize], corners[s[1] as usize], corners[s[2] as usize]])
@@ -181,6 +168,21 @@ pub fn crease_normals(
 
 /// Vertices a parallel run of [`crease_normals`] takes.
 const CREASE_RUN: usize = 1 << 15;
+
+/// The runs of [`crease_normals`]: each run's vertices, and its slice of the corner slots
+/// (`offset` gives where each vertex's corners start).
+fn runs<'a>(corners: &'a mut [u32], offset: &[u32]) -> Vec<(std::ops::Range<usize>, &'a mut [u32])> {
+    let vertices = offset.len() - 1;
+    let mut out = Vec::with_capacity(vertices.div_ceil(CREASE_RUN));
+    let mut rest = corners;
+    for from in (0..vertices).step_by(CREASE_RUN) {
+        let to = (from + CREASE_RUN).min(vertices);
+        let (run, tail) = rest.split_at_mut((offset[to] - offset[from]) as usize);
+        out.push((from..to, run));
+        rest = tail;
+    }
+    out
+}
 
 /// Up to this many faces at a vertex, each corner sums the faces within the crease angle
 /// of its own, pair by pair; beyond it, by [`ManyFaces`], so that a vertex shared by 100k

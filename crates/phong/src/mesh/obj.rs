@@ -54,7 +54,7 @@ pub(crate) fn parse_obj_with(bytes: &[u8], path: &Path, options: &LoadOptions) -
             Mesh { name, positions, normals, triangles, warnings }
         }
         (None, None) => {
-            let crease = options.soup_crease_deg();
+            let crease = options.crease_deg();
             let (positions, normals, triangles) =
                 super::crease_normals(&positions, &triangles, crease, options.weighting);
             Mesh { name, positions, normals, triangles, warnings }
@@ -362,9 +362,9 @@ fn parse_chunk(
                     c.short_faces += 1;
                     continue;
                 }
-                let named = corners.iter().all(|&(_, n)| n != NONE);
-                c.all_normals &= named;
-                if !c.all_normals {
+                if c.all_normals && corners.iter().any(|&(_, n)| n == NONE) {
+                    // Normals are the file's only if every corner has one: stop keeping them.
+                    c.all_normals = false;
                     c.corner_normals = Vec::new();
                 }
                 for k in 1..corners.len() - 1 {

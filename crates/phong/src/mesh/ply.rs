@@ -118,8 +118,7 @@ pub(crate) fn parse_ply(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
     let mut vertices: Vec<Vertex> = Vec::new();
     let mut faces: Vec<Face> = Vec::new();
     // For messages about ASCII files: `line` is the last line before each element's payload.
-    let header_end = bytes.windows(10).position(|w| w == b"end_header").unwrap_or(0);
-    let mut line = bytes[..header_end].iter().filter(|&&b| b == b'\n').count() + 1;
+    let mut line = payload_start(bytes).map_or(1, |start| bytes[..start].iter().filter(|&&b| b == b'\n').count());
     for def in header.elements.values() {
         let read = match def.name.as_str() {
             "vertex" => vp.read_payload_for_element(&mut reader, def, &header).map(|v| vertices = v),
