@@ -296,8 +296,7 @@ pub fn weld(positions: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<Vec3>, Vec<[u32;
 /// position's index among them.
 ///
 /// A memory-bound pass: one hash table for every corner of a 10M-triangle mesh misses the
-/// cache on nearly every lookup (the standard `HashMap`, SipHash and sized for every corner,
-/// took 15 s; a plain open-addressing table 4.6 s). So the positions are hashed into
+/// cache on nearly every lookup (docs/perf-notes.md, "Loading"). So the positions are hashed into
 /// [`WELD_BUCKETS`] buckets, each with its own small table that stays in cache, a block of
 /// corners at a time, and the buckets of a block are welded in parallel.
 pub fn weld_by(count: usize, at: impl Fn(usize) -> Vec3 + Sync) -> (Vec<Vec3>, Vec<u32>) {

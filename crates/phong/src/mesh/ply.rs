@@ -197,7 +197,7 @@ fn payload_start(bytes: &[u8]) -> Option<usize> {
 type Payload = (Vec<Vec3>, Option<Vec<Vec3>>, Vec<[u32; 3]>);
 
 /// A binary file's payload, read here item by item in the header's order (`ply-rs` reads
-/// each item through a map of property names: 6 s for 10M triangles). Positions, normals
+/// each item through a map of property names, several times slower). Positions, normals
 /// when the vertices have `nx ny nz`, and the faces fanned into triangles.
 fn binary(
     header: &ply_rs_bw::ply::Header,
