@@ -8,3 +8,4 @@ cargo run --release --quiet -- sheet --rows term --cols specular --size 200x150 
 cargo run --release --quiet -- sheet --rows material=esmeralda,jade,rubí,oro --cols shading --size 200x150 --aa 4 \
   --lang es -o docs/sheet.png --quiet
 cargo run --release --quiet -- turntable --size 240x180 --frames 36 --fps 18 --aa 4 -o docs/turntable.gif --quiet
+cargo run --release --quiet -- render examples/lights.toml --aa 4 -o docs/lights.png --quiet

@@ -28,6 +28,13 @@ pub enum Command {
     Thumbnail(ThumbnailArgs),
     /// Time the rendering of a scene: N frames after a warm-up, file loading and PNG excluded.
     Bench(Box<BenchArgs>),
+    /// Explain one pixel: the triangle that covers it, where its colour was computed, and
+    /// the lighting formula with the numbers filled in, light by light.
+    #[command(
+        after_help = AFTER_PROBE,
+        mut_arg("output", |a| a.help("Also write the rendered image here. [default: none]"))
+    )]
+    Probe(Box<ProbeArgs>),
     /// A labelled grid comparing two things: materials, shading, specular, terms, shininess,
     /// light positions or meshes (default: the lecture's 12 materials x flat/Gouraud/Phong).
     #[command(
@@ -84,13 +91,15 @@ const AFTER_SHEET: &str = "Axes for --rows and --cols, each optionally with its 
   term[=ambient,diffuse,specular,all]    (combine with +: ambient+diffuse)
   shininess[=2,8,32,128]
   light[=10:10:0,-10:10:0,...]    (positions as X:Y:Z)
+  lights[=one,key+fill,coloured,spot]    (sets of lights)
   mesh[=teapot,sphere,...]        [default: the inputs, when several]
 
 Examples:
   phong sheet                                       12 materials x flat/Gouraud/Phong, teapot
   phong sheet --rows term --cols specular --lang es -o terminos.png
   phong sheet sphere --rows shininess=1,10,50,200 --cols material=gold,plastic --aa 4
-  phong sheet bunny.obj teapot --rows mesh --cols shading";
+  phong sheet bunny.obj teapot --rows mesh --cols shading
+  phong sheet --rows lights --cols shading --lang es";
 
 const AFTER_TURNTABLE: &str = "Examples:
   phong turntable                                   the teapot, 36 frames -> teapot-turntable.png
@@ -325,6 +334,37 @@ pub struct ExportArgs {
     pub limits: LimitArgs,
 }
 
+const AFTER_PROBE: &str = "The value printed last is the one the image has at that pixel (the same
+computation). With flat shading the colour was computed once, at the triangle's centroid; with
+Gouraud at its three vertices, then interpolated with the weights shown.
+
+Examples:
+  phong probe sphere:64x32 --at 256,200
+  phong probe teapot --shading gouraud --light 0,3,0 --sun=-1,0,1:ld=0.2,0.2,0.5 --at 100,120 --lang es
+  phong probe bunny.obj --at 300,250 --json";
+
+#[derive(Args, Debug)]
+pub struct ProbeArgs {
+    #[command(flatten)]
+    pub render: RenderArgs,
+    /// The pixel to explain: column and row from the top-left corner.
+    #[arg(long, value_name = "X,Y", value_parser = parse_pixel)]
+    pub at: (u32, u32),
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Language of the terms' names: English, or Spanish as the lecture (ambiente, difusa,
+    /// especular).
+    #[arg(long, value_enum, default_value = "en")]
+    pub lang: crate::sheet::Lang,
+}
+
+fn parse_pixel(s: &str) -> Result<(u32, u32), String> {
+    let (x, y) = s.split_once(',').ok_or_else(|| format!("'{s}' is not X,Y like 120,80"))?;
+    let n = |v: &str| v.trim().parse::<u32>().map_err(|_| format!("'{v}' is not a whole number >= 0"));
+    Ok((n(x)?, n(y)?))
+}
+
 const AFTER_RENDER: &str = "Examples:
   phong render                                   the teapot in gold, Phong shading -> teapot.png
   phong render sphere:64x32 --material rubí --shading gouraud -o ruby.png
@@ -484,27 +524,47 @@ pub struct RenderArgs {
     /// Specular exponent s (the lecture's 128 x alpha), overriding the material's.
     #[arg(long, value_name = "S", value_parser = parse_f32, allow_hyphen_values = true)]
     pub shininess: Option<f32>,
+    /// Emission Ke, added whatever the lights, overriding the material's (0 in the library).
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub ke: Option<Vec3>,
     /// Where lighting is evaluated: per triangle, per vertex or per pixel. [default: phong]
     #[arg(long, short)]
     pub shading: Option<ShadingModel>,
     /// Specular term: Phong's reflection vector or Blinn's half vector. [default: phong]
     #[arg(long)]
     pub specular: Option<SpecularModel>,
-    /// Light position, in eye space unless --light-space world. [default: 10,10,0]
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
-    pub light: Option<Vec3>,
-    /// Frame of --light: eye (moves with the camera) or world. [default: eye]
-    #[arg(long)]
+    #[arg(long, value_name = "X,Y,Z [KEY=V...]", value_parser = crate::lights::parse_light,
+          allow_hyphen_values = true, help = crate::lights::LIGHT_HELP, help_heading = "Lights")]
+    pub light: Vec<crate::lights::LightArg>,
+    /// A directional light shining from X,Y,Z (the direction towards it), repeatable, with the
+    /// keys of --light; added after the --light lights.
+    #[arg(long, value_name = "X,Y,Z [KEY=V...]", value_parser = crate::lights::parse_sun,
+          allow_hyphen_values = true, help_heading = "Lights")]
+    pub sun: Vec<crate::lights::LightArg>,
+    /// Frame of every light's position or direction: eye (moves with the camera) or world.
+    /// [default: eye]
+    #[arg(long, help_heading = "Lights")]
     pub light_space: Option<LightSpace>,
-    /// Ambient light intensity La. [default: 1,1,1]
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true)]
+    /// Ambient intensity La of every light. [default: 1,1,1]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true, help_heading = "Lights")]
     pub la: Option<Vec3>,
-    /// Diffuse light intensity Ld. [default: 1,1,1]
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true)]
+    /// Diffuse intensity Ld of every light. [default: 1,1,1]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true, help_heading = "Lights")]
     pub ld: Option<Vec3>,
-    /// Specular light intensity Ls. [default: 1,1,1]
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true)]
+    /// Specular intensity Ls of every light. [default: 1,1,1]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true, help_heading = "Lights")]
     pub ls: Option<Vec3>,
+    /// Global ambient Ga: every material gets Ka x Ga besides its lights. [default: 0,0,0]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true, help_heading = "Lights")]
+    pub global_ambient: Option<Vec3>,
+    /// Where the viewer is for highlights: local (at the camera, the lecture's) or infinite
+    /// (V = +Z everywhere, OpenGL's default). [default: local]
+    #[arg(long, help_heading = "Lights")]
+    pub viewer: Option<phong::Viewer>,
+    /// Two-sided lighting: back faces are lit with their normals reversed (for open meshes
+    /// seen from behind).
+    #[arg(long, help_heading = "Lights")]
+    pub two_sided: bool,
     /// Camera position, world space (meshes are fitted to the unit sphere). [default: 0,0,3]
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub eye: Option<Vec3>,
@@ -557,6 +617,7 @@ pub struct MaterialFlags {
     pub kd: Option<Vec3>,
     pub ks: Option<Vec3>,
     pub shininess: Option<f32>,
+    pub ke: Option<Vec3>,
 }
 
 impl MaterialFlags {
@@ -567,6 +628,7 @@ impl MaterialFlags {
             kd: self.kd.unwrap_or(m.kd),
             ks: self.ks.unwrap_or(m.ks),
             shininess: self.shininess.unwrap_or(m.shininess),
+            ke: self.ke.unwrap_or(m.ke),
         }
     }
 }
@@ -729,6 +791,8 @@ impl RenderArgs {
             ("ka", self.ka),
             ("kd", self.kd),
             ("ks", self.ks),
+            ("ke", self.ke),
+            ("global-ambient", self.global_ambient),
             ("la", self.la),
             ("ld", self.ld),
             ("ls", self.ls),
@@ -742,6 +806,7 @@ impl RenderArgs {
         flag("near", self.near.map(|c| c.to_string()));
         flag("far", self.far.map(|c| c.to_string()));
         flag("light-space", self.light_space.map(|s| format!("{s:?}").to_lowercase()));
+        flag("viewer", self.viewer.map(|s| format!("{s:?}").to_lowercase()));
         flag("cull", self.cull.map(|s| format!("{s:?}").to_lowercase()));
         flag("up-axis", self.up_axis.map(|s| format!("{s:?}").to_lowercase()));
         flag("aa", self.aa.map(|c| c.to_string()));
@@ -749,6 +814,7 @@ impl RenderArgs {
             ("angle-weighted", self.angle_weighted),
             ("z-up", self.z_up),
             ("srgb", self.srgb),
+            ("two-sided", self.two_sided),
             ("allow-outside", self.limits.allow_outside),
         ] {
             if on {
@@ -758,9 +824,19 @@ impl RenderArgs {
         out
     }
 
+    /// The light flags laid over `scene`'s lights and lighting.
+    pub fn apply_lights(&self, scene: &mut Scene) {
+        let all = crate::lights::AllLights { space: self.light_space, la: self.la, ld: self.ld, ls: self.ls };
+        let given: Vec<_> = self.light.iter().chain(&self.sun).cloned().collect();
+        crate::lights::apply(&mut scene.lights, all, &given);
+        scene.global_ambient = self.global_ambient.unwrap_or(scene.global_ambient);
+        scene.viewer = self.viewer.unwrap_or(scene.viewer);
+        scene.two_sided |= self.two_sided;
+    }
+
     /// The material fields given as flags.
     pub fn material_flags(&self) -> MaterialFlags {
-        MaterialFlags { ka: self.ka, kd: self.kd, ks: self.ks, shininess: self.shininess }
+        MaterialFlags { ka: self.ka, kd: self.kd, ks: self.ks, shininess: self.shininess, ke: self.ke }
     }
 
     /// How mesh files are to be read.
@@ -879,14 +955,9 @@ impl RenderArgs {
             *m = flags.apply(named.unwrap_or(*m));
             m.validate().context("the material given by the flags")?;
         }
-        let light = &mut scene.light;
-        light.position = self.light.unwrap_or(light.position);
-        light.space = self.light_space.unwrap_or(light.space);
-        light.la = self.la.unwrap_or(light.la);
-        light.ld = self.ld.unwrap_or(light.ld);
-        light.ls = self.ls.unwrap_or(light.ls);
+        self.apply_lights(&mut scene);
         if let Some(terms) = self.terms {
-            *light = light.with_terms(terms);
+            scene = scene.with_terms(terms);
         }
         let cam = &mut scene.camera;
         cam.eye = self.eye.unwrap_or(cam.eye);

@@ -4,8 +4,10 @@
 mod args;
 mod bench;
 mod export;
+mod lights;
 mod materials;
 mod output;
+mod probe;
 mod render;
 mod sheet;
 mod thumbnail;
@@ -138,6 +140,7 @@ fn run(cli: args::Cli) -> Result<()> {
             }
         }
         args::Command::Bench(b) => bench::run_bench(*b),
+        args::Command::Probe(p) => probe::run(&p),
         args::Command::Thumbnail(t) => thumbnail::run(&t),
         args::Command::Export(e) => export::run(&e),
         args::Command::Materials(m) => materials::run(&m),

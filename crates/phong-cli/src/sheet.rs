@@ -28,7 +28,52 @@ pub enum Value {
     Terms(Terms),
     Shininess(f32),
     Light(glam::Vec3),
+    Lights(Rig),
     Mesh(String),
+}
+
+/// The `lights` axis's set-ups: the lecture's one light, a key and a fill, three coloured
+/// lights, a spot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rig {
+    One,
+    KeyFill,
+    Coloured,
+    Spot,
+}
+
+impl Rig {
+    /// The lights, in eye space (they move with the camera, as the lecture's).
+    fn lights(self) -> Vec<phong::Light> {
+        use glam::Vec3;
+        use phong::{Light, Spot};
+        let coloured = |p: Vec3, c: Vec3| Light { la: c * 0.1, ld: c, ls: c, ..Light::point(p) };
+        match self {
+            Self::One => vec![Light::default()],
+            Self::KeyFill => vec![
+                Light {
+                    la: Vec3::splat(0.15),
+                    ld: Vec3::new(1.0, 0.92, 0.8),
+                    ..Light::point(Vec3::new(6.0, 8.0, 4.0))
+                },
+                Light {
+                    la: Vec3::ZERO,
+                    ld: Vec3::new(0.25, 0.3, 0.45),
+                    ls: Vec3::ZERO,
+                    ..Light::directional(Vec3::new(-1.0, 0.2, 0.6))
+                },
+            ],
+            Self::Coloured => vec![
+                coloured(Vec3::new(-6.0, 5.0, 4.0), Vec3::new(0.9, 0.15, 0.15)),
+                coloured(Vec3::new(6.0, 5.0, 4.0), Vec3::new(0.15, 0.9, 0.15)),
+                coloured(Vec3::new(0.0, -6.0, 4.0), Vec3::new(0.2, 0.3, 1.0)),
+            ],
+            Self::Spot => vec![Light {
+                spot: Some(Spot { direction: Vec3::new(-0.6, -0.6, -1.0), cutoff_deg: 14.0, exponent: 10.0 }),
+                ..Light::point(Vec3::new(1.8, 1.8, 1.0))
+            }],
+        }
+    }
 }
 
 /// What varies along one side of the grid, and its values in order.
@@ -46,10 +91,11 @@ pub enum AxisKind {
     Term,
     Shininess,
     Light,
+    Lights,
     Mesh,
 }
 
-pub const AXES: &str = "material, shading, specular, term, shininess, light, mesh";
+pub const AXES: &str = "material, shading, specular, term, shininess, light, lights, mesh";
 
 impl Axis {
     /// `KIND` or `KIND=V1,V2,...`; `meshes` are the sheet's inputs (the default values of a
@@ -66,6 +112,7 @@ impl Axis {
             "term" | "terms" | "término" | "termino" | "términos" => AxisKind::Term,
             "shininess" | "brillo" => AxisKind::Shininess,
             "light" | "luz" => AxisKind::Light,
+            "lights" | "luces" => AxisKind::Lights,
             "mesh" | "meshes" | "malla" => AxisKind::Mesh,
             other => bail!("'{other}' is not an axis: use one of {AXES}, optionally =VALUE,VALUE,..."),
         };
@@ -76,6 +123,7 @@ impl Axis {
             AxisKind::Term => &["ambient", "diffuse", "specular", "all"],
             AxisKind::Shininess => &["2", "8", "32", "128"],
             AxisKind::Light => &["10:10:0", "-10:10:0", "0:10:10", "0:-10:0"],
+            AxisKind::Lights => &["one", "key+fill", "coloured", "spot"],
             AxisKind::Mesh => &["teapot", "sphere", "torus", "cube"],
         };
         let words: Vec<String> = match list {
@@ -109,6 +157,8 @@ impl Axis {
             (AxisKind::Shininess, Lang::Es) => "brillo",
             (AxisKind::Light, Lang::En) => "light positions",
             (AxisKind::Light, Lang::Es) => "posiciones de la luz",
+            (AxisKind::Lights, Lang::En) => "lights",
+            (AxisKind::Lights, Lang::Es) => "luces",
             (AxisKind::Mesh, Lang::En) => "meshes",
             (AxisKind::Mesh, Lang::Es) => "mallas",
         }
@@ -140,6 +190,13 @@ fn value(kind: AxisKind, word: &str) -> Result<Value> {
         AxisKind::Light => Value::Light(parse_vec3(&word.replace(':', ",")).map_err(|_| {
             anyhow::anyhow!("a light position is X:Y:Z, e.g. 10:10:0 (colons, as commas separate values)")
         })?),
+        AxisKind::Lights => Value::Lights(match word.to_lowercase().as_str() {
+            "one" | "una" => Rig::One,
+            "key+fill" | "key" | "principal+relleno" => Rig::KeyFill,
+            "coloured" | "colored" | "colour" | "color" | "colores" => Rig::Coloured,
+            "spot" | "foco" => Rig::Spot,
+            _ => bail!("not a set of lights: use one, key+fill, coloured or spot"),
+        }),
         AxisKind::Mesh => Value::Mesh(word.to_owned()),
     })
 }
@@ -200,6 +257,16 @@ impl Value {
             Self::Light(p) => {
                 format!("{} ({}, {}, {})", if es { "Luz" } else { "Light" }, number(p.x), number(p.y), number(p.z))
             }
+            Self::Lights(rig) => match (rig, es) {
+                (Rig::One, false) => "One light".into(),
+                (Rig::One, true) => "Una luz".into(),
+                (Rig::KeyFill, false) => "Key + fill".into(),
+                (Rig::KeyFill, true) => "Principal + relleno".into(),
+                (Rig::Coloured, false) => "Three coloured".into(),
+                (Rig::Coloured, true) => "Tres de color".into(),
+                (Rig::Spot, false) => "Spot".into(),
+                (Rig::Spot, true) => "Foco".into(),
+            },
             Self::Mesh(m) => m.clone(),
         }
     }
@@ -211,9 +278,13 @@ impl Value {
             Self::Material(row) => scene.objects.iter_mut().for_each(|o| o.material = flags.apply(row.material)),
             Self::Shading(s) => options.shading = *s,
             Self::Specular(s) => options.specular = *s,
-            Self::Terms(t) => scene.light = scene.light.with_terms(*t),
+            Self::Terms(t) => *scene = scene.clone().with_terms(*t),
             Self::Shininess(s) => scene.objects.iter_mut().for_each(|o| o.material.shininess = *s),
-            Self::Light(p) => scene.light.position = *p,
+            Self::Light(p) => match scene.lights.first_mut() {
+                Some(l) => *l = phong::Light { kind: phong::LightKind::Point { position: *p }, ..*l },
+                None => scene.lights.push(phong::Light::point(*p)),
+            },
+            Self::Lights(rig) => scene.lights = rig.lights(),
             Self::Mesh(_) => {}
         }
     }

@@ -21,7 +21,7 @@ pub fn run(t: &ThumbnailArgs) -> Result<()> {
     // viewer's shoulder, on white (file managers show thumbnails on light backgrounds).
     scene.background = glam::Vec3::ONE;
     scene.camera.eye = glam::Vec3::new(1.5, 1.2, 2.3);
-    scene.light.position = glam::Vec3::new(4.0, 8.0, 10.0);
+    scene.lights = vec![phong::Light::point(glam::Vec3::new(4.0, 8.0, 10.0))];
     let mut options =
         phong::RenderOptions { width: t.size, height: t.size, aa: t.aa, ..phong::RenderOptions::default() };
     options.max_bin_entries = args::THUMBNAIL_MAX_BIN_ENTRIES;

@@ -53,54 +53,87 @@ fn target_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target")
 }
 
+/// Renders `mesh` with `flags` into `out_dir/NAME.png` and compares it with the reference
+/// `tests/reference/NAME.png`; a failure is described in `failures`.
+fn check(name: &str, mesh: &str, flags: &[&str], failures: &mut Vec<String>) {
+    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (out_dir, fail_dir) = (target_dir().join("reference-out"), target_dir().join("reference-failures"));
+    std::fs::create_dir_all(&out_dir).unwrap();
+    let actual_path = out_dir.join(format!("{name}.png"));
+    let status = Command::new(env!("CARGO_BIN_EXE_phong"))
+        .current_dir(here)
+        .arg("render")
+        .arg(mesh)
+        // The references implement docs/model.md's plain area-weighted normals for files
+        // without normals (the bunny): phong's crease angle of 180 is that rule.
+        .args(["--crease", "180"])
+        .args(flags)
+        .arg("--quiet")
+        .arg("-o")
+        .arg(&actual_path)
+        .status()
+        .unwrap();
+    assert!(status.success(), "{name}: phong render failed");
+    let expected = Image::load_png(&here.join(format!("tests/reference/{name}.png"))).unwrap();
+    let actual = Image::load_png(&actual_path).unwrap();
+    let d = compare(&expected, &actual);
+    println!("{name:<28} {:>4} {:>8} {:>9.2}", d.max, d.over, d.psnr_db);
+    let within = 1.0 - d.over as f64 / d.pixels as f64;
+    if within < MIN_FRACTION_WITHIN || d.psnr_db < MIN_PSNR_DB {
+        std::fs::create_dir_all(&fail_dir).unwrap();
+        let diff_path = fail_dir.join(format!("{name}.png"));
+        side_by_side(&expected, &actual).save_png(&diff_path).unwrap();
+        failures.push(format!(
+            "{name}: {:.3}% of pixels within {TOLERANCE}/255 (want {}%), PSNR {:.2} dB (want {MIN_PSNR_DB}); see {}",
+            100.0 * within,
+            100.0 * MIN_FRACTION_WITHIN,
+            d.psnr_db,
+            diff_path.display()
+        ));
+    }
+}
+
+/// The lines of a cases file that are cases.
+fn cases(file: &str) -> Vec<String> {
+    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(here.join("tests/reference").join(file)).unwrap();
+    text.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#')).map(str::to_owned).collect()
+}
+
 #[test]
 fn images_match_opengl_on_llvmpipe() {
-    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let cases = std::fs::read_to_string(here.join("tests/reference/cases.txt")).unwrap();
-    let out_dir = target_dir().join("reference-out");
-    let fail_dir = target_dir().join("reference-failures");
-    std::fs::create_dir_all(&out_dir).unwrap();
     let mut failures = Vec::new();
     let mut count = 0;
     println!("{:<28} {:>4} {:>8} {:>9}", "case", "max", "over 2", "PSNR dB");
-    for line in cases.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#')) {
+    for line in cases("cases.txt") {
         let words: Vec<&str> = line.split_whitespace().collect();
-        let (name, mesh, flags) = (words[0], words[1], &words[2..]);
-        let actual_path = out_dir.join(format!("{name}.png"));
-        let status = Command::new(env!("CARGO_BIN_EXE_phong"))
-            .current_dir(here)
-            .arg("render")
-            .arg(mesh)
-            // The references implement docs/model.md's plain area-weighted normals for files
-            // without normals (the bunny): phong's crease angle of 180 is that rule.
-            .args(["--crease", "180"])
-            .args(flags)
-            .arg("--quiet")
-            .arg("-o")
-            .arg(&actual_path)
-            .status()
-            .unwrap();
-        assert!(status.success(), "{name}: phong render failed");
-        let expected = Image::load_png(&here.join(format!("tests/reference/{name}.png"))).unwrap();
-        let actual = Image::load_png(&actual_path).unwrap();
-        let d = compare(&expected, &actual);
-        println!("{name:<28} {:>4} {:>8} {:>9.2}", d.max, d.over, d.psnr_db);
-        let within = 1.0 - d.over as f64 / d.pixels as f64;
-        if within < MIN_FRACTION_WITHIN || d.psnr_db < MIN_PSNR_DB {
-            std::fs::create_dir_all(&fail_dir).unwrap();
-            let diff_path = fail_dir.join(format!("{name}.png"));
-            side_by_side(&expected, &actual).save_png(&diff_path).unwrap();
-            failures.push(format!(
-                "{name}: {:.3}% of pixels within {TOLERANCE}/255 (want {}%), PSNR {:.2} dB (want {MIN_PSNR_DB}); see {}",
-                100.0 * within,
-                100.0 * MIN_FRACTION_WITHIN,
-                d.psnr_db,
-                diff_path.display()
-            ));
-        }
+        check(words[0], words[1], &words[2..], &mut failures);
         count += 1;
     }
     assert!(count >= 12, "only {count} cases");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// docs/model.md's several lights against gl_ref.py --lights: each line of lights.txt in the
+/// three shading models, with the same tolerance.
+#[test]
+fn several_lights_match_opengl_on_llvmpipe() {
+    let mut failures = Vec::new();
+    let mut count = 0;
+    println!("{:<28} {:>4} {:>8} {:>9}", "case", "max", "over 2", "PSNR dB");
+    for line in cases("lights.txt") {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let split = words.iter().position(|&w| w == "--").expect("a -- before phong's light flags");
+        let (name, mesh) = (words[0], words[1]);
+        for shading in ["flat", "gouraud", "phong"] {
+            let mut flags: Vec<&str> = words[3..split].to_vec();
+            flags.extend(["--shading", shading]);
+            flags.extend(&words[split + 1..]);
+            check(&format!("{name}_{shading}"), mesh, &flags, &mut failures);
+            count += 1;
+        }
+    }
+    assert!(count >= 21, "only {count} cases");
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 

@@ -20,6 +20,8 @@ pub struct Material {
     pub ks: Rgb,
     /// The specular exponent `s` (`128 α` in the lecture's terms).
     pub shininess: f32,
+    /// Emission `Ke`, added to the colour whatever the lights (0 in every library material).
+    pub ke: Rgb,
 }
 
 impl Default for Material {
@@ -43,7 +45,7 @@ pub struct NamedMaterial {
 }
 
 const fn m(ka: [f32; 3], kd: [f32; 3], ks: [f32; 3], shininess: f32) -> Material {
-    Material { ka: Vec3::from_array(ka), kd: Vec3::from_array(kd), ks: Vec3::from_array(ks), shininess }
+    Material { ka: Vec3::from_array(ka), kd: Vec3::from_array(kd), ks: Vec3::from_array(ks), shininess, ke: Vec3::ZERO }
 }
 
 const fn row(
@@ -175,6 +177,9 @@ impl Material {
             if !k.is_finite() || k.min_element() < 0.0 || k.max_element() > 1.0 {
                 return Err(Error::invalid(what, format!("{k} is not in [0, 1]")));
             }
+        }
+        if !self.ke.is_finite() || self.ke.min_element() < 0.0 {
+            return Err(Error::invalid("Ke", format!("{} is not finite and at least 0", self.ke)));
         }
         if !self.shininess.is_finite() || self.shininess < 0.0 {
             return Err(Error::invalid("shininess", format!("{} is not a finite number >= 0", self.shininess)));

@@ -9,7 +9,7 @@ use crate::raster::{rasterize_tile, setup_triangles, Bins, Cull, Target, Visibil
 use crate::scene::Scene;
 use crate::shading::fragment::{Batch, Shader};
 use crate::shading::vertex::{DrawObject, Eager, Transformed};
-use crate::shading::{ShadingModel, SpecularModel};
+use crate::shading::{Illumination, ShadingModel, SpecularModel};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
@@ -294,18 +294,18 @@ fn keep_awake<'s>(s: &rayon::Scope<'s>, done: &'s AtomicBool) {
 const KEEP_AWAKE_IDLE: Duration = Duration::from_millis(1);
 
 /// What the vertex stage takes from the scene: the objects in eye space, the projection and
-/// the light in eye space.
+/// the lighting in eye space.
 pub(crate) struct FrameInputs<'a> {
     pub objects: Vec<DrawObject<'a>>,
     pub clip_from_view: glam::DMat4,
-    pub light: crate::light::Light,
+    pub lighting: Illumination,
 }
 
 impl<'a> FrameInputs<'a> {
     pub(crate) fn new(scene: &'a Scene, options: &RenderOptions) -> Self {
         let view_from_world = scene.camera.view_from_world();
         let clip_from_view = scene.camera.clip_from_view(f64::from(options.width) / f64::from(options.height));
-        let light = scene.light.in_view(&view_from_world);
+        let lighting = Illumination::new(scene, options.specular);
         let objects = scene
             .objects
             .iter()
@@ -315,7 +315,7 @@ impl<'a> FrameInputs<'a> {
                 material: o.material,
             })
             .collect();
-        Self { objects, clip_from_view, light }
+        Self { objects, clip_from_view, lighting }
     }
 }
 
@@ -346,7 +346,7 @@ pub(crate) fn eager(target: &Target) -> Eager {
 /// The fragment stage for a frame's set-up triangles.
 pub(crate) fn shader<'a>(
     transformed: &'a Transformed,
-    (objects, light): (&'a [DrawObject<'a>], &'a crate::light::Light),
+    (objects, lighting): (&'a [DrawObject<'a>], &'a Illumination),
     triangles: &'a [[u32; 3]],
     setups: &'a Setups,
     options: &RenderOptions,
@@ -355,11 +355,10 @@ pub(crate) fn shader<'a>(
     Shader {
         transformed,
         objects,
-        light,
+        lighting,
         triangles,
         setups,
         shading: options.shading,
-        specular: options.specular,
         background,
         encoding: options.encoding,
     }
@@ -374,12 +373,11 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
         return Err(Error::invalid("scene", format!("{triangles} triangles; one frame takes at most {MAX_TRIANGLES}")));
     }
     let (width, height) = (options.width, options.height);
-    let FrameInputs { objects, clip_from_view, light } = FrameInputs::new(scene, options);
+    let FrameInputs { objects, clip_from_view, lighting } = FrameInputs::new(scene, options);
 
     let Renderer { transformed, setups, bins, stats, clockwise_first, pass_entries, .. } = renderer;
-    let (shading, specular, encoding) = (options.shading, options.specular, options.encoding);
     let target = target(options, *clockwise_first);
-    transformed.fill(&objects, &clip_from_view, &light, shading, specular, encoding, eager(&target));
+    transformed.fill(&objects, &clip_from_view, &lighting, (options.shading, options.encoding), eager(&target));
     let vertex_done = std::time::Instant::now();
     let (transformed, setups_out, bins_out) = (&*transformed, setups, bins);
     let triangles = transformed.triangles(&objects);
@@ -429,7 +427,7 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
             bin_time += bin_start.elapsed();
         }
         let (setups, bins) = (&*setups_out, &*bins_out);
-        let shader = shader(transformed, (&objects, &light), triangles, setups, options, background);
+        let shader = shader(transformed, (&objects, &lighting), triangles, setups, options, background);
         let (label, paint) = (shader.label(), shader.paint());
         // One band of tiles per task, a contiguous slice of the image; within a band each
         // tile is a task too (rayon steals), so a few heavy tiles do not hold a whole band

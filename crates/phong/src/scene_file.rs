@@ -16,16 +16,24 @@
 //! near = 0.1
 //! far = 100
 //!
-//! [light]
-//! position = [10, 10, 0]
+//! global_ambient = [0, 0, 0]  # Ga: every material gets Ka Ga (docs/model.md, "Several lights")
+//! viewer = "local"             # local | infinite
+//! two_sided = false            # light back faces with the normal reversed
+//!
+//! [[light]]                    # as many as wanted; a single [light] table works too
+//! position = [10, 10, 0]       # a point light; or direction = [x, y, z] (towards the light)
 //! space = "eye"                # eye | world
 //! la = [1, 1, 1]
 //! ld = [1, 1, 1]
 //! ls = [1, 1, 1]
+//! attenuation = [1, 0, 0]      # kc, kl, kq: divided by kc + kl d + kq d^2
+//! spot_direction = [0, 0, -1]  # a spot cone: its axis,
+//! spot_cutoff = 180            # its half angle in degrees (0 to 90; 180: no spot)
+//! spot_exponent = 0            # and its fall-off
 //!
 //! [[object]]
 //! mesh = "teapot"              # a built-in shape, or a file relative to this one
-//! material = "oro"             # any library name; ka/kd/ks/shininess override it
+//! material = "oro"             # any library name; ka/kd/ks/shininess/ke override it
 //! fit = true                   # first fit the mesh into the unit sphere (default)
 //! scale = 0.8                  # a number or [x, y, z]; then rotate (degrees about X, Y, Z)
 //! rotate = [0, 30, 0]
@@ -34,7 +42,7 @@
 
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::light::{Light, LightSpace};
+use crate::light::{Light, LightKind, LightSpace, Spot, Viewer};
 use crate::material::Material;
 use crate::mesh::Mesh;
 use crate::raster::Cull;
@@ -87,14 +95,9 @@ impl Scene {
             near: c.near.unwrap_or(d.near),
             far: c.far.unwrap_or(d.far),
         };
-        let l = file.light.unwrap_or_default();
-        let dl = Light::default();
-        let light = Light {
-            la: l.la.map_or(dl.la, Vec3::from),
-            ld: l.ld.map_or(dl.ld, Vec3::from),
-            ls: l.ls.map_or(dl.ls, Vec3::from),
-            position: l.position.map_or(dl.position, Vec3::from),
-            space: l.space.unwrap_or(LightSpace::Eye),
+        let lights = match file.light {
+            None => vec![Light::default()],
+            Some(value) => read_lights(&text, value).map_err(bad)?,
         };
         if file.object.is_empty() {
             return Err(bad("no [[object]]: a scene needs at least one".into()));
@@ -140,6 +143,7 @@ impl Scene {
                 kd: o.kd.map_or(base.kd, Vec3::from),
                 ks: o.ks.map_or(base.ks, Vec3::from),
                 shininess: o.shininess.unwrap_or(base.shininess),
+                ke: o.ke.map_or(base.ke, Vec3::from),
             };
             material.validate().map_err(|e| bad(format!("object {} ({}): {e}", i + 1, o.mesh)))?;
             let fit = if o.fit.unwrap_or(true) { mesh.unit_sphere_fit() } else { DMat4::IDENTITY };
@@ -157,7 +161,15 @@ impl Scene {
                 * fit;
             objects.push(Object { mesh, world_from_object, material });
         }
-        let scene = Self { objects, camera, light, background: file.background.map_or(Vec3::ZERO, Vec3::from) };
+        let scene = Self {
+            objects,
+            camera,
+            lights,
+            global_ambient: file.global_ambient.map_or(Vec3::ZERO, Vec3::from),
+            viewer: file.viewer.unwrap_or_default(),
+            two_sided: file.two_sided.unwrap_or(false),
+            background: file.background.map_or(Vec3::ZERO, Vec3::from),
+        };
         scene.validate().map_err(|e| bad(e.to_string()))?;
         options.validate().map_err(|e| bad(e.to_string()))?;
         Ok((scene, options))
@@ -174,6 +186,56 @@ fn load_object_mesh(scene: &Path, spec: &str, load: &crate::mesh::LoadOptions) -
     let file = crate::input::resolve_reference(scene, spec, false, load.references)
         .map_err(|message| Error::Scene { path: scene.to_owned(), message })?;
     Mesh::load_file(&file, load)
+}
+
+/// The lights of a `[light]` table or `[[light]]` array (`value`, spanned in `text`).
+fn read_lights(text: &str, value: toml::Spanned<toml::Value>) -> std::result::Result<Vec<Light>, String> {
+    let line = text[..value.span().start.min(text.len())].matches('\n').count() + 1;
+    let tables = match value.into_inner() {
+        toml::Value::Array(items) => items,
+        one @ toml::Value::Table(_) => vec![one],
+        other => return Err(format!("line {line}: light is a {}, not a table", other.type_str())),
+    };
+    if tables.len() > crate::light::MAX_LIGHTS {
+        return Err(format!(
+            "line {line}: {} lights; a scene takes at most {}",
+            tables.len(),
+            crate::light::MAX_LIGHTS
+        ));
+    }
+    let many = tables.len() > 1;
+    let mut lights = Vec::with_capacity(tables.len());
+    for (i, table) in tables.into_iter().enumerate() {
+        let which = if many { format!("light {}", i + 1) } else { "light".to_owned() };
+        let l: LightFile =
+            table.try_into().map_err(|e: toml::de::Error| format!("line {line}: {which}: {}", e.message().trim()))?;
+        let kind = match (l.position, l.direction) {
+            (Some(_), Some(_)) => {
+                return Err(format!("line {line}: {which}: both position and direction: a light is one or the other"))
+            }
+            (_, Some(d)) => LightKind::Directional { direction: Vec3::from(d) },
+            (p, None) => LightKind::Point { position: p.map_or(crate::light::LECTURE_LIGHT, Vec3::from) },
+        };
+        let d = Light::default();
+        let cutoff = l.spot_cutoff.unwrap_or(180.0);
+        let spot = (cutoff != 180.0).then(|| Spot {
+            direction: l.spot_direction.map_or(-Vec3::Z, Vec3::from),
+            cutoff_deg: cutoff,
+            exponent: l.spot_exponent.unwrap_or(0.0),
+        });
+        let light = Light {
+            kind,
+            space: l.space.unwrap_or(LightSpace::Eye),
+            la: l.la.map_or(d.la, Vec3::from),
+            ld: l.ld.map_or(d.ld, Vec3::from),
+            ls: l.ls.map_or(d.ls, Vec3::from),
+            attenuation: l.attenuation.map_or(d.attenuation, Vec3::from),
+            spot,
+        };
+        light.validate(&which).map_err(|e| format!("line {line}: {e}"))?;
+        lights.push(light);
+    }
+    Ok(lights)
 }
 
 /// "line L, column C: message".
@@ -199,7 +261,10 @@ struct SceneFile {
     cull: Option<Cull>,
     background: Option<[f32; 3]>,
     camera: Option<CameraFile>,
-    light: Option<LightFile>,
+    light: Option<toml::Spanned<toml::Value>>,
+    global_ambient: Option<[f32; 3]>,
+    viewer: Option<Viewer>,
+    two_sided: Option<bool>,
     #[serde(default)]
     object: Vec<ObjectFile>,
 }
@@ -219,10 +284,15 @@ struct CameraFile {
 #[serde(deny_unknown_fields)]
 struct LightFile {
     position: Option<[f32; 3]>,
+    direction: Option<[f32; 3]>,
     space: Option<LightSpace>,
     la: Option<[f32; 3]>,
     ld: Option<[f32; 3]>,
     ls: Option<[f32; 3]>,
+    attenuation: Option<[f32; 3]>,
+    spot_direction: Option<[f32; 3]>,
+    spot_cutoff: Option<f32>,
+    spot_exponent: Option<f32>,
 }
 
 #[derive(Deserialize)]
@@ -241,6 +311,7 @@ struct ObjectFile {
     kd: Option<[f32; 3]>,
     ks: Option<[f32; 3]>,
     shininess: Option<f32>,
+    ke: Option<[f32; 3]>,
     fit: Option<bool>,
     scale: Option<Scale>,
     rotate: Option<[f64; 3]>,

@@ -51,7 +51,7 @@ impl<'a> Stages<'a> {
     pub fn vertex(&mut self) {
         let (o, i) = (&self.options, &self.inputs);
         let eager = eager(&target(o, false));
-        self.transformed.fill(&i.objects, &i.clip_from_view, &i.light, o.shading, o.specular, o.encoding, eager);
+        self.transformed.fill(&i.objects, &i.clip_from_view, &i.lighting, (o.shading, o.encoding), eager);
     }
 
     /// Clips and sets up the triangles; returns how many reached the rasteriser.
@@ -76,7 +76,7 @@ impl<'a> Stages<'a> {
     fn shader(&self) -> Shader<'_> {
         let triangles = self.transformed.triangles(&self.inputs.objects);
         let i = &self.inputs;
-        shader(&self.transformed, (&i.objects, &i.light), triangles, &self.setups, &self.options, self.background)
+        shader(&self.transformed, (&i.objects, &i.lighting), triangles, &self.setups, &self.options, self.background)
     }
 
     /// Rasterises every tile (coverage and depth), in parallel, keeping each visibility buffer.

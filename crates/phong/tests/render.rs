@@ -2,7 +2,7 @@
 //! and scene files.
 
 use glam::{DMat4, Vec3};
-use phong::{render, Camera, Image, Light, Material, Mesh, RenderOptions, Scene, ShadingModel, SpecularModel};
+use phong::{render, Image, Light, Material, Mesh, RenderOptions, Scene, ShadingModel, SpecularModel};
 use std::sync::Arc;
 
 fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
@@ -18,9 +18,10 @@ fn options(width: u32, height: u32, shading: ShadingModel) -> RenderOptions {
 /// makes the highlight Ks Ls wherever N.L > 0), and the background elsewhere.
 #[test]
 fn a_plane_under_a_head_on_light_is_ka_plus_kd_plus_ks() {
-    let m = Material { ka: Vec3::splat(0.1), kd: Vec3::splat(0.3), ks: Vec3::splat(0.2), shininess: 0.0 };
+    let m =
+        Material { ka: Vec3::splat(0.1), kd: Vec3::splat(0.3), ks: Vec3::splat(0.2), shininess: 0.0, ke: Vec3::ZERO };
     let mut scene = Scene::single(Mesh::load("plane").unwrap(), m);
-    scene.light = Light { position: Vec3::new(0.0, 0.0, 1e6), ..Light::default() };
+    scene.lights = vec![Light::point(Vec3::new(0.0, 0.0, 1e6))];
     scene.background = Vec3::new(0.0, 0.0, 1.0);
     let img = render(&scene, &options(64, 64, ShadingModel::Flat)).unwrap();
     assert_eq!(img.pixel(32, 32), [153; 3]);
@@ -32,7 +33,7 @@ fn a_plane_under_a_head_on_light_is_ka_plus_kd_plus_ks() {
     // Per pixel, with the light at the eye and a real exponent, the pixel at the centre has
     // R.V = 1 to within 1e-4, so it still gets 0.6 (up to rounding of the normalised vectors).
     scene.objects[0].material.shininess = 30.0;
-    scene.light.position = Vec3::ZERO;
+    scene.lights[0] = Light::point(Vec3::ZERO);
     let img = render(&scene, &options(64, 64, ShadingModel::Phong)).unwrap();
     assert!(img.pixel(32, 32).iter().all(|&c| c.abs_diff(153) <= 1), "{:?}", img.pixel(32, 32));
 }
@@ -118,7 +119,7 @@ fn the_teapot_is_drawn_whole() {
 /// materials (Ka La exactly: 255 in one channel under every shading), red and green.
 fn sphere_in_red_and_green() -> (Arc<Mesh>, DMat4, Material, Material) {
     let mesh = Arc::new(Mesh::load("sphere:32x16").unwrap());
-    let red = Material { ka: Vec3::new(1.0, 0.0, 0.0), kd: Vec3::ZERO, ks: Vec3::ZERO, shininess: 1.0 };
+    let red = Material { ka: Vec3::new(1.0, 0.0, 0.0), kd: Vec3::ZERO, ks: Vec3::ZERO, shininess: 1.0, ke: Vec3::ZERO };
     let green = Material { ka: Vec3::new(0.0, 1.0, 0.0), ..red };
     let fit = mesh.unit_sphere_fit();
     (mesh, fit, red, green)
@@ -134,9 +135,7 @@ fn several_objects_occlude_each_other_by_depth() {
             phong::Object { mesh: mesh.clone(), world_from_object: at(0.5), material: green },
             phong::Object { mesh, world_from_object: at(-1.0), material: red },
         ],
-        camera: Camera::default(),
-        light: Light::default(),
-        background: Vec3::ZERO,
+        ..Scene::new(Vec::new())
     };
     let img: Image = render(&scene, &options(64, 64, ShadingModel::Flat)).unwrap();
     assert_eq!(img.pixel(32, 32), [0, 255, 0]);
@@ -158,9 +157,7 @@ fn each_object_keeps_its_material_in_every_shading() {
             phong::Object { mesh: mesh.clone(), world_from_object: at(-0.6), material: green },
             phong::Object { mesh, world_from_object: at(0.6), material: red },
         ],
-        camera: Camera::default(),
-        light: Light::default(),
-        background: Vec3::ZERO,
+        ..Scene::new(Vec::new())
     };
     for shading in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
         let img = render(&scene, &options(64, 64, shading)).unwrap();
@@ -281,7 +278,7 @@ fn terms_alone_and_their_sum() {
     let opts = options(96, 96, ShadingModel::Phong);
     let only = |ambient, diffuse, specular| {
         let mut s = scene.clone();
-        s.light = s.light.with_terms(Terms { ambient, diffuse, specular });
+        s = s.with_terms(Terms { ambient, diffuse, specular });
         render(&s, &opts).unwrap()
     };
     let ambient = only(true, false, false);

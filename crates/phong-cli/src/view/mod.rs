@@ -140,6 +140,9 @@ impl App<'_> {
         if s.terms != phong::Terms::ALL {
             line += &format!(" · terms: {}", terms_list(s.terms));
         }
+        if let Some(light) = s.light_name() {
+            line += &format!(" · right drag: {light}");
+        }
         if divisor > 1 {
             line += &format!(" · {}x{} while dragging", width / divisor, height / divisor);
         }
@@ -231,7 +234,9 @@ impl App<'_> {
         c.extend(["--shading".into(), format!("{:?}", s.shading).to_lowercase()]);
         c.extend(["--specular".into(), format!("{:?}", s.specular).to_lowercase()]);
         c.extend([format!("--eye={}", v(s.orbit.eye(target))), "--fov".into(), format!("{}", s.orbit.fov)]);
-        c.push(format!("--light={}", v(s.light)));
+        for l in &s.lights {
+            c.push(quote(&format!("--light={}", crate::lights::light_flag(l))));
+        }
         if s.terms != phong::Terms::ALL {
             c.extend(["--terms".into(), terms_list(s.terms)]);
         }
@@ -265,6 +270,7 @@ impl App<'_> {
                 "d" => Key::ToggleDiffuse,
                 "s" => Key::ToggleSpecularTerm,
                 "m" => Key::NextMesh,
+                "l" => Key::NextLight,
                 "h" | "?" => Key::Help,
                 "r" => {
                     self.state.reset();

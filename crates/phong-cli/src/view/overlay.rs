@@ -9,6 +9,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("drag", "orbit the camera"),
     ("wheel", "zoom;  shift+wheel: field of view"),
     ("right drag", "move the light"),
+    ("L", "next light for the right drag"),
     ("F  G  P", "flat / Gouraud / Phong shading"),
     ("B", "Phong (R·V) / Blinn-Phong (N·H) specular"),
     ("[  ]  1-9", "previous / next / lecture material"),

@@ -20,6 +20,8 @@ pub enum Key {
     ToggleDiffuse,
     ToggleSpecularTerm,
     NextMesh,
+    /// `L`: the next light for the right drag to move.
+    NextLight,
     Help,
     Overlay,
 }
@@ -82,8 +84,10 @@ pub struct ViewState {
     pub entries: Vec<Entry>,
     pub mesh: usize,
     pub orbit: Orbit,
-    /// Light position, in the scene's light space.
-    pub light: Vec3,
+    /// The lights (their positions as the right drag left them), in the scene's spaces.
+    pub lights: Vec<phong::Light>,
+    /// Which light the right drag moves.
+    pub light: usize,
     pub shading: ShadingModel,
     pub specular: SpecularModel,
     /// Index into the library, or `None` for the scene's own materials.
@@ -104,7 +108,8 @@ impl ViewState {
         let cam = &job.scene.camera;
         Self {
             orbit: Orbit::from_camera(cam.eye, cam.target, cam.fov_y_deg),
-            light: job.scene.light.position,
+            lights: job.scene.lights.clone(),
+            light: 0,
             shading: job.options.shading,
             specular: job.options.specular,
             material: start.material,
@@ -157,6 +162,12 @@ impl ViewState {
                 let cam = &self.entry().job.scene.camera;
                 self.orbit.distance = (cam.eye - cam.target).length();
             }
+            Key::NextLight => {
+                if self.lights.is_empty() {
+                    return false;
+                }
+                self.light = (self.light + 1) % self.lights.len();
+            }
             Key::Help => self.help ^= true,
             Key::Overlay => self.overlay ^= true,
         }
@@ -170,10 +181,19 @@ impl ViewState {
         self.orbit.pitch = (self.orbit.pitch + dy * DEGREES_PER_PIXEL).clamp(-PITCH_LIMIT, PITCH_LIMIT);
     }
 
-    /// A right drag: the light moves in the view's plane, a window width = 20 units.
+    /// A right drag: the chosen light moves in the view's plane, a window width = 20 units
+    /// (a directional light's direction the same way).
     pub fn drag_light(&mut self, dx: f32, dy: f32, window_width: f32) {
         let scale = 20.0 / window_width.max(1.0);
-        self.light += Vec3::new(dx * scale, -dy * scale, 0.0);
+        if let Some(l) = self.lights.get_mut(self.light) {
+            *l = l.with_vector(l.vector() + Vec3::new(dx * scale, -dy * scale, 0.0));
+        }
+    }
+
+    /// The light the right drag moves, for the status line ("light 2 of 3"), if there are
+    /// several.
+    pub fn light_name(&self) -> Option<String> {
+        (self.lights.len() > 1).then(|| format!("light {} of {}", self.light + 1, self.lights.len()))
     }
 
     /// Wheel `steps` (positive: towards the object); with shift, the field of view instead.
@@ -192,8 +212,8 @@ impl ViewState {
         let cam = &mut scene.camera;
         cam.eye = self.orbit.eye(cam.target);
         cam.fov_y_deg = self.orbit.fov;
-        scene.light.position = self.light;
-        scene.light = scene.light.with_terms(self.terms);
+        scene.lights.clone_from(&self.lights);
+        scene = scene.with_terms(self.terms);
         if let Some(m) = self.material {
             let material = self.start.flags.apply(phong::material::LIBRARY[m].material);
             for o in &mut scene.objects {
@@ -278,10 +298,21 @@ mod tests {
         assert_eq!(s.material_name(), "gold");
         s.key(Key::ToggleAmbient);
         let (scene, _) = s.frame(8, 8);
-        assert_eq!(scene.light.la, Vec3::ZERO);
+        assert_eq!(scene.lights[0].la, Vec3::ZERO);
         assert_eq!(scene.objects[0].material, Material::named("gold").unwrap());
         s.drag_light(100.0, 0.0, 200.0);
-        assert_eq!(s.light, Vec3::new(20.0, 10.0, 0.0));
+        assert_eq!(s.lights[0].vector(), Vec3::new(20.0, 10.0, 0.0));
+        // With two lights, L picks the second for the drag, and then the first again.
+        s.lights.push(phong::Light::directional(Vec3::Z));
+        assert_eq!(s.light_name().as_deref(), Some("light 1 of 2"));
+        s.key(Key::NextLight);
+        s.drag_light(0.0, -10.0, 200.0);
+        assert_eq!(
+            (s.lights[0].vector(), s.lights[1].vector()),
+            (Vec3::new(20.0, 10.0, 0.0), Vec3::new(0.0, 1.0, 1.0))
+        );
+        s.key(Key::NextLight);
+        assert_eq!(s.light, 0);
         s.reset();
         assert_eq!((s.shading, s.material, s.terms), (ShadingModel::Phong, None, Terms::ALL));
     }

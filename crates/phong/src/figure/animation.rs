@@ -160,12 +160,24 @@ pub fn orbit(scene: &Scene, what: Orbit, angle_deg: f64) -> Scene {
     match what {
         Orbit::Camera => s.camera.eye = turn.transform_point3(cam.eye.as_dvec3()).as_vec3(),
         Orbit::Light => {
-            let world = match scene.light.space {
-                LightSpace::World => scene.light.position.as_dvec3(),
-                LightSpace::Eye => cam.view_from_world().inverse().transform_point3(scene.light.position.as_dvec3()),
-            };
-            s.light.position = turn.transform_point3(world).as_vec3();
-            s.light.space = LightSpace::World;
+            // Every light, taken to world space and turned: positions about the target,
+            // directions (and spot axes) by the rotation alone.
+            let world_from_view = cam.view_from_world().inverse();
+            for l in &mut s.lights {
+                let to_world = |v: glam::Vec3, point: bool| {
+                    let v = v.as_dvec3();
+                    let world = match (l.space, point) {
+                        (LightSpace::World, _) => v,
+                        (LightSpace::Eye, true) => world_from_view.transform_point3(v),
+                        (LightSpace::Eye, false) => world_from_view.transform_vector3(v),
+                    };
+                    if point { turn.transform_point3(world) } else { turn.transform_vector3(world) }.as_vec3()
+                };
+                let point = matches!(l.kind, crate::light::LightKind::Point { .. });
+                let v = to_world(l.vector(), point);
+                l.spot = l.spot.map(|sp| crate::light::Spot { direction: to_world(sp.direction, false), ..sp });
+                *l = l.with_vector(v).in_space(LightSpace::World);
+            }
         }
     }
     s
@@ -201,12 +213,12 @@ mod tests {
         let q = orbit(&scene, Orbit::Camera, 90.0);
         assert!((q.camera.eye - glam::Vec3::new(3.0, 0.0, 0.0)).length() < 1e-5, "{}", q.camera.eye);
         let l0 = orbit(&scene, Orbit::Light, 0.0);
-        assert_eq!(l0.light.space, LightSpace::World);
-        let eye_space = l0.light.position_in_view(&scene.camera.view_from_world());
-        assert!((eye_space - scene.light.position).length() < 1e-4, "{eye_space}");
+        assert_eq!(l0.lights[0].space, LightSpace::World);
+        let eye_space = l0.lights[0].position_in_view(&scene.camera.view_from_world()).unwrap();
+        assert!((eye_space - scene.lights[0].vector()).length() < 1e-4, "{eye_space}");
         let l1 = orbit(&scene, Orbit::Light, 180.0);
         // Half a turn about the target (the origin) negates x and z.
-        let (a, b) = (l0.light.position, l1.light.position);
+        let (a, b) = (l0.lights[0].vector(), l1.lights[0].vector());
         assert!((a.x + b.x).abs() < 1e-4 && (a.y - b.y).abs() < 1e-4 && (a.z + b.z).abs() < 1e-4);
     }
 }

@@ -19,9 +19,7 @@ pub(crate) use bin::{Bins, PASS_ENTRIES};
 
 #[cfg(test)]
 pub(crate) use rasterize::by_id;
-#[cfg(test)]
-pub(crate) use rasterize::NO_PAINT;
-pub(crate) use rasterize::{rasterize_tile, ColorPlanes, Visibility, EMPTY, LANE};
+pub(crate) use rasterize::{rasterize_tile, ColorPlanes, Visibility, EMPTY, LANE, NO_PAINT};
 pub(crate) use setup::{setup_triangles, Barycentrics, Plane, Planes, Setup, Setups, Target, MAX_TRIANGLES, NO_WALK};
 
 /// Which faces to skip. A front face is counter-clockwise in normalised device coordinates.

@@ -438,7 +438,6 @@ pub(crate) fn rasterize_tile<'a, P: Fn(u32, &Setup, &Barycentrics) -> ColorPlane
 }
 
 /// No colours to paint, for [`rasterize_tile`].
-#[cfg(test)]
 pub(crate) const NO_PAINT: Option<fn(u32, &Setup, &Barycentrics) -> ColorPlanes> = None;
 
 /// [`rasterize_tile`] over the pixels `tile` (`[x0, y0, x1, y1]`, inclusive), painting with

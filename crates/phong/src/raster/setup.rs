@@ -165,6 +165,13 @@ const _: () = assert!(BACKS as usize + CHUNK == 1 << ID_SHIFT);
 pub(crate) const MAX_TRIANGLES: usize = CHUNK * ((1 << (32 - ID_SHIFT)) - 1);
 
 impl Setups {
+    /// Whether the frame leads with clockwise faces ([`Target::clockwise_first`]): a setup
+    /// is counter-clockwise in NDC where [`Setup::front`] differs from it.
+    #[inline]
+    pub fn clockwise_first(&self) -> bool {
+        self.target.clockwise_first
+    }
+
     /// The setup with id `id` (a whole one: see [`Setups::back`]).
     #[inline]
     pub fn get(&self, id: u32) -> &Setup {

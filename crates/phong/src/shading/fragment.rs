@@ -7,10 +7,10 @@
 //! interpolated perspective-correct, from the source triangle's three vertices even when it
 //! was clipped.
 
+use super::illumination::Illumination;
 use super::illumination::{illuminate_groups, illuminate_x8, Vec3x8};
-use super::{ShadingModel, SpecularModel};
+use super::ShadingModel;
 use crate::color::{srgb_from_linear, to_rgb8_x8, Encoding};
-use crate::light::Light;
 use crate::raster::{Barycentrics, ColorPlanes, Plane, Planes, Setup, Setups, Visibility, EMPTY, LANE, TILE};
 use crate::shading::vertex::{DrawObject, LateLight, Transformed, LATE};
 use wide::{f32x8, i32x8, CmpEq};
@@ -18,13 +18,12 @@ use wide::{f32x8, i32x8, CmpEq};
 /// What shading a tile needs, shared by every tile of a frame.
 pub(crate) struct Shader<'a> {
     pub transformed: &'a Transformed,
-    /// The objects and the light the vertex stage had, for faces it left unlit.
+    /// The objects and the lighting the vertex stage had, for faces it left unlit.
     pub objects: &'a [DrawObject<'a>],
-    pub light: &'a Light,
+    pub lighting: &'a Illumination,
     pub triangles: &'a [[u32; 3]],
     pub setups: &'a Setups,
     pub shading: ShadingModel,
-    pub specular: SpecularModel,
     pub background: [u8; 3],
     pub encoding: Encoding,
 }
@@ -303,7 +302,15 @@ impl Shader<'_> {
     /// with the tile's others ([`Transformed::flat_label`]).
     pub(crate) fn label(&self) -> impl Fn(u32, &Setup) -> u32 + '_ {
         let flat = self.shading == ShadingModel::Flat;
-        move |id, s| if flat { self.transformed.flat_label(s.prim) } else { id }
+        let two_sided = self.lighting.two_sided;
+        move |id, s| if flat { self.transformed.flat_label(s.prim, two_sided && self.shows_back(s)) } else { id }
+    }
+
+    /// Whether the setup `s` shows the back of its triangle (clockwise in NDC): what
+    /// two-sided lighting lights with the normal reversed.
+    #[inline]
+    fn shows_back(&self, s: &Setup) -> bool {
+        s.front == self.setups.clockwise_first()
     }
 
     /// Shades the tile at `(x0, y0)` whose rows are `rows` (each `w` RGB pixels, straight in
@@ -335,7 +342,6 @@ impl Shader<'_> {
             self.shade_painted(vis, rows);
             return;
         }
-        let t = self.transformed;
         let background = self.background_row();
         for (y, row) in rows.iter_mut().enumerate() {
             let w = row.len() / 3;
@@ -346,7 +352,8 @@ impl Shader<'_> {
                 };
                 let (s, b) = self.setup_of(vis, slot, id);
                 let tri = self.triangles[s.prim as usize].map(|v| v as usize);
-                let [c0, d1, d2] = self.setups.corners(id, s, tri.map(|v| t.vertex_color[v]));
+                let colors = self.vertex_colors(s);
+                let [c0, d1, d2] = self.setups.corners(id, s, tri.map(|v| colors[v]));
                 let planes = Self::run_planes(s, b, x0, y0, x, y);
                 for (i, rgb) in row[3 * x..3 * end].chunks_exact_mut(3).enumerate() {
                     let (b1, b2) = planes.at(i);
@@ -369,9 +376,9 @@ impl Shader<'_> {
     pub(crate) fn paint(&self) -> Option<impl Fn(u32, &Setup, &Barycentrics) -> ColorPlanes + '_> {
         let paints = self.shading == ShadingModel::Gouraud && self.encoding == Encoding::Linear;
         paints.then_some(move |id, s: &Setup, b: &Barycentrics| {
-            let t = self.transformed;
             let tri = self.triangles[s.prim as usize];
-            let v = |k: usize| t.vertex_color[tri[k] as usize];
+            let colors = self.vertex_colors(s);
+            let v = |k: usize| colors[tri[k] as usize];
             let [c0, d1, d2] = self.setups.corners(id, s, [v(0), v(1), v(2)]);
             let (e, f, g) = (c0 * 255.0 + glam::Vec3::splat(0.5), d1 * 255.0, d2 * 255.0);
             Planes::new(s, b, |den, n1, n2| {
@@ -379,6 +386,18 @@ impl Shader<'_> {
                 [v.x, v.y, v.z, den]
             })
         })
+    }
+
+    /// Gouraud's vertex colours for the setup `s`: those lit with the normals reversed where
+    /// two-sided lighting shows its back.
+    #[inline]
+    fn vertex_colors(&self, s: &Setup) -> &[glam::Vec3] {
+        let t = self.transformed;
+        if self.lighting.two_sided && self.shows_back(s) {
+            &t.vertex_back
+        } else {
+            &t.vertex_color
+        }
     }
 
     /// Phong's tile: runs are interpolated into the batch, which lights them as it fills. A
@@ -445,6 +464,8 @@ impl Shader<'_> {
         let v = |a: &[glam::Vec3], k: usize| a[tri[k] as usize];
         let [p0, p1, p2] = self.setups.corners(id, s, [v(&t.eye_pos, 0), v(&t.eye_pos, 1), v(&t.eye_pos, 2)]);
         let [q0, q1, q2] = self.setups.corners(id, s, [v(&t.eye_normal, 0), v(&t.eye_normal, 1), v(&t.eye_normal, 2)]);
+        // Two-sided lighting lights a back with the normal reversed: negated planes.
+        let [q0, q1, q2] = if self.lighting.two_sided && self.shows_back(s) { [-q0, -q1, -q2] } else { [q0, q1, q2] };
         let planes = Planes::new(s, b, |den, n1, n2| {
             let (p, q) = (p0 * den + p1 * n1 + p2 * n2, q0 * den + q1 * n1 + q2 * n2);
             [p.x, p.y, p.z, q.x, q.y, q.z, den, 0.0]
@@ -522,8 +543,7 @@ impl Shader<'_> {
         // Faces to light first: in a copy of the labels (the visibility is shared).
         batch.labels.clear();
         batch.labels.extend_from_slice(&vis.labels);
-        let frame =
-            LateLight { objects: self.objects, light: self.light, specular: self.specular, encoding: self.encoding };
+        let frame = LateLight { objects: self.objects, lighting: self.lighting, encoding: self.encoding };
         self.transformed.light_late(&frame, &mut batch.labels);
         write_flat(&vis.slot, &batch.labels, self.background, rows);
     }
@@ -562,15 +582,17 @@ impl Shader<'_> {
         const { assert!(BATCH == 32, "four groups of eight") };
         let z = [[0; 8]; 3];
         let q = if b.len > 24 {
-            illuminate_groups([p(0), p(1), p(2), p(3)], [n(0), n(1), n(2), n(3)], lit, self.specular).map(encode)
+            illuminate_groups([p(0), p(1), p(2), p(3)], [n(0), n(1), n(2), n(3)], lit, self.lighting.specular)
+                .map(encode)
         } else if b.len > 16 {
-            let [a, c, d] = illuminate_groups([p(0), p(1), p(2)], [n(0), n(1), n(2)], lit, self.specular).map(encode);
+            let [a, c, d] =
+                illuminate_groups([p(0), p(1), p(2)], [n(0), n(1), n(2)], lit, self.lighting.specular).map(encode);
             [a, c, d, z]
         } else if b.len > 8 {
-            let [a, c] = illuminate_groups([p(0), p(1)], [n(0), n(1)], lit, self.specular).map(encode);
+            let [a, c] = illuminate_groups([p(0), p(1)], [n(0), n(1)], lit, self.lighting.specular).map(encode);
             [a, c, z, z]
         } else {
-            [encode(illuminate_x8(p(0), n(0), lit, self.specular)), z, z, z]
+            [encode(illuminate_x8(p(0), n(0), lit, self.lighting.specular)), z, z, z]
         };
         for (i, &pixel) in b.pixel[..b.len.min(BATCH)].iter().enumerate() {
             let (y, x) = ((pixel >> ROW_SHIFT) as usize, (pixel & ((1 << ROW_SHIFT) - 1)) as usize);
@@ -582,6 +604,104 @@ impl Shader<'_> {
         } else {
             b.len = 0;
         }
+    }
+}
+
+/// What the fragment stage made of one pixel (for `phong probe`): its triangle, its depth,
+/// the point lit, and the value written.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PixelProbe {
+    /// The source triangle, in the frame's numbering.
+    pub prim: u32,
+    pub depth: f32,
+    /// Whether the triangle shows its back (clockwise in NDC).
+    pub back: bool,
+    pub rgb: [u8; 3],
+    pub at: ProbedAt,
+}
+
+/// Where a probed pixel's colour was computed.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum ProbedAt {
+    /// Flat: the triangle's centroid and face normal, in eye space (reversed if lit so).
+    Flat { p: glam::Vec3, n: glam::Vec3 },
+    /// Gouraud: the weights of the source triangle's three vertices at the pixel, and the
+    /// interpolated colour (before encoding).
+    Gouraud { weights: [f32; 3], color: glam::Vec3 },
+    /// Phong: the interpolated eye-space point and normal (not renormalised).
+    Phong { p: glam::Vec3, n: glam::Vec3 },
+}
+
+impl Shader<'_> {
+    /// The pixel `(x, y)` of the tile at `(x0, y0)`, whose visibility `vis` was rasterised
+    /// with setup ids as labels: the same operations as [`Shader::shade_tile`] (and, for
+    /// Gouraud in linear encoding, the rasteriser's painting), for one pixel. `None` where
+    /// no triangle covers it.
+    pub(crate) fn probe(&self, vis: &Visibility, x0: i32, y0: i32, x: usize, y: usize) -> Option<PixelProbe> {
+        let at = y * TILE + x;
+        let slot = vis.slot[at];
+        let &id = vis.labels.get(slot as usize)?;
+        // Flat shading sets up no barycentrics.
+        let s = match self.shading {
+            ShadingModel::Flat if !Setups::is_back(id) => self.setups.get(id),
+            _ => self.setup_of(vis, slot, id).0,
+        };
+        let back = self.shows_back(s);
+        let (fx, fy) = from_origin([s.bounds[0], s.bounds[1]], x0, y0, x, y);
+        let t = self.transformed;
+        let (rgb, probed) = match self.shading {
+            ShadingModel::Flat => {
+                let mut label = [t.flat_label(s.prim, self.lighting.two_sided && back)];
+                if label[0] & LATE != 0 {
+                    let frame = LateLight { objects: self.objects, lighting: self.lighting, encoding: self.encoding };
+                    t.light_late(&frame, &mut label);
+                }
+                let (p, n) = t.flat_point_of(self.objects, s.prim);
+                let n = if self.lighting.two_sided && back { -n } else { n };
+                let [r, g, bl, _] = label[0].to_le_bytes();
+                ([r, g, bl], ProbedAt::Flat { p, n })
+            }
+            ShadingModel::Gouraud => {
+                let tri = self.triangles[s.prim as usize].map(|v| v as usize);
+                let colors = self.vertex_colors(s);
+                let [c0, d1, d2] = self.setups.corners(id, s, tri.map(|v| colors[v]));
+                let b = self.setup_of(vis, slot, id).1;
+                let (b1, b2) = Self::run_planes(s, b, x0, y0, x, y).at(0);
+                let color = c0 + d1 * b1 + d2 * b2;
+                // The source vertices' weights: the same combination of unit vectors.
+                let [w0, e1, e2] = self.setups.corners(id, s, [glam::Vec3::X, glam::Vec3::Y, glam::Vec3::Z]);
+                let w = w0 + e1 * b1 + e2 * b2;
+                let rgb = match self.paint() {
+                    // As `PaintRow::color`: (row + dx fx) / den, clamped, truncated.
+                    Some(paint) => {
+                        let planes = paint(id, s, b);
+                        let row: [f32; 4] = std::array::from_fn(|k| planes.at[k] + planes.dy[k] * fy);
+                        let inv = 1.0 / (row[3] + planes.dx[3] * fx);
+                        [0, 1, 2].map(|k| ((row[k] + planes.dx[k] * fx) * inv).clamp(0.5, 255.5) as u8)
+                    }
+                    None => self.encoding.encode(color),
+                };
+                (rgb, ProbedAt::Gouraud { weights: w.to_array(), color })
+            }
+            ShadingModel::Phong => {
+                let PhongPlanes { planes: g, material } = self.phong_planes(vis, slot, id);
+                let row: [f32; 8] = std::array::from_fn(|k| g.at[k] + g.dy[k] * fy);
+                let inv = 1.0 / (row[6] + g.dx[6] * fx);
+                let v = |k: usize| row[k] + g.dx[k] * fx;
+                let (p, n) = (glam::Vec3::new(v(0) * inv, v(1) * inv, v(2) * inv), glam::Vec3::new(v(3), v(4), v(5)));
+                let splat = |v: glam::Vec3| [f32x8::splat(v.x), f32x8::splat(v.y), f32x8::splat(v.z)];
+                let lit = &t.lit[material as usize];
+                let c = illuminate_x8(splat(p), splat(n), lit, self.lighting.specular);
+                let c = if self.encoding == Encoding::Srgb {
+                    c.map(|c| f32x8::from(c.to_array().map(srgb_from_linear)))
+                } else {
+                    c
+                };
+                let q = to_rgb8_x8(c);
+                ([q[0][0] as u8, q[1][0] as u8, q[2][0] as u8], ProbedAt::Phong { p, n })
+            }
+        };
+        Some(PixelProbe { prim: s.prim, depth: vis.depth[at], back, rgb, at: probed })
     }
 }
 

@@ -7,40 +7,194 @@
 
 use super::SpecularModel;
 use crate::color::Rgb;
-use crate::light::Light;
+use crate::light::{Light, LightKind, Viewer};
 use crate::material::Material;
+use crate::scene::Scene;
 use glam::Vec3;
-use wide::{f32x8, i32x8, CmpGt};
+use wide::{f32x8, i32x8, CmpGe, CmpGt};
+
+/// What lights a frame, in eye space: the scene's lights moved there, the global ambient,
+/// where the viewer stands, and the specular term. Made once per frame
+/// ([`Illumination::new`]); every shading model lights its points with it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Illumination {
+    /// The lights, in eye space ([`Light::in_view`]).
+    pub lights: Vec<Light>,
+    /// `Ga`.
+    pub global_ambient: Rgb,
+    /// Local (`V = normalize(-P)`) or infinite (`V = +Z`).
+    pub viewer: Viewer,
+    /// `(R.V)^s` or `(N.H)^s`.
+    pub specular: SpecularModel,
+    /// Whether back faces are lit with the normal reversed (the shading models do that; the
+    /// functions here light the normal they are given).
+    pub two_sided: bool,
+}
+
+impl Illumination {
+    /// The scene's lighting seen from its camera.
+    #[must_use]
+    pub fn new(scene: &Scene, specular: SpecularModel) -> Self {
+        let view_from_world = scene.camera.view_from_world();
+        Self {
+            lights: scene.lights.iter().map(|l| l.in_view(&view_from_world)).collect(),
+            global_ambient: scene.global_ambient,
+            viewer: scene.viewer,
+            specular,
+            two_sided: scene.two_sided,
+        }
+    }
+
+    /// One light, given in eye space, and nothing else: the lecture's model.
+    #[must_use]
+    pub fn one(light: Light, specular: SpecularModel) -> Self {
+        Self { lights: vec![light], global_ambient: Vec3::ZERO, viewer: Viewer::Local, specular, two_sided: false }
+    }
+
+    /// Whether `m` under this is exactly the lecture's model (one plain point light, no
+    /// global ambient, no emission, a local viewer), which has its own fast kernel.
+    fn is_lecture(&self, m: &Material) -> bool {
+        matches!(&self.lights[..], [l] if l.is_plain_point())
+            && self.global_ambient == Vec3::ZERO
+            && self.viewer == Viewer::Local
+            && m.ke == Vec3::ZERO
+    }
+}
+
+/// One light's part of a point's colour, every quantity of docs/model.md's formula for it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightTerms {
+    /// `L`, unit, towards the light.
+    pub l: Vec3,
+    /// `N.L`.
+    pub n_dot_l: f32,
+    /// `R = reflect(-L, N)`, or the half vector `H = normalize(L + V)`.
+    pub r_or_h: Vec3,
+    /// `R.V` or `N.H`, before clamping at 0.
+    pub cos: f32,
+    /// The distance to a point light (none for a directional one).
+    pub distance: Option<f32>,
+    /// `1 / (kc + kl d + kq d^2)`, 1 for a directional light.
+    pub attenuation: f32,
+    /// The spot factor, 1 without a spot.
+    pub spot: f32,
+    /// `La Ka`.
+    pub ambient: Rgb,
+    /// `Kd Ld max(N.L, 0)`.
+    pub diffuse: Rgb,
+    /// `Ks Ls cos^s` where `N.L > 0`, else 0.
+    pub specular: Rgb,
+}
+
+impl LightTerms {
+    /// `att spot (ambient + diffuse + specular)`, what the light adds.
+    #[must_use]
+    pub fn sum(&self) -> Rgb {
+        (self.attenuation * self.spot) * ((self.ambient + self.diffuse) + self.specular)
+    }
+}
+
+/// A point's colour taken apart: what [`illuminate`] sums, term by term.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Explanation {
+    /// The unit normal lit.
+    pub n: Vec3,
+    /// `V`, unit, towards the viewer.
+    pub v: Vec3,
+    /// Each light's terms.
+    pub lights: Vec<LightTerms>,
+    /// `Ke`.
+    pub emission: Rgb,
+    /// `Ka Ga`.
+    pub global_ambient: Rgb,
+    /// The sum, before clamping.
+    pub sum: Rgb,
+    /// The sum clamped to `[0, 1]`: the colour.
+    pub color: Rgb,
+}
 
 /// The colour of eye-space point `p` with normal `n` (any length > 0; it is normalised here),
-/// lit by `light` whose position is in eye space, clamped to `[0, 1]` per channel.
+/// lit by `lighting` (whose lights are in eye space), clamped to `[0, 1]` per channel.
 #[must_use]
 #[inline]
-pub fn illuminate(p: Vec3, n: Vec3, light: &Light, material: &Material, specular: SpecularModel) -> Rgb {
-    let n = n.normalize_or_zero();
-    let l = (light.position - p).normalize_or_zero(); // L = normalize(Light.Position - P)
-    let v = (-p).normalize_or_zero(); // V = normalize(-P): local viewer at the origin
-    let n_dot_l = n.dot(l);
-
-    let ambient = light.la * material.ka; // Ia = La * Ka
-    let diffuse = material.kd * light.ld * n_dot_l.max(0.0); // Id = Kd * Ld * (L.N)
-    let mut color = ambient + diffuse;
-    if n_dot_l > 0.0 {
-        // Is = Ks * Ls * (R.V)^s, or (N.H)^s with the half vector; none below the horizon.
-        let cos = match specular {
-            SpecularModel::Phong => (2.0 * n_dot_l * n - l).dot(v), // R = reflect(-L, N)
-            SpecularModel::Blinn => {
-                let h = l + v; // the lecture's H = L + V, normalised; zero length: no highlight
-                if h.length_squared() > 0.0 {
-                    n.dot(h.normalize())
-                } else {
-                    0.0
-                }
-            }
-        };
-        color += material.ks * light.ls * cos.max(0.0).powf(material.shininess);
+pub fn illuminate(p: Vec3, n: Vec3, lighting: &Illumination, material: &Material) -> Rgb {
+    let (n, v) = normal_and_viewer(p, n, lighting.viewer);
+    // Ke + Ka Ga, then each light's att spot (La Ka + Kd Ld (L.N) + Ks Ls (R.V)^s).
+    let mut color = material.ke + material.ka * lighting.global_ambient;
+    for light in &lighting.lights {
+        color += light_terms(p, n, v, light, material, lighting.specular).sum();
     }
     color.clamp(Vec3::ZERO, Vec3::ONE)
+}
+
+/// [`illuminate`], every term kept: for `phong probe`.
+#[must_use]
+pub fn explain(p: Vec3, n: Vec3, lighting: &Illumination, material: &Material) -> Explanation {
+    let (n, v) = normal_and_viewer(p, n, lighting.viewer);
+    let (emission, global_ambient) = (material.ke, material.ka * lighting.global_ambient);
+    let lights: Vec<LightTerms> =
+        lighting.lights.iter().map(|l| light_terms(p, n, v, l, material, lighting.specular)).collect();
+    let sum = lights.iter().fold(emission + global_ambient, |c, t| c + t.sum());
+    Explanation { n, v, lights, emission, global_ambient, sum, color: sum.clamp(Vec3::ZERO, Vec3::ONE) }
+}
+
+/// `N` normalised and `V`.
+#[inline]
+fn normal_and_viewer(p: Vec3, n: Vec3, viewer: Viewer) -> (Vec3, Vec3) {
+    let v = match viewer {
+        Viewer::Local => (-p).normalize_or_zero(), // V = normalize(-P): the camera at the origin
+        Viewer::Infinite => Vec3::Z,
+    };
+    (n.normalize_or_zero(), v)
+}
+
+/// One light's terms at `p` (unit normal `n`, unit `v`), as docs/model.md writes them.
+#[inline]
+fn light_terms(p: Vec3, n: Vec3, v: Vec3, light: &Light, material: &Material, specular: SpecularModel) -> LightTerms {
+    let (l, distance) = match light.kind {
+        LightKind::Point { position } => {
+            let d = position - p;
+            (d.normalize_or_zero(), Some(d.length())) // L = normalize(Light.Position - P)
+        }
+        LightKind::Directional { direction } => (direction.normalize_or_zero(), None),
+    };
+    let attenuation = match distance {
+        Some(d) if light.attenuation != Vec3::X => {
+            let k = light.attenuation;
+            1.0 / (k.x + k.y * d + k.z * d * d)
+        }
+        _ => 1.0,
+    };
+    let spot = light.spot.map_or(1.0, |s| {
+        let cos = (-l).dot(s.direction.normalize_or_zero());
+        if cos >= s.cutoff_deg.to_radians().cos() {
+            cos.max(0.0).powf(s.exponent)
+        } else {
+            0.0
+        }
+    });
+    let n_dot_l = n.dot(l);
+    let ambient = light.la * material.ka; // Ia = La * Ka
+    let diffuse = material.kd * light.ld * n_dot_l.max(0.0); // Id = Kd * Ld * (L.N)
+    let (r_or_h, cos) = match specular {
+        SpecularModel::Phong => {
+            let r = 2.0 * n_dot_l * n - l; // R = reflect(-L, N)
+            (r, r.dot(v))
+        }
+        SpecularModel::Blinn => {
+            let h = l + v; // the lecture's H = L + V, normalised; zero length: no highlight
+            if h.length_squared() > 0.0 {
+                let h = h.normalize();
+                (h, n.dot(h))
+            } else {
+                (Vec3::ZERO, 0.0)
+            }
+        }
+    };
+    // Is = Ks * Ls * (R.V)^s, or (N.H)^s with the half vector; none below the horizon.
+    let specular =
+        if n_dot_l > 0.0 { material.ks * light.ls * cos.max(0.0).powf(material.shininess) } else { Vec3::ZERO };
+    LightTerms { l, n_dot_l, r_or_h, cos, distance, attenuation, spot, ambient, diffuse, specular }
 }
 
 /// Eight points at once: three lanes of x, y, z.
@@ -135,11 +289,31 @@ fn estrin5(x: f32x8, c: [f32x8; 6]) -> f32x8 {
     x4.mul_add(c[5].mul_add(x, c[4]), x2.mul_add(c[3].mul_add(x, c[2]), c[1].mul_add(x, c[0])))
 }
 
-/// A material under a light, as [`illuminate_x8`] takes them: the products it needs, and
-/// the cosine below which a highlight cannot change a colour, computed once per material
-/// and frame.
+/// A material under a frame's lights, as [`illuminate_x8`] takes them, computed once per
+/// material and frame: the lecture's model with its own kernel, or any other.
+#[derive(Clone, Debug)]
+pub(crate) enum Lit {
+    /// One plain point light, no global ambient or emission, a local viewer.
+    One(LitOne),
+    /// Anything else (docs/model.md, "Several lights").
+    Many(LitMany),
+}
+
+impl Lit {
+    /// `m` under `lighting`.
+    pub(crate) fn new(lighting: &Illumination, m: &Material) -> Self {
+        if lighting.is_lecture(m) {
+            Self::One(LitOne::new(&lighting.lights[0], m))
+        } else {
+            Self::Many(LitMany::new(lighting, m))
+        }
+    }
+}
+
+/// A material under the lecture's one light: the products the kernel needs, and the cosine
+/// below which a highlight cannot change a colour.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Lit {
+pub(crate) struct LitOne {
     position: Vec3,
     ambient: Vec3,
     kd_ld: Vec3,
@@ -149,8 +323,8 @@ pub(crate) struct Lit {
     cutoff: f32,
 }
 
-impl Lit {
-    /// `m` under `light`.
+impl LitOne {
+    /// `m` under `light` (a plain point light in eye space).
     ///
     /// The cutoff: a channel is `(La Ka + Kd Ld d) + Ks Ls h`, each step rounded to f32, and
     /// the first sum is at least `a = La Ka`, so its ulp is at least `a`'s. Where `|Ks Ls h|`
@@ -186,7 +360,7 @@ impl Lit {
         if f64::from(cutoff) > exact {
             cutoff = f32::from_bits(cutoff.to_bits() - 1); // positive: the next below
         }
-        Self { position: light.position, ambient, kd_ld: m.kd * light.ld, ks_ls, shininess: m.shininess, cutoff }
+        Self { position: light.vector(), ambient, kd_ld: m.kd * light.ld, ks_ls, shininess: m.shininess, cutoff }
     }
 
     /// As [`Lit::new`], with the power computed wherever some lane's cosine is positive.
@@ -214,16 +388,30 @@ pub(crate) fn illuminate_x8(p: Vec3x8, n: Vec3x8, lit: &Lit, specular: SpecularM
     c
 }
 
-/// [`illuminate_x8`] for `K` groups of eight points at once, with one test of whether any
-/// of them needs the power. Between that test's branches the groups' chains of square roots,
-/// divisions and the power are independent, in straight-line code, so the CPU overlaps
-/// them; each group alone is a chain of about 200 cycles. A lane whose group would have
-/// skipped the power gets the same bits with it (see [`Lit::new`]).
+/// [`illuminate_x8`] for `K` groups of eight points at once.
 #[inline]
 pub(crate) fn illuminate_groups<const K: usize>(
     p: [Vec3x8; K],
     n: [Vec3x8; K],
     lit: &Lit,
+    specular: SpecularModel,
+) -> [Vec3x8; K] {
+    match lit {
+        Lit::One(one) => lecture_groups(p, n, one, specular),
+        Lit::Many(many) => std::array::from_fn(|k| many_x8(p[k], n[k], many, specular)),
+    }
+}
+
+/// The lecture's model for `K` groups of eight points at once, with one test of whether any
+/// of them needs the power. Between that test's branches the groups' chains of square roots,
+/// divisions and the power are independent, in straight-line code, so the CPU overlaps
+/// them; each group alone is a chain of about 200 cycles. A lane whose group would have
+/// skipped the power gets the same bits with it (see [`Lit::new`]).
+#[inline]
+fn lecture_groups<const K: usize>(
+    p: [Vec3x8; K],
+    n: [Vec3x8; K],
+    lit: &LitOne,
     specular: SpecularModel,
 ) -> [Vec3x8; K] {
     let splat3 = |v: Vec3| [f32x8::splat(v.x), f32x8::splat(v.y), f32x8::splat(v.z)];
@@ -268,16 +456,129 @@ pub(crate) fn illuminate_groups<const K: usize>(
     })
 }
 
+/// One light of a [`LitMany`], in eye space, with the material's products.
+#[derive(Clone, Copy, Debug)]
+struct LitLight {
+    /// A point light's position, or a directional light's unit direction.
+    vector: Vec3,
+    directional: bool,
+    ambient: Vec3,
+    kd_ld: Vec3,
+    ks_ls: Vec3,
+    /// `(kc, kl, kq)`, or none for `(1, 0, 0)` (and for directional lights).
+    attenuation: Option<Vec3>,
+    /// The unit axis, `cos(cutoff)` and the exponent.
+    spot: Option<(Vec3, f32, f32)>,
+}
+
+/// A material under any lighting: `Ke + Ka Ga`, then its lights.
+#[derive(Clone, Debug)]
+pub(crate) struct LitMany {
+    base: Vec3,
+    lights: Vec<LitLight>,
+    shininess: f32,
+    infinite: bool,
+}
+
+impl LitMany {
+    fn new(lighting: &Illumination, m: &Material) -> Self {
+        let lights = lighting
+            .lights
+            .iter()
+            .map(|l| {
+                let (vector, directional) = match l.kind {
+                    LightKind::Point { position } => (position, false),
+                    LightKind::Directional { direction } => (direction.normalize_or_zero(), true),
+                };
+                LitLight {
+                    vector,
+                    directional,
+                    ambient: l.la * m.ka,
+                    kd_ld: m.kd * l.ld,
+                    ks_ls: m.ks * l.ls,
+                    attenuation: (!directional && l.attenuation != Vec3::X).then_some(l.attenuation),
+                    spot: l
+                        .spot
+                        .map(|s| (s.direction.normalize_or_zero(), s.cutoff_deg.to_radians().cos(), s.exponent)),
+                }
+            })
+            .collect();
+        Self {
+            base: m.ke + m.ka * lighting.global_ambient,
+            lights,
+            shininess: m.shininess,
+            infinite: lighting.viewer == Viewer::Infinite,
+        }
+    }
+}
+
+/// [`illuminate`] on eight lanes for any lighting: the same formulas in the same order, the
+/// powers by [`pow_unit`].
+#[inline]
+fn many_x8(p: Vec3x8, n: Vec3x8, lit: &LitMany, specular: SpecularModel) -> Vec3x8 {
+    let splat = f32x8::splat;
+    let splat3 = |v: Vec3| [splat(v.x), splat(v.y), splat(v.z)];
+    let n = normalize8(n);
+    let v = if lit.infinite { splat3(Vec3::Z) } else { normalize8([-p[0], -p[1], -p[2]]) };
+    let s = splat(lit.shininess);
+    let zero_pow = if lit.shininess == 0.0 { f32x8::ONE } else { f32x8::ZERO };
+    let mut c = splat3(lit.base);
+    for light in &lit.lights {
+        let lv = splat3(light.vector);
+        let (l, distance) = if light.directional {
+            (lv, f32x8::ZERO)
+        } else {
+            let d = [lv[0] - p[0], lv[1] - p[1], lv[2] - p[2]];
+            (normalize8(d), dot8(d, d).sqrt())
+        };
+        let attenuation = light.attenuation.map_or(f32x8::ONE, |k| {
+            f32x8::ONE / (splat(k.x) + splat(k.y) * distance + splat(k.z) * distance * distance)
+        });
+        let spot = light.spot.map_or(f32x8::ONE, |(axis, cutoff, exponent)| {
+            let cos = -dot8(l, splat3(axis));
+            let inside = cos.cmp_ge(splat(cutoff));
+            inside.blend(pow_unit(cos.fast_max(f32x8::ZERO), splat(exponent)), f32x8::ZERO)
+        });
+        let n_dot_l = dot8(n, l);
+        let cos = match specular {
+            SpecularModel::Phong => {
+                let two_nl = n_dot_l + n_dot_l;
+                dot8([two_nl * n[0] - l[0], two_nl * n[1] - l[1], two_nl * n[2] - l[2]], v)
+            }
+            SpecularModel::Blinn => dot8(n, normalize8([l[0] + v[0], l[1] + v[1], l[2] + v[2]])),
+        };
+        let lit_lanes = n_dot_l.cmp_gt(f32x8::ZERO);
+        let highlight = if (lit_lanes & cos.cmp_gt(f32x8::ZERO)).any() {
+            cos.cmp_gt(f32x8::ZERO).blend(pow_unit(cos, s), zero_pow)
+        } else {
+            zero_pow
+        };
+        let highlight = lit_lanes.blend(highlight, f32x8::ZERO);
+        let diffuse = n_dot_l.fast_max(f32x8::ZERO);
+        let factor = attenuation * spot;
+        for (i, c) in c.iter_mut().enumerate() {
+            let terms = (splat(light.ambient[i]) + splat(light.kd_ld[i]) * diffuse) + splat(light.ks_ls[i]) * highlight;
+            *c += factor * terms;
+        }
+    }
+    c.map(|c| c.fast_max(f32x8::ZERO).fast_min(f32x8::ONE))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn mat(ka: f32, kd: f32, ks: f32, s: f32) -> Material {
-        Material { ka: Vec3::splat(ka), kd: Vec3::splat(kd), ks: Vec3::splat(ks), shininess: s }
+        Material { ka: Vec3::splat(ka), kd: Vec3::splat(kd), ks: Vec3::splat(ks), shininess: s, ke: Vec3::ZERO }
     }
 
     fn light_at(position: Vec3) -> Light {
-        Light { position, ..Light::default() }
+        Light::point(position)
+    }
+
+    /// The lecture's model: one light in eye space.
+    fn illuminate1(p: Vec3, n: Vec3, light: &Light, m: &Material, specular: SpecularModel) -> Rgb {
+        illuminate(p, n, &Illumination::one(*light, specular), m)
     }
 
     /// A plane facing the camera, the light straight behind the camera: N.L = 1, and the
@@ -288,11 +589,11 @@ mod tests {
         let light = light_at(Vec3::ZERO);
         let m = mat(0.1, 0.5, 0.3, 20.0);
         for spec in [SpecularModel::Phong, SpecularModel::Blinn] {
-            let c = illuminate(p, Vec3::Z, &light, &m, spec);
+            let c = illuminate1(p, Vec3::Z, &light, &m, spec);
             assert!((c - Vec3::splat(0.1 + 0.5 + 0.3)).abs().max_element() < 1e-6, "{c}");
         }
         // Without specular reflectance the plane gets exactly Ka La + Kd Ld.
-        let c = illuminate(p, Vec3::Z, &light, &mat(0.0, 0.75, 0.0, 1.0), SpecularModel::Phong);
+        let c = illuminate1(p, Vec3::Z, &light, &mat(0.0, 0.75, 0.0, 1.0), SpecularModel::Phong);
         assert_eq!(c, Vec3::splat(0.75));
     }
 
@@ -302,7 +603,7 @@ mod tests {
         let p = Vec3::ZERO + Vec3::new(0.0, 0.0, -1.0);
         let dir = Vec3::new(60f32.to_radians().sin(), 0.0, 60f32.to_radians().cos());
         let light = light_at(p + 1000.0 * dir);
-        let c = illuminate(p, Vec3::Z, &light, &mat(0.0, 0.8, 0.0, 1.0), SpecularModel::Phong);
+        let c = illuminate1(p, Vec3::Z, &light, &mat(0.0, 0.8, 0.0, 1.0), SpecularModel::Phong);
         assert!((c.x - 0.4).abs() < 1e-4, "{c}");
     }
 
@@ -315,7 +616,7 @@ mod tests {
         let light = light_at(p + Vec3::new(1.0, 0.0, -0.01)); // just under the plane
         let m = mat(0.2, 0.7, 1.0, 1.0);
         for spec in [SpecularModel::Phong, SpecularModel::Blinn] {
-            assert_eq!(illuminate(p, n, &light, &m, spec), Vec3::splat(0.2));
+            assert_eq!(illuminate1(p, n, &light, &m, spec), Vec3::splat(0.2));
         }
     }
 
@@ -333,13 +634,13 @@ mod tests {
             light_at(p + 1.0e6 * dir)
         };
         for spec in [SpecularModel::Phong, SpecularModel::Blinn] {
-            let peak = illuminate(p, n, &at(0.0), &m, spec).x;
+            let peak = illuminate1(p, n, &at(0.0), &m, spec).x;
             assert!((peak - 1.0).abs() < 1e-5);
-            assert!(illuminate(p, n, &at(0.2), &m, spec).x < peak);
+            assert!(illuminate1(p, n, &at(0.2), &m, spec).x < peak);
         }
         let theta = 0.5f32;
-        let phong = illuminate(p, n, &at(theta), &m, SpecularModel::Phong).x;
-        let blinn = illuminate(p, n, &at(theta), &m, SpecularModel::Blinn).x;
+        let phong = illuminate1(p, n, &at(theta), &m, SpecularModel::Phong).x;
+        let blinn = illuminate1(p, n, &at(theta), &m, SpecularModel::Blinn).x;
         assert!((phong - theta.cos().powf(s)).abs() < 1e-3, "{phong}");
         assert!((blinn - (theta / 2.0).cos().powf(s)).abs() < 1e-3, "{blinn}");
         assert!(blinn > phong, "the half-vector highlight is wider for the same exponent");
@@ -351,7 +652,7 @@ mod tests {
     fn zero_exponent_is_a_flat_highlight() {
         let p = Vec3::new(0.0, 0.0, -1.0);
         let light = light_at(p + Vec3::new(1.0, 0.0, 0.001)); // grazing
-        let c = illuminate(p, Vec3::Z, &light, &mat(0.0, 0.0, 0.5, 0.0), SpecularModel::Phong);
+        let c = illuminate1(p, Vec3::Z, &light, &mat(0.0, 0.0, 0.5, 0.0), SpecularModel::Phong);
         assert!((c.x - 0.5).abs() < 1e-6);
     }
 
@@ -371,6 +672,7 @@ mod tests {
                 kd: Vec3::new(rnd().abs(), rnd().abs(), rnd().abs()),
                 ks: Vec3::new(rnd().abs(), rnd().abs(), rnd().abs()),
                 shininess: if round % 50 == 0 { 0.0 } else { 128.0 * rnd().abs() },
+                ke: Vec3::ZERO,
             };
             let light = light_at(Vec3::new(rnd(), rnd(), rnd()) * 10.0);
             let spec = if round % 2 == 0 { SpecularModel::Phong } else { SpecularModel::Blinn };
@@ -379,9 +681,9 @@ mod tests {
             let lane = |f: &dyn Fn(&(Vec3, Vec3)) -> f32| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&pts[i])));
             let p = [lane(&|q| q.0.x), lane(&|q| q.0.y), lane(&|q| q.0.z)];
             let n = [lane(&|q| q.1.x), lane(&|q| q.1.y), lane(&|q| q.1.z)];
-            let out = illuminate_x8(p, n, &Lit::new(&light, &m), spec).map(|c| c.to_array());
+            let out = illuminate_x8(p, n, &Lit::One(LitOne::new(&light, &m)), spec).map(|c| c.to_array());
             for (i, (pi, ni)) in pts.iter().enumerate() {
-                let want = illuminate(*pi, *ni, &light, &m, spec);
+                let want = illuminate1(*pi, *ni, &light, &m, spec);
                 let got = Vec3::new(out[0][i], out[1][i], out[2][i]);
                 worst = worst.max((want - got).abs().max_element());
             }
@@ -438,11 +740,11 @@ mod tests {
         // in [2^-6, 2^-5), so half an ulp is 2^-30; over Ks = 0.63 and the margin of 4,
         // h_max = 3.6957e-10, and h_max^(1 / 76.8) = exp(-21.7187 / 76.8) = 0.75366.
         let emerald = Material::named("emerald").unwrap();
-        let cutoff = Lit::new(&Light::default(), &emerald).cutoff;
+        let cutoff = LitOne::new(&Light::default(), &emerald).cutoff;
         assert!((cutoff - 0.75366).abs() < 2e-4, "{cutoff}");
         // No ambient (plastic), or a zero exponent: no cutoff.
-        assert_eq!(Lit::new(&Light::default(), &Material::named("plastic").unwrap()).cutoff, 0.0);
-        assert_eq!(Lit::new(&Light::default(), &Material { shininess: 0.0, ..emerald }).cutoff, 0.0);
+        assert_eq!(LitOne::new(&Light::default(), &Material::named("plastic").unwrap()).cutoff, 0.0);
+        assert_eq!(LitOne::new(&Light::default(), &Material { shininess: 0.0, ..emerald }).cutoff, 0.0);
     }
 
     #[test]
@@ -468,12 +770,13 @@ mod tests {
                 kd: v(&mut rnd, 1.0),
                 ks: v(&mut rnd, 1.0),
                 shininess: 128.0 * rnd(),
+                ke: Vec3::ZERO,
             });
         }
         let at = Vec3::new(0.0, 0.0, -3.0);
         let (mut below, mut batches) = (0, 0);
         for m in &materials {
-            let cutoff = Lit::new(&Light::default(), m).cutoff;
+            let cutoff = LitOne::new(&Light::default(), m).cutoff;
             for spec in [SpecularModel::Phong, SpecularModel::Blinn] {
                 for round in 0..40 {
                     let reach = if round % 4 == 0 { 1.05 } else { 1.0 };
@@ -484,15 +787,14 @@ mod tests {
                         SpecularModel::Phong => (2.0 * a - b, a - b),
                         SpecularModel::Blinn => (2.0 * (a + b), a + 2.0 * b),
                     };
-                    let light =
-                        Light { position: at + 1.0e4 * Vec3::new(lambda.sin(), 0.0, lambda.cos()), ..Light::default() };
-                    let lit = Lit::new(&light, m);
+                    let light = Light::point(at + 1.0e4 * Vec3::new(lambda.sin(), 0.0, lambda.cos()));
+                    let lit = LitOne::new(&light, m);
                     let phi: [f32; 8] = std::array::from_fn(|_| phi + 0.004 * (rnd() - 0.5));
                     let p = [f32x8::splat(at.x), f32x8::splat(at.y), f32x8::splat(at.z)];
                     let n = [f32x8::from(phi.map(f32::sin)), f32x8::ZERO, f32x8::from(phi.map(f32::cos))];
-                    let with = illuminate_x8(p, n, &lit, spec).map(|c| c.to_array().map(f32::to_bits));
-                    let without =
-                        illuminate_x8(p, n, &lit.without_cutoff(), spec).map(|c| c.to_array().map(f32::to_bits));
+                    let with = illuminate_x8(p, n, &Lit::One(lit), spec).map(|c| c.to_array().map(f32::to_bits));
+                    let without = illuminate_x8(p, n, &Lit::One(lit.without_cutoff()), spec)
+                        .map(|c| c.to_array().map(f32::to_bits));
                     assert_eq!(with, without, "{m:?} {spec:?} e {e} c {c}");
                     batches += 1;
                     // The cosines the lanes got (to a few ulp).
@@ -515,8 +817,14 @@ mod tests {
 
     #[test]
     fn channels_are_independent_and_clamped() {
-        let m = Material { ka: Vec3::new(1.0, 0.0, 0.5), kd: Vec3::new(1.0, 0.0, 0.0), ks: Vec3::ZERO, shininess: 1.0 };
-        let c = illuminate(Vec3::new(0.0, 0.0, -1.0), Vec3::Z, &light_at(Vec3::ZERO), &m, SpecularModel::Phong);
+        let m = Material {
+            ka: Vec3::new(1.0, 0.0, 0.5),
+            kd: Vec3::new(1.0, 0.0, 0.0),
+            ks: Vec3::ZERO,
+            shininess: 1.0,
+            ke: Vec3::ZERO,
+        };
+        let c = illuminate1(Vec3::new(0.0, 0.0, -1.0), Vec3::Z, &light_at(Vec3::ZERO), &m, SpecularModel::Phong);
         assert_eq!(c, Vec3::new(1.0, 0.0, 0.5));
     }
 }

@@ -6,7 +6,7 @@ pub(crate) mod fragment;
 mod illumination;
 pub(crate) mod vertex;
 
-pub use illumination::illuminate;
+pub use illumination::{explain, illuminate, Explanation, Illumination, LightTerms};
 pub use vertex::normal_matrix;
 
 /// Which specular term the illumination model uses.

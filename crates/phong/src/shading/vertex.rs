@@ -3,10 +3,9 @@
 //! flat gets one colour per triangle (lit at its centroid), Gouraud one colour per vertex,
 //! Phong the eye-space position and normal per vertex, to be interpolated and lit per pixel.
 
-use super::illumination::{illuminate, illuminate_x8, Lit, Vec3x8};
-use super::{ShadingModel, SpecularModel};
+use super::illumination::{illuminate, illuminate_x8, Illumination, Lit, Vec3x8};
+use super::ShadingModel;
 use crate::color::{Encoding, Rgb};
-use crate::light::Light;
 use crate::material::Material;
 use crate::mesh::Mesh;
 use glam::{DMat3, DMat4, Mat3, Mat4, Vec3, Vec4};
@@ -31,12 +30,18 @@ pub(crate) struct Transformed {
     pub eye_normal: Vec<Vec3>,
     /// Lit colour per vertex (Gouraud).
     pub vertex_color: Vec<Rgb>,
+    /// With two-sided lighting, each vertex's colour lit with its normal reversed, for the
+    /// triangles that show their backs (Gouraud).
+    pub vertex_back: Vec<Rgb>,
     /// With more than one object, their triangles, indexing the per-vertex arrays (see
     /// [`Transformed::triangles`]).
     triangles: Vec<[u32; 3]>,
     /// Lit colour per triangle (flat), as written to the image, packed `0x00bbggrr`; or
     /// [`UNLIT`] for a face the vertex stage took for a back face (see [`light_faces`]).
     pub face_color: Vec<u32>,
+    /// With two-sided lighting, each face's colour lit with its normal reversed, packed
+    /// (flat).
+    pub face_back: Vec<u32>,
     /// Per object, its view and normal matrices in f32, for faces lit later
     /// ([`Transformed::light_late`]).
     views: Vec<(Mat4, Mat3)>,
@@ -63,6 +68,20 @@ impl Transformed {
         }
     }
 
+    /// Flat shading's eye-space point and normal of triangle `prim` (of the frame), before
+    /// any reversal: what [`flat_points_x8`] lights.
+    pub(crate) fn flat_point_of(&self, objects: &[DrawObject<'_>], prim: u32) -> (Vec3, Vec3) {
+        let o = self.object_of(prim);
+        let (view, nm) = &self.views[o];
+        let mesh = objects[o].mesh;
+        flat_point(mesh, &mesh.triangles[(prim - self.first_triangle[o]) as usize], view, nm)
+    }
+
+    /// Object `o`'s view and normal matrices, as the vertex stage used them.
+    pub(crate) fn view_of(&self, o: usize) -> (Mat4, Mat3) {
+        self.views[o]
+    }
+
     /// The object (the index into `lit`) that triangle `prim` belongs to.
     #[inline]
     pub(crate) fn object_of(&self, prim: u32) -> usize {
@@ -72,8 +91,12 @@ impl Transformed {
     /// Flat shading's label of triangle `prim`: its colour, packed as in
     /// [`Transformed::face_color`], or for an [`UNLIT`] face `LATE | prim`, to be lit by
     /// [`Transformed::light_late`] once its tile is drawn.
+    /// With two-sided lighting a face that shows its back (`back`) has its reversed colour.
     #[inline]
-    pub(crate) fn flat_label(&self, prim: u32) -> u32 {
+    pub(crate) fn flat_label(&self, prim: u32, back: bool) -> u32 {
+        if back {
+            return self.face_back[prim as usize];
+        }
         let stored = self.face_color[prim as usize];
         if stored != UNLIT {
             stored
@@ -88,18 +111,14 @@ impl Transformed {
     /// it. `frame` must be what this frame was filled with. (Every visible face of a mesh
     /// wound inside out is lit here. One face per kernel call, its 512x512 flat frames took
     /// 1.09 to 1.18 times as long as now, frames alternating: sphere and torus.)
-    pub(crate) fn light_late(
-        &self,
-        &LateLight { objects, light, specular, encoding }: &LateLight<'_>,
-        labels: &mut [u32],
-    ) {
+    pub(crate) fn light_late(&self, &LateLight { objects, lighting, encoding }: &LateLight<'_>, labels: &mut [u32]) {
         let mut group = [[0u32; 3]; 8];
         let mut at = [0usize; 8];
         let (mut n, mut object) = (0, 0);
         let flush = |group: &mut [[u32; 3]; 8], at: &[usize; 8], n: usize, o: usize, labels: &mut [u32]| {
-            let lighting = Lighting { light, material: &objects[o].material, lit: &self.lit[o], specular, encoding };
+            let lighting = Lighting { lighting, material: &objects[o].material, lit: &self.lit[o], encoding };
             let (view, nm) = &self.views[o];
-            light_group(objects[o].mesh, (group, at, n), view, nm, &lighting, labels);
+            light_group(objects[o].mesh, (group, at, n), (view, nm, false), &lighting, labels);
         };
         for i in 0..labels.len() {
             if labels[i] & LATE == 0 {
@@ -123,24 +142,22 @@ impl Transformed {
     /// Fills these buffers with the scene's vertices and triangles (keeping their memory
     /// from frame to frame: fresh pages cost a fifth of a 1M-triangle frame in page faults).
     /// `eager` says which faces flat shading lights here ([`Eager`]).
-    #[expect(clippy::too_many_arguments, reason = "the objects, the camera, the light and the frame's options")]
     pub(crate) fn fill(
         &mut self,
         objects: &[DrawObject<'_>],
         clip_from_view: &DMat4,
-        light: &Light,
-        shading: ShadingModel,
-        specular: SpecularModel,
-        encoding: Encoding,
+        lighting: &Illumination,
+        (shading, encoding): (ShadingModel, Encoding),
         eager: Eager,
     ) {
         let out = self;
-        for v in [&mut out.eye_pos, &mut out.eye_normal, &mut out.vertex_color] {
+        for v in [&mut out.eye_pos, &mut out.eye_normal, &mut out.vertex_color, &mut out.vertex_back] {
             v.clear();
         }
         out.clip.clear();
         out.triangles.clear();
         out.face_color.clear();
+        out.face_back.clear();
         out.views.clear();
         out.first_triangle.clear();
         out.lit.clear();
@@ -162,7 +179,8 @@ impl Transformed {
                 let e = view * p.extend(1.0);
                 (proj * e, (e.truncate(), nm * *n))
             };
-            let lit = Lit::new(light, m);
+            let lit = Lit::new(lighting, m);
+            let two_sided = lighting.two_sided;
             match shading {
                 ShadingModel::Phong => {
                     let (c0, n) = (out.clip.len(), mesh.positions.len());
@@ -174,13 +192,20 @@ impl Transformed {
                     outputs.zip(vertices).for_each(|(((c, p), q), v)| (*c, (*p, *q)) = eye_space(v));
                 }
                 ShadingModel::Gouraud => {
-                    let lighting = Lighting { light, material: m, lit: &lit, specular, encoding };
-                    light_vertices(mesh, eye_space, &lighting, &mut out.clip, &mut out.vertex_color);
+                    let lighting = Lighting { lighting, material: m, lit: &lit, encoding };
+                    let back = two_sided.then_some(&mut out.vertex_back);
+                    light_vertices(mesh, eye_space, &lighting, (&mut out.clip, &mut out.vertex_color), back);
                 }
                 ShadingModel::Flat => {
                     out.clip.par_extend(mesh.positions.par_iter().map(|p| proj * (view * p.extend(1.0))));
-                    let lighting = Lighting { light, material: m, lit: &lit, specular, encoding };
-                    light_faces(mesh, (&out.clip[base as usize..], eager), &view, &nm, &lighting, &mut out.face_color);
+                    let lighting = Lighting { lighting, material: m, lit: &lit, encoding };
+                    let clip = &out.clip[base as usize..];
+                    // Two-sided: both colours of every face, the side shown chosen when drawn.
+                    let eager = if two_sided { Eager::Every } else { eager };
+                    light_faces(mesh, (clip, eager), (&view, &nm, false), &lighting, &mut out.face_color);
+                    if two_sided {
+                        light_faces(mesh, (clip, Eager::Every), (&view, &nm, true), &lighting, &mut out.face_back);
+                    }
                 }
             }
             out.first_triangle.push(first);
@@ -199,7 +224,6 @@ impl Transformed {
 /// transform that keeps orientation this is the eye-space cross product; under a mirror it
 /// still points out of the surface.) Centroid and normal in f64, as the references compute
 /// them. Returns the eye-space point and normal.
-#[cfg(test)]
 fn flat_point(mesh: &Mesh, t: &[u32; 3], view: &Mat4, nm: &Mat3) -> (Vec3, Vec3) {
     // Indexed one by one: `t.map` with its bounds checks was an out-of-line call per triangle.
     let p = &mesh.positions;
@@ -255,13 +279,12 @@ fn corner(p: &[Vec3], t: &[[u32; 3]], v: usize) -> [f64x4; 3] {
     [lanes(q0.x, q1.x, q2.x, q3.x), lanes(q0.y, q1.y, q2.y, q3.y), lanes(q0.z, q1.z, q2.z, q3.z)]
 }
 
-/// What lights a face: the light, the material, the one under the other, the specular term,
-/// the output encoding.
+/// What lights a face or vertex: the frame's lighting, the material, the one under the
+/// other, the output encoding.
 struct Lighting<'a> {
-    light: &'a Light,
+    lighting: &'a Illumination,
     material: &'a Material,
     lit: &'a Lit,
-    specular: SpecularModel,
     encoding: Encoding,
 }
 
@@ -276,50 +299,70 @@ fn light_vertices(
     mesh: &Mesh,
     eye_space: impl Fn((&Vec3, &Vec3)) -> (Vec4, (Vec3, Vec3)) + Sync,
     lighting: &Lighting<'_>,
-    clip: &mut Vec<Vec4>,
-    colors: &mut Vec<Rgb>,
+    (clip, colors): (&mut Vec<Vec4>, &mut Vec<Rgb>),
+    back: Option<&mut Vec<Rgb>>,
 ) {
     const CHUNK: usize = 8 * 512;
-    let Lighting { light, material: m, lit, specular, .. } = *lighting;
+    let Lighting { lighting, material: m, lit, .. } = *lighting;
+    let specular = lighting.specular;
     let (c0, k0, n) = (clip.len(), colors.len(), mesh.positions.len());
     clip.resize(c0 + n, Vec4::ZERO);
     colors.resize(k0 + n, Vec3::ZERO);
+    // Two-sided lighting: each chunk also lights its vertices with the normals reversed.
+    let mut backs: Vec<Option<&mut [Rgb]>> = match back {
+        Some(back) => {
+            back.resize(k0 + n, Vec3::ZERO);
+            back[k0..].chunks_mut(CHUNK).map(Some).collect()
+        }
+        None => std::iter::repeat_with(|| None).take(n.div_ceil(CHUNK)).collect(),
+    };
     let vertices = mesh.positions.par_chunks(CHUNK).zip(mesh.normals.par_chunks(CHUNK));
-    clip[c0..].par_chunks_mut(CHUNK).zip(colors[k0..].par_chunks_mut(CHUNK)).zip(vertices).for_each(
-        |((clip, colors), (positions, normals))| {
-            let (mut clip, mut colors) = (clip.chunks_exact_mut(8), colors.chunks_exact_mut(8));
-            let (mut positions, mut normals) = (positions.chunks_exact(8), normals.chunks_exact(8));
-            for (((clip, colors), positions), normals) in
-                (&mut clip).zip(&mut colors).zip(&mut positions).zip(&mut normals)
-            {
-                let (mut p, mut q) = ([Vec3::ZERO; 8], [Vec3::ZERO; 8]);
-                for k in 0..8 {
-                    let (c, (e, n)) = eye_space((&positions[k], &normals[k]));
-                    (clip[k], p[k], q[k]) = (c, e, n);
-                }
-                let lanes = |v: &[Vec3; 8]| -> Vec3x8 {
-                    [f32x8::from(v.map(|v| v.x)), f32x8::from(v.map(|v| v.y)), f32x8::from(v.map(|v| v.z))]
-                };
-                let c = illuminate_x8(lanes(&p), lanes(&q), lit, specular).map(|c| c.to_array());
-                for (k, color) in colors.iter_mut().enumerate() {
+    let outputs = clip[c0..].par_chunks_mut(CHUNK).zip(colors[k0..].par_chunks_mut(CHUNK)).zip(&mut backs);
+    outputs.zip(vertices).for_each(|(((clip, colors), back), (positions, normals))| {
+        let (mut clip, mut colors) = (clip.chunks_exact_mut(8), colors.chunks_exact_mut(8));
+        let (mut positions, mut normals) = (positions.chunks_exact(8), normals.chunks_exact(8));
+        for (g, (((clip, colors), positions), normals)) in
+            (&mut clip).zip(&mut colors).zip(&mut positions).zip(&mut normals).enumerate()
+        {
+            let (mut p, mut q) = ([Vec3::ZERO; 8], [Vec3::ZERO; 8]);
+            for k in 0..8 {
+                let (c, (e, n)) = eye_space((&positions[k], &normals[k]));
+                (clip[k], p[k], q[k]) = (c, e, n);
+            }
+            let lanes = |v: &[Vec3; 8]| -> Vec3x8 {
+                [f32x8::from(v.map(|v| v.x)), f32x8::from(v.map(|v| v.y)), f32x8::from(v.map(|v| v.z))]
+            };
+            let (p, q) = (lanes(&p), lanes(&q));
+            let c = illuminate_x8(p, q, lit, specular).map(|c| c.to_array());
+            for (k, color) in colors.iter_mut().enumerate() {
+                *color = Vec3::new(c[0][k], c[1][k], c[2][k]);
+            }
+            if let Some(back) = back.as_deref_mut() {
+                let c = illuminate_x8(p, q.map(|v| -v), lit, specular).map(|c| c.to_array());
+                for (k, color) in back[8 * g..8 * g + 8].iter_mut().enumerate() {
                     *color = Vec3::new(c[0][k], c[1][k], c[2][k]);
                 }
             }
-            let rest = clip.into_remainder().iter_mut().zip(colors.into_remainder());
-            for ((clip, color), (position, normal)) in rest.zip(positions.remainder().iter().zip(normals.remainder())) {
-                let (c, (e, n)) = eye_space((position, normal));
-                (*clip, *color) = (c, illuminate(e, n, light, m, specular));
+        }
+        let start = positions.remainder().len();
+        let rest = clip.into_remainder().iter_mut().zip(colors.into_remainder());
+        let (positions, normals) = (positions.remainder(), normals.remainder());
+        for (i, ((clip, color), (position, normal))) in rest.zip(positions.iter().zip(normals)).enumerate() {
+            let (c, (e, n)) = eye_space((position, normal));
+            (*clip, *color) = (c, illuminate(e, n, lighting, m));
+            if let Some(back) = back.as_deref_mut() {
+                let at = back.len() - start + i;
+                back[at] = illuminate(e, -n, lighting, m);
             }
-        },
-    );
+        }
+    });
 }
 
 /// What lighting a face late takes of its frame: the objects and the light the vertex stage
 /// had, and the frame's specular term and encoding.
 pub(crate) struct LateLight<'a> {
     pub objects: &'a [DrawObject<'a>],
-    pub light: &'a Light,
-    pub specular: SpecularModel,
+    pub lighting: &'a Illumination,
     pub encoding: Encoding,
 }
 
@@ -359,8 +402,7 @@ pub(crate) enum Eager {
 fn light_faces(
     mesh: &Mesh,
     (clip, eager): (&[Vec4], Eager),
-    view: &Mat4,
-    nm: &Mat3,
+    place: (&Mat4, &Mat3, bool),
     lighting: &Lighting<'_>,
     into: &mut Vec<u32>,
 ) {
@@ -385,12 +427,12 @@ fn light_faces(
             (group[n], at[n]) = (*t, i);
             n += 1;
             if n == 8 {
-                light_group(mesh, (&mut group, &at, n), view, nm, lighting, out);
+                light_group(mesh, (&mut group, &at, n), place, lighting, out);
                 n = 0;
             }
         }
         if n > 0 {
-            light_group(mesh, (&mut group, &at, n), view, nm, lighting, out);
+            light_group(mesh, (&mut group, &at, n), place, lighting, out);
         }
     });
 }
@@ -401,14 +443,13 @@ fn light_faces(
 fn light_group(
     mesh: &Mesh,
     (group, at, n): (&mut [[u32; 3]; 8], &[usize; 8], usize),
-    view: &Mat4,
-    nm: &Mat3,
+    place: (&Mat4, &Mat3, bool),
     lighting: &Lighting<'_>,
     out: &mut [u32],
 ) {
     let first = group[0];
     group[n..].fill(first);
-    let c = light_x8(mesh, group, view, nm, lighting);
+    let c = light_x8(mesh, group, place, lighting);
     for k in 0..n {
         out[at[k]] = c[k];
     }
@@ -426,12 +467,19 @@ fn surely_wound(clip: &[Vec4], t: &[u32; 3], clockwise: bool) -> bool {
     a.w > 0.0 && b.w > 0.0 && c.w > 0.0 && if clockwise { det < 0.0 } else { det > 0.0 }
 }
 
-/// The packed colours of the eight faces `tris` of `mesh`.
+/// The packed colours of the eight faces `tris` of `mesh`, placed by the view and normal
+/// matrices, lit with their normals reversed if `back` (two-sided lighting's back faces).
 #[inline]
-fn light_x8(mesh: &Mesh, tris: &[[u32; 3]; 8], view: &Mat4, nm: &Mat3, lighting: &Lighting<'_>) -> [u32; 8] {
-    let Lighting { lit, specular, encoding, .. } = *lighting;
+fn light_x8(
+    mesh: &Mesh,
+    tris: &[[u32; 3]; 8],
+    (view, nm, back): (&Mat4, &Mat3, bool),
+    lighting: &Lighting<'_>,
+) -> [u32; 8] {
+    let Lighting { lit, lighting, encoding, .. } = *lighting;
     let (p, n) = flat_points_x8(mesh, tris, view, nm);
-    let c = illuminate_x8(p, n, lit, specular);
+    let n = if back { n.map(|v| -v) } else { n };
+    let c = illuminate_x8(p, n, lit, lighting.specular);
     let pack = |r: u32, g: u32, b: u32| r | g << 8 | b << 16;
     // Branching once, outside the loop (see `Shader::shade_tile` on speculated powf).
     if encoding == Encoding::Linear {
@@ -514,7 +562,7 @@ mod tests {
     #[test]
     fn faces_lit_late_get_the_colours_they_would_have_had() {
         let mesh = crate::mesh::builtin("sphere:24x12").unwrap();
-        let light = Light::default();
+        let light = Illumination::one(crate::Light::default(), crate::SpecularModel::Phong);
         let proj = crate::camera::Camera::default().clip_from_view(1.0);
         for (eye_z, encoding) in [(-3.0, Encoding::Linear), (0.0, Encoding::Srgb), (-3.0, Encoding::Srgb)] {
             let objects = [DrawObject {
@@ -524,7 +572,7 @@ mod tests {
             }];
             let fill = |eager| {
                 let mut t = Transformed::default();
-                t.fill(&objects, &proj, &light, ShadingModel::Flat, SpecularModel::Phong, encoding, eager);
+                t.fill(&objects, &proj, &light, (ShadingModel::Flat, encoding), eager);
                 t
             };
             let mut t = fill(Eager::CounterClockwise);
@@ -549,17 +597,11 @@ mod tests {
             // of the lit faces and against groups of its neighbours.
             let lit = t.face_color.clone();
             let (view, nm) = t.views[0];
-            let lighting = Lighting {
-                light: &light,
-                material: &objects[0].material,
-                lit: &t.lit[0],
-                specular: SpecularModel::Phong,
-                encoding,
-            };
-            let frame = LateLight { objects: &objects, light: &light, specular: SpecularModel::Phong, encoding };
+            let lighting = Lighting { lighting: &light, material: &objects[0].material, lit: &t.lit[0], encoding };
+            let frame = LateLight { objects: &objects, lighting: &light, encoding };
             for (prim, &color) in lit.iter().enumerate() {
                 t.face_color[prim] = UNLIT;
-                let mut alone = [t.flat_label(prim as u32)];
+                let mut alone = [t.flat_label(prim as u32, false)];
                 assert_eq!(alone[0], LATE | prim as u32);
                 t.light_late(&frame, &mut alone);
                 let late = alone[0];
@@ -568,12 +610,17 @@ mod tests {
                     assert_eq!(late, color, "face {prim}");
                 }
                 let group: [[u32; 3]; 8] = std::array::from_fn(|k| mesh.triangles[(prim + k * 7) % n]);
-                assert_eq!(light_x8(&mesh, &group, &view, &nm, &lighting)[0], late, "face {prim} among others");
+                assert_eq!(
+                    light_x8(&mesh, &group, (&view, &nm, false), &lighting)[0],
+                    late,
+                    "face {prim} among others"
+                );
             }
             // A tile's labels: colours kept, late faces lit in groups of eight (here 21 of
             // them, with a colour between each), each as it would be alone.
             let unlit: Vec<usize> = (0..n).filter(|&p| lit[p] == UNLIT).take(21).collect();
-            let mut labels: Vec<u32> = unlit.iter().flat_map(|&p| [t.flat_label(p as u32), 0x0012_3456]).collect();
+            let mut labels: Vec<u32> =
+                unlit.iter().flat_map(|&p| [t.flat_label(p as u32, false), 0x0012_3456]).collect();
             t.light_late(&frame, &mut labels);
             for (k, &p) in unlit.iter().enumerate() {
                 let mut alone = [LATE | p as u32];
