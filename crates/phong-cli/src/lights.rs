@@ -141,7 +141,7 @@ pub fn apply(lights: &mut Vec<Light>, all: AllLights, given: &[LightArg]) {
     }
 }
 
-/// A light as one `--light` value (for the viewer's command line).
+/// A light as one `--light` value, one shell word (for the viewer's command line).
 #[cfg(any(feature = "viewer", test))]
 pub fn light_flag(l: &Light) -> String {
     let v = |v: Vec3| format!("{},{},{}", v.x, v.y, v.z);
@@ -160,9 +160,10 @@ pub fn light_flag(l: &Light) -> String {
         }
     }
     if let Some(s) = l.spot {
-        words.push(format!("spot={} cutoff={} exponent={}", v(s.direction), s.cutoff_deg, s.exponent));
+        words.push(format!("spot={}:cutoff={}:exponent={}", v(s.direction), s.cutoff_deg, s.exponent));
     }
-    words.join(" ")
+    // Colons, not spaces: one shell word.
+    words.join(":")
 }
 
 #[cfg(test)]

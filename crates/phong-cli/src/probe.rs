@@ -110,7 +110,8 @@ fn light_text(out: &mut String, t: &LightTerms, (vec, dot): (&str, &str), w: &Wo
     let _ = writeln!(out, "{indent}att spot (sum)             = {}", v3(t.sum()));
 }
 
-fn as_text(probe: &Probe, scene: &phong::Scene, lang: Lang) -> String {
+/// The text of `probe` of `scene` (also the viewer's panel).
+pub fn as_text(probe: &Probe, scene: &phong::Scene, lang: Lang) -> String {
     let w = if lang == Lang::Es { &ES } else { &EN };
     let mut out = String::new();
     let _ = writeln!(out, "pixel ({}, {}), {:?} shading", probe.x, probe.y, probe.shading);

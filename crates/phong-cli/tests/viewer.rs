@@ -264,6 +264,44 @@ fn the_viewer_shows_what_phong_render_draws() {
     }
 }
 
+/// A click (a press and release without a move) explains the pixel in a panel over the top
+/// left of the picture; Esc closes the panel (and does not quit); a second light's drag, after
+/// L, moves that light and not the first.
+#[test]
+fn a_click_explains_a_pixel_and_l_picks_the_light() {
+    if !tools() {
+        return;
+    }
+    let x = Xvfb::start();
+    let dir = tempfile::tempdir().unwrap();
+    let args = ["sphere:32x16", "--size", "240x180", "--sun=0,0,1:ld=0.2,0.2,0.6", "--light", "10,10,0"];
+    let mut v = Viewer::start(&x, dir.path(), &args);
+    v.key("Tab");
+    let plain = v.render(&args);
+    assert!(v.capture() == plain);
+    let w = v.window.clone();
+    v.xdotool(&["mousemove", "--window", &w, "120", "90"]);
+    v.xdotool(&["click", "1"]);
+    v.wait_frames(1);
+    let rows = rows_that_differ(&v.capture(), &plain);
+    assert!(rows.len() > 60 && rows[0] < 20, "no panel at the top: rows {rows:?}");
+    v.key("Escape");
+    assert!(v.capture() == plain, "Esc left rows {:?}", rows_that_differ(&v.capture(), &plain));
+    assert!(v.child.try_wait().unwrap().is_none(), "Esc with a panel open quit");
+    // L, then a right drag moves the second light (the sun: --sun lights follow --light ones)
+    // only, its direction as a position would move.
+    v.key("l");
+    v.xdotool(&["mousedown", "3"]);
+    v.xdotool(&["mousemove", "--window", &w, "60", "90"]);
+    v.xdotool(&["mouseup", "3"]);
+    v.wait_frames(1);
+    let moved = v.capture();
+    assert!(moved != plain, "the drag moved nothing");
+    // 60 pixels left of a 240-pixel window is 5 units: the sun now shines from (-5, 0, 1).
+    let expect = v.render(&["sphere:32x16", "--size", "240x180", "--sun=-5,0,1:ld=0.2,0.2,0.6", "--light", "10,10,0"]);
+    assert!(moved == expect, "after L and the drag, rows {:?} differ", rows_that_differ(&moved, &expect));
+}
+
 /// Materials, terms and the help box: `]` from gold is silver; `A` drops the ambient term.
 #[test]
 fn keys_for_materials_terms_and_help() {

@@ -75,6 +75,8 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         modifiers: ModifiersState::empty(),
         buttons: (false, false),
         cursor: None,
+        click: None,
+        probe: None,
         full_ms: 0.0,
         last_ms: 0.0,
         frames: 0,
@@ -105,6 +107,10 @@ struct App<'a> {
     /// Left and right mouse buttons held.
     buttons: (bool, bool),
     cursor: Option<(f64, f64)>,
+    /// Where the left button went down, while it has not moved: a click, not a drag.
+    click: Option<(f64, f64)>,
+    /// The explanation of the pixel last clicked, shown in a panel until Esc.
+    probe: Option<Vec<String>>,
     /// The last full-resolution frame's time, which decides the resolution while dragging.
     full_ms: f64,
     last_ms: f64,
@@ -177,6 +183,9 @@ impl App<'_> {
         if self.state.help {
             overlay::help(&mut image, scale);
         }
+        if let Some(lines) = &self.probe {
+            overlay::panel(&mut image, lines, scale);
+        }
         let (Some(nw), Some(nh)) = (NonZeroU32::new(width), NonZeroU32::new(height)) else { return Ok(()) };
         let Some(surface) = &mut self.surface else { return Ok(()) };
         surface.resize(nw, nh).map_err(|e| anyhow::anyhow!("resizing the window's buffer: {e}"))?;
@@ -198,6 +207,27 @@ impl App<'_> {
             );
         }
         Ok(())
+    }
+
+    /// A click at `(x, y)` (logical pixels): the pixel under it explained, as `phong probe`
+    /// would, in a panel (or, where it cannot be, why not on stderr).
+    fn explain(&mut self, (x, y): (f64, f64)) {
+        let Some(window) = &self.window else { return };
+        let size = window.inner_size();
+        let scale = window.scale_factor();
+        let (w, h) = (size.width.max(1), size.height.max(1));
+        let (px, py) = ((x * scale) as u32, (y * scale) as u32);
+        let (scene, options) = self.state.frame(w, h);
+        match phong::probe::probe(&scene, &options, px.min(w - 1), py.min(h - 1)) {
+            Ok(p) => {
+                let text = crate::probe::as_text(&p, &scene, crate::sheet::Lang::En);
+                let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+                lines.push("Esc closes this".into());
+                self.probe = Some(lines);
+            }
+            Err(e) => eprintln!("phong: cannot explain that pixel: {e}"),
+        }
+        self.redraw();
     }
 
     /// Ctrl+S: the current view at the window's size, without overlays, as `phong render`
@@ -250,6 +280,10 @@ impl App<'_> {
         }
         let ctrl = self.modifiers.control_key();
         let key = match &event.logical_key {
+            WinitKey::Named(NamedKey::Escape) if self.probe.is_some() => {
+                self.probe = None;
+                return self.redraw();
+            }
             WinitKey::Named(NamedKey::Escape) => return event_loop.exit(),
             WinitKey::Named(NamedKey::Tab) => Key::Overlay,
             WinitKey::Character(c) => match c.to_lowercase().as_str() {
@@ -282,6 +316,7 @@ impl App<'_> {
             _ => return,
         };
         if self.state.key(key) {
+            self.probe = None; // it explained another picture
             if let (Key::NextMesh, Some(w)) = (key, &self.window) {
                 w.set_title(&format!("phong — {}", self.state.entry().name));
             }
@@ -366,6 +401,13 @@ impl ApplicationHandler for App<'_> {
                     MouseButton::Right => self.buttons.1 = down,
                     _ => return,
                 }
+                if button == MouseButton::Left {
+                    if down {
+                        self.click = self.cursor;
+                    } else if let Some(at) = self.click.take() {
+                        self.explain(at);
+                    }
+                }
                 if !down {
                     // Full resolution again once the drag is over.
                     self.redraw();
@@ -376,6 +418,10 @@ impl ApplicationHandler for App<'_> {
                 let (x, y) = (position.x / scale, position.y / scale);
                 if let Some((px, py)) = self.cursor {
                     let (dx, dy) = ((x - px) as f32, (y - py) as f32);
+                    if (dx, dy) != (0.0, 0.0) && (self.buttons.0 || self.buttons.1) {
+                        self.click = None;
+                        self.probe = None;
+                    }
                     if self.buttons.0 {
                         self.state.drag(dx, dy);
                         self.redraw();

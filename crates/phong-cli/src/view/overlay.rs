@@ -10,6 +10,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("wheel", "zoom;  shift+wheel: field of view"),
     ("right drag", "move the light"),
     ("L", "next light for the right drag"),
+    ("click", "explain the pixel (Esc closes it)"),
     ("F  G  P", "flat / Gouraud / Phong shading"),
     ("B", "Phong (R·V) / Blinn-Phong (N·H) specular"),
     ("[  ]  1-9", "previous / next / lecture material"),
@@ -86,6 +87,24 @@ pub fn help(image: &mut Image, scale: f64) {
     }
 }
 
+/// Draws `lines` (a pixel's explanation) in a box at the top left, the text as large as the
+/// status line's or smaller, so that the box fits the window.
+pub fn panel(image: &mut Image, lines: &[String], scale: f64) {
+    let base = text_px(image.height, scale);
+    let widest = |px: f32| lines.iter().map(|l| text::measure(l, px).0).fold(0.0, f32::max);
+    let per_px_w = widest(base) / base + 2.4;
+    let per_px_h = 1.35 * lines.len() as f32 + 2.4;
+    let px = base.min(0.97 * image.width as f32 / per_px_w).min(0.97 * image.height as f32 / per_px_h).max(5.0);
+    let (line, pad) = ((px * 1.35).ceil() as i32, (px * 1.2) as i32);
+    let (bw, bh) = (widest(px).ceil() as i32 + 2 * pad, line * lines.len() as i32 + 2 * pad);
+    let (x0, y0) = (pad / 2, pad / 2);
+    shade(image, Rect { x: x0, y: y0, w: bw.max(0) as u32, h: bh.max(0) as u32 }, 4);
+    for (i, l) in lines.iter().enumerate() {
+        let area = Rect { x: x0 + pad, y: y0 + pad + i as i32 * line, w: (bw - 2 * pad).max(0) as u32, h: line as u32 };
+        text::draw(image, area, l, px, [240; 3], Align::Left);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -104,5 +123,11 @@ mod tests {
         let mut img = Image { width: 640, height: 480, data: vec![0; 640 * 480 * 3] };
         help(&mut img, 1.0);
         assert!(img.data.iter().filter(|&&c| c > 100).count() > 1000);
+        // A probe's panel: inked, in the top-left part, within the window.
+        let mut img = Image { width: 320, height: 200, data: vec![250; 320 * 200 * 3] };
+        let lines: Vec<String> = (0..40).map(|i| format!("line {i}: N.L = 0.5, L = (0.1, 0.2, 0.3)")).collect();
+        panel(&mut img, &lines, 1.0);
+        assert_eq!(img.pixel(319, 199), [250; 3], "the panel reaches the far corner");
+        assert_ne!(img.pixel(4, 4), [250; 3]);
     }
 }

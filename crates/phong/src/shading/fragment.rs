@@ -455,7 +455,10 @@ impl Shader<'_> {
         }
     }
 
-    /// [`PhongPlanes`] of the setup `id` in the tile's `slot`.
+    /// [`PhongPlanes`] of the setup `id` in the tile's `slot`. Always inlined: called also
+    /// by the probe, LLVM kept it out of line, a call per slot, and the 100k torus's Phong
+    /// frames at 512x512 took 4-5% longer.
+    #[inline(always)]
     fn phong_planes(&self, vis: &Visibility, slot: u32, id: u32) -> PhongPlanes {
         let t = self.transformed;
         let (s, b) = self.setup_of(vis, slot, id);

@@ -513,8 +513,9 @@ impl LitMany {
 }
 
 /// [`illuminate`] on eight lanes for any lighting: the same formulas in the same order, the
-/// powers by [`pow_unit`].
-#[inline]
+/// powers by [`pow_unit`]. Kept out of line, beside the lecture's kernel that the tiles
+/// mostly run.
+#[inline(never)]
 fn many_x8(p: Vec3x8, n: Vec3x8, lit: &LitMany, specular: SpecularModel) -> Vec3x8 {
     let splat = f32x8::splat;
     let splat3 = |v: Vec3| [splat(v.x), splat(v.y), splat(v.z)];
