@@ -194,7 +194,13 @@ fn read_lights(text: &str, value: toml::Spanned<toml::Value>) -> std::result::Re
     let tables = match value.into_inner() {
         toml::Value::Array(items) => items,
         one @ toml::Value::Table(_) => vec![one],
-        other => return Err(format!("line {line}: light is a {}, not a table", other.type_str())),
+        other => {
+            return Err(format!(
+                "line {line}: light is {} {}, not a [light] table or [[light]] tables",
+                if other.type_str().starts_with(['a', 'i', 'o']) { "an" } else { "a" },
+                other.type_str()
+            ))
+        }
     };
     if tables.len() > crate::light::MAX_LIGHTS {
         return Err(format!(

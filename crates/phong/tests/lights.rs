@@ -195,3 +195,64 @@ fn the_probes_explanation_adds_up_to_the_pixel() {
     }
     assert!(checked >= 3);
 }
+
+/// `[[light]]` tables with every key, the top-level keys and `ke`; a single `[light]` table;
+/// and the mistakes a scene file can make, each named with its line.
+#[test]
+fn scene_files_have_lights() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("lights.toml");
+    let write = |text: &str| std::fs::write(&path, text).unwrap();
+    write(
+        r#"global_ambient = [0.1, 0.1, 0.2]
+viewer = "infinite"
+two_sided = true
+[[light]]
+position = [1, 2, 3]
+space = "world"
+ld = [1, 0.5, 0]
+attenuation = [1, 0.1, 0.01]
+spot_direction = [0, -1, 0]
+spot_cutoff = 30
+spot_exponent = 4
+[[light]]
+direction = [0, 0, 1]
+la = [0, 0, 0]
+[[object]]
+mesh = "cube"
+ke = [0.2, 0, 0]
+"#,
+    );
+    let (scene, _) = Scene::load_toml(&path).unwrap();
+    assert_eq!(scene.lights.len(), 2);
+    let (a, b) = (scene.lights[0], scene.lights[1]);
+    assert_eq!(
+        (a.kind, a.space, a.ld),
+        (LightKind::Point { position: Vec3::new(1.0, 2.0, 3.0) }, LightSpace::World, Vec3::new(1.0, 0.5, 0.0))
+    );
+    assert_eq!(a.attenuation, Vec3::new(1.0, 0.1, 0.01));
+    assert_eq!(a.spot, Some(Spot { direction: -Vec3::Y, cutoff_deg: 30.0, exponent: 4.0 }));
+    assert_eq!((b.kind, b.la, b.spot), (LightKind::Directional { direction: Vec3::Z }, Vec3::ZERO, None));
+    assert_eq!(
+        (scene.global_ambient, scene.viewer, scene.two_sided),
+        (Vec3::new(0.1, 0.1, 0.2), Viewer::Infinite, true)
+    );
+    assert_eq!(scene.objects[0].material.ke, Vec3::new(0.2, 0.0, 0.0));
+    write("[light]\nposition = [4, 5, 6]\n[[object]]\nmesh = \"cube\"\n");
+    let (scene, _) = Scene::load_toml(&path).unwrap();
+    assert_eq!(scene.lights, [Light::point(Vec3::new(4.0, 5.0, 6.0))]);
+    for (text, want) in [
+        ("[[light]]\nposition = [1, 2, 3]\ndirection = [0, 0, 1]\n", "line 1: light: both position and direction"),
+        ("[[light]]\n[[light]]\ncolour = [1, 0, 0]\n", "line 1: light 2: unknown field `colour`"),
+        ("[[light]]\nspot_cutoff = 120\n", "spot cutoff 120 is not from 0 to 90"),
+        ("[[light]]\nattenuation = [0, 0, 0]\n", "attenuation is 0,0,0"),
+        ("[[light]]\ndirection = [0, 0, 0]\n", "direction is zero"),
+        ("light = 3\n", "light is an integer, not a [light] table"),
+        ("viewer = \"far\"\n", "unknown variant `far`"),
+    ] {
+        write(&format!("{text}[[object]]\nmesh = \"cube\"\n"));
+        let e = Scene::load_toml(&path).unwrap_err().to_string();
+        assert!(e.contains(want), "{text:?}: {e}");
+        assert!(!e.contains('\n'), "{e}");
+    }
+}
