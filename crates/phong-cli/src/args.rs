@@ -35,6 +35,13 @@ pub enum Command {
         mut_arg("output", |a| a.help("Also write the rendered image here. [default: none]"))
     )]
     Probe(Box<ProbeArgs>),
+    /// Write the lecture's WebGL 2.0 page for a mesh or scene: one self-contained HTML file
+    /// with live, editable shaders, the lecture's exercises, and a comparison with phong.
+    #[command(
+        after_help = AFTER_WEB,
+        mut_arg("output", |a| a.help("The HTML file to write. [default: <mesh name>.html]"))
+    )]
+    Web(Box<WebArgs>),
     /// A labelled grid comparing two things: materials, shading, specular, terms, shininess,
     /// light positions or meshes (default: the lecture's 12 materials x flat/Gouraud/Phong).
     #[command(
@@ -332,6 +339,25 @@ pub struct ExportArgs {
     pub output: PathBuf,
     #[command(flatten)]
     pub limits: LimitArgs,
+}
+
+const AFTER_WEB: &str = "The page works from file:// and any static host, with no network. It shows
+phong's shaders of the current shading model beside the canvas, editable (they recompile as you
+type), the lecture's four exercises as presets, and the difference from phong's own image of
+the first view (R returns there).
+
+Examples:
+  phong web sphere:128x80 -o sphere.html
+  phong web teapot --shading gouraud --lang es -o tetera.html
+  phong web examples/lights.toml -o lights.html";
+
+#[derive(Args, Debug)]
+pub struct WebArgs {
+    #[command(flatten)]
+    pub render: RenderArgs,
+    /// Language of the page: English, or Spanish as the lecture.
+    #[arg(long, value_enum, default_value = "en")]
+    pub lang: crate::sheet::Lang,
 }
 
 const AFTER_PROBE: &str = "The value printed last is the one the image has at that pixel (the same

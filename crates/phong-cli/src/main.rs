@@ -14,6 +14,7 @@ mod thumbnail;
 mod turntable;
 #[cfg(feature = "viewer")]
 mod view;
+mod web;
 
 use anyhow::Result;
 use clap::Parser;
@@ -141,6 +142,7 @@ fn run(cli: args::Cli) -> Result<()> {
         }
         args::Command::Bench(b) => bench::run_bench(*b),
         args::Command::Probe(p) => probe::run(&p),
+        args::Command::Web(w) => web::run(&w),
         args::Command::Thumbnail(t) => thumbnail::run(&t),
         args::Command::Export(e) => export::run(&e),
         args::Command::Materials(m) => materials::run(&m),

@@ -148,7 +148,9 @@ fn normal_and_viewer(p: Vec3, n: Vec3, viewer: Viewer) -> (Vec3, Vec3) {
     (n.normalize_or_zero(), v)
 }
 
-/// One light's terms at `p` (unit normal `n`, unit `v`), as docs/model.md writes them.
+/// One light's terms at `p` (unit normal `n`, unit `v`), as docs/model.md writes them. The
+/// WebGL page's `shade()` (`crates/phong-cli/web/illumination.glsl`) follows it line for line
+/// and names these lines in its comments.
 #[inline]
 fn light_terms(p: Vec3, n: Vec3, v: Vec3, light: &Light, material: &Material, specular: SpecularModel) -> LightTerms {
     let (l, distance) = match light.kind {

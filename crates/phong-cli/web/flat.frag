@@ -1,0 +1,12 @@
+flat in vec3 vColor;
+flat in vec3 vBack;
+uniform int Srgb;
+out vec4 fragColor;
+// Encoding::Srgb's curve, or the linear value as it is.
+vec3 encode(vec3 c) {
+    if (Srgb == 0) return c;
+    return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
+}
+void main() {
+    fragColor = vec4(encode(gl_FrontFacing ? vColor : vBack), 1.0);
+}
