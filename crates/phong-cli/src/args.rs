@@ -174,9 +174,10 @@ pub struct ThumbnailArgs {
     /// Width and height in pixels.
     #[arg(long, short, default_value_t = 256, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub size: u32,
-    /// Material (a neutral silver by default).
-    #[arg(long, short, default_value = "silver")]
-    pub material: String,
+    /// Material for the whole mesh. [default: the file's own materials (an OBJ file's MTL),
+    /// else a neutral silver]
+    #[arg(long, short)]
+    pub material: Option<String>,
     /// Worker threads. [default: one per core]
     #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
     pub threads: Option<u16>,
@@ -535,9 +536,15 @@ pub struct RenderArgs {
     /// Image size. [default: 512x512]
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
-    /// Material from the library, English or Spanish (`phong materials`). [default: gold]
+    /// Material from the library, English or Spanish (`phong materials`), for the whole mesh:
+    /// it replaces the file's own materials too. [default: the file's materials (an OBJ
+    /// file's MTL), else gold]
     #[arg(long, short)]
     pub material: Option<String>,
+    /// Use the file's own materials (an OBJ file's `usemtl` groups and their MTL files) or
+    /// not. --ka/--kd/--ks/--shininess/--ke override those fields of every part. [default: on]
+    #[arg(long, value_name = "on|off", value_parser = ["on", "off"])]
+    pub file_materials: Option<String>,
     /// Ambient reflectance, overriding the material's.
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub ka: Option<Vec3>,
@@ -807,6 +814,7 @@ impl RenderArgs {
             }
         };
         flag("crease", self.crease.map(|c| c.to_string()));
+        flag("file-materials", self.file_materials.clone());
         flag("max-triangles", self.limits.max_triangles.map(|c| c.to_string()));
         flag("max-instances", self.limits.max_instances.map(|c| c.to_string()));
         flag("max-file-size", self.limits.max_file_size.map(|c| c.to_string()));
@@ -874,6 +882,7 @@ impl RenderArgs {
             } else {
                 phong::mesh::NormalWeighting::Area
             },
+            ignore_file_materials: self.file_materials.as_deref() == Some("off"),
             ..self.limits.load_options()
         }
     }
@@ -936,18 +945,18 @@ impl RenderArgs {
             let stem = path.file_stem().map_or("scene".into(), |s| s.to_string_lossy().into_owned());
             (scene, options, (stem, phong::mesh::Up::Y))
         } else {
-            let (mesh, up) = Mesh::load_with_up(input, &self.load_options())?;
-            let name = mesh.name.clone();
-            (Scene::single(mesh, Material::default()), RenderOptions::default(), (name, up))
+            let model = Mesh::load_model_spec(input, &self.load_options())?;
+            let (name, up) = (model.parts[0].0.name.clone(), model.up);
+            (Scene::from_model(model, Material::default()), RenderOptions::default(), (name, up))
         };
         self.finish(scene, options, name, output)
     }
 
     /// The job for the mesh file `path` (any name, UTF-8 or not), written to `output`.
     pub fn job_for_file(&self, path: &std::path::Path, output: PathBuf) -> Result<Job> {
-        let (mesh, up) = Mesh::load_file_with_up(path, &self.load_options())?;
-        let name = mesh.name.clone();
-        self.finish(Scene::single(mesh, Material::default()), RenderOptions::default(), (name, up), Some(output))
+        let model = Mesh::load_model(path, &self.load_options())?;
+        let (name, up) = (model.parts[0].0.name.clone(), model.up);
+        self.finish(Scene::from_model(model, Material::default()), RenderOptions::default(), (name, up), Some(output))
     }
 
     /// Applies the flags over a loaded scene's settings and checks the result.

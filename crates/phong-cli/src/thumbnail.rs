@@ -12,8 +12,11 @@ pub fn run(t: &ThumbnailArgs) -> Result<()> {
     let mut load = t.limits.load_options();
     load.max_triangles = load.max_triangles.or(Some(args::THUMBNAIL_MAX_TRIANGLES));
     load.max_file_bytes = load.max_file_bytes.or(Some(args::THUMBNAIL_MAX_FILE_BYTES));
-    let (mesh, up) = phong::Mesh::load_file_with_up(&t.input, &load)?;
-    let mut scene = phong::Scene::single(mesh, phong::Material::named(&t.material)?);
+    load.ignore_file_materials = t.material.is_some();
+    let model = phong::Mesh::load_model(&t.input, &load)?;
+    let up = model.up;
+    let fallback = phong::Material::named(t.material.as_deref().unwrap_or("silver"))?;
+    let mut scene = phong::Scene::from_model(model, fallback);
     if t.turns_z_up(up) {
         args::z_up_to_y_up(&mut scene);
     }

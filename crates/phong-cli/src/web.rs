@@ -29,6 +29,12 @@ const MAX_PAGE_LIGHTS: usize = 16;
 /// `phong web`.
 pub fn run(w: &WebArgs) -> Result<()> {
     crate::output::set_threads(w.render.threads)?;
+    if w.render.input.len() > 1 {
+        bail!(
+            "phong web takes one mesh or scene file ({} given); a scene file can hold several objects",
+            w.render.input.len()
+        );
+    }
     let mut job = w.render.single_job()?;
     if job.options.aa != 1 {
         bail!("--aa: the page draws one sample per pixel, as WebGL without multisampling; leave it off");

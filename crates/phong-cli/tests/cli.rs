@@ -571,3 +571,27 @@ fn a_3mf_package_renders() {
     let img = phong::Image::load_png(&dir.path().join("p.png")).unwrap();
     assert!(img.data.chunks_exact(3).filter(|p| p != &[0, 0, 0]).count() > 200);
 }
+
+/// An OBJ file's MTL colours the image unless `--material` names one for the whole mesh or
+/// `--file-materials off` leaves them out; a missing MTL file is a warning, not a failure.
+#[test]
+fn the_files_own_materials_and_what_overrides_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("tri.obj"), "mtllib tri.mtl\nv -1 -1 0\nv 1 -1 0\nv 0 1 0\nusemtl red\nf 1 2 3\n").unwrap();
+    std::fs::write(d.join("tri.mtl"), "newmtl red\nKa 1 0 0\nKd 0 0 0\nKs 0 0 0\n").unwrap();
+    let centre = |args: &[&str]| {
+        let o = phong(d, &[&["render", "tri.obj", "--size", "32x32", "-q", "-o", "t.png"][..], args].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        phong::Image::load_png(&d.join("t.png")).unwrap().pixel(16, 18)
+    };
+    assert_eq!(centre(&[]), [255, 0, 0], "the MTL's Ka alone");
+    let gold = centre(&["--material", "gold"]);
+    assert_ne!(gold, [255, 0, 0]);
+    assert_eq!(centre(&["--file-materials", "off"]), gold, "off: the default, gold");
+    assert_eq!(centre(&["--ka", "0,0,1"]), [0, 0, 255], "--ka over the file's material");
+    std::fs::remove_file(d.join("tri.mtl")).unwrap();
+    let o = phong(d, &["render", "tri.obj", "--size", "32x32", "-o", "t.png"]);
+    assert!(o.status.success() && stderr(&o).contains("tri.mtl"), "{}", stderr(&o));
+    assert_eq!(phong::Image::load_png(&d.join("t.png")).unwrap().pixel(16, 18), gold);
+}

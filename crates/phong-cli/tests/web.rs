@@ -233,4 +233,6 @@ fn the_page_is_small_and_self_contained() {
     let e =
         Command::new(env!("CARGO_BIN_EXE_phong")).current_dir(d).args(["web", "sphere", "--aa", "4"]).output().unwrap();
     assert!(!e.status.success() && String::from_utf8_lossy(&e.stderr).contains("--aa"));
+    let e = Command::new(env!("CARGO_BIN_EXE_phong")).current_dir(d).args(["web", "sphere", "cube"]).output().unwrap();
+    assert!(!e.status.success() && String::from_utf8_lossy(&e.stderr).contains("one mesh or scene file"));
 }

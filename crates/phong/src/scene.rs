@@ -56,6 +56,24 @@ impl Scene {
         }
     }
 
+    /// docs/model.md's default scene for a mesh file's parts, all fitted together into the
+    /// unit sphere: each part in its own material from the file, or `fallback`.
+    #[must_use]
+    pub fn from_model(model: crate::mesh::Model, fallback: Material) -> Self {
+        let fit = model.fit;
+        Self::new(
+            model
+                .parts
+                .into_iter()
+                .map(|(mesh, m)| Object {
+                    mesh: Arc::new(mesh),
+                    world_from_object: fit,
+                    material: m.unwrap_or(fallback),
+                })
+                .collect(),
+        )
+    }
+
     /// docs/model.md's default scene for one mesh: fitted to the unit sphere, default camera and
     /// light, black background.
     #[must_use]

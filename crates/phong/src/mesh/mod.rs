@@ -3,6 +3,7 @@
 
 #[cfg(feature = "formats")]
 mod gltf;
+mod mtl;
 mod normals;
 mod obj;
 mod off;
@@ -21,6 +22,7 @@ pub use normals::{crease_normals, NormalWeighting};
 pub use shapes::{builtin, builtin_within, BUILTIN_SHAPES};
 
 use crate::error::{Error, Result};
+use crate::material::Material;
 use glam::{DMat4, Vec3};
 use rayon::prelude::*;
 use std::borrow::Cow;
@@ -92,6 +94,112 @@ pub struct LoadOptions {
     pub max_file_bytes: Option<u64>,
     /// Where a model's references may lead.
     pub references: References,
+    /// Leave out the file's own materials ([`Model`]): every part gets the caller's.
+    pub ignore_file_materials: bool,
+}
+
+/// A mesh file as parts, each with the file's material for it (or none: the caller's), and
+/// the one fit into the unit sphere of them all.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// The parts, in the order the file first uses their materials.
+    pub parts: Vec<(Mesh, Option<Material>)>,
+    /// docs/model.md's fit of the whole file into the unit sphere.
+    pub fit: glam::DMat4,
+    /// The file's up axis by its format's convention.
+    pub up: Up,
+}
+
+/// The MTL files `names` (beside the OBJ file `obj`, inside its folder unless the options
+/// allow references anywhere), their materials in order; what goes wrong is a warning.
+fn read_mtllibs(
+    obj: &Path,
+    names: &[String],
+    options: &LoadOptions,
+    warnings: &mut Vec<String>,
+) -> Vec<(String, Material)> {
+    let mut out = Vec::new();
+    let shown = crate::error::shown_path(obj);
+    for name in names {
+        let file = match crate::input::resolve_reference(obj, name, false, options.references) {
+            Ok(f) => f,
+            Err(why) => {
+                warnings
+                    .push(format!("{shown}: mtllib {}: {why}; its materials are left out", crate::error::quoted(name)));
+                continue;
+            }
+        };
+        let text = match crate::input::read_file(&file, options.max_file_bytes()).map(String::from_utf8) {
+            Ok(Ok(text)) => text,
+            Ok(Err(_)) => {
+                warnings.push(format!("{shown}: mtllib {}: not UTF-8 text; left out", crate::error::quoted(name)));
+                continue;
+            }
+            Err(e) => {
+                warnings
+                    .push(format!("{shown}: mtllib {}: {e}; its materials are left out", crate::error::quoted(name)));
+                continue;
+            }
+        };
+        let (materials, notes) = mtl::parse_mtl(&text, &crate::error::shown_path(&file));
+        out.extend(materials);
+        warnings.extend(notes);
+    }
+    out
+}
+
+/// `mesh` cut into one mesh per material: triangle `t` goes to part `per_triangle[t]` (an
+/// index into `materials`, or `NO_MATERIAL`), each part's vertices the ones it uses, in
+/// order, and triangles kept in the file's order. Parts come in the order of their first
+/// triangle. A mesh of one material is returned whole.
+fn split_by_material(
+    mesh: Mesh,
+    per_triangle: &[u32],
+    materials: &[Option<Material>],
+) -> Vec<(Mesh, Option<Material>)> {
+    let material_of = |id: u32| materials.get(id as usize).copied().flatten();
+    let mut order: Vec<u32> = Vec::new();
+    let mut slot: std::collections::HashMap<u32, usize> = std::collections::HashMap::new();
+    for &id in per_triangle {
+        slot.entry(id).or_insert_with(|| {
+            order.push(id);
+            order.len() - 1
+        });
+    }
+    if order.len() <= 1 {
+        let m = order.first().and_then(|&id| material_of(id));
+        return vec![(mesh, m)];
+    }
+    let mut parts: Vec<(Mesh, Vec<u32>)> = order
+        .iter()
+        .map(|_| {
+            let part = Mesh {
+                name: mesh.name.clone(),
+                positions: Vec::new(),
+                normals: Vec::new(),
+                triangles: Vec::new(),
+                warnings: Vec::new(),
+            };
+            (part, vec![u32::MAX; mesh.positions.len()])
+        })
+        .collect();
+    for (t, &id) in mesh.triangles.iter().zip(per_triangle) {
+        let (part, remap) = &mut parts[slot[&id]];
+        let corner = |v: u32, part: &mut Mesh, remap: &mut Vec<u32>| {
+            if remap[v as usize] == u32::MAX {
+                remap[v as usize] = part.positions.len() as u32;
+                part.positions.push(mesh.positions[v as usize]);
+                part.normals.push(mesh.normals[v as usize]);
+            }
+            remap[v as usize]
+        };
+        let tri = [corner(t[0], part, remap), corner(t[1], part, remap), corner(t[2], part, remap)];
+        part.triangles.push(tri);
+    }
+    let mut out: Vec<(Mesh, Option<Material>)> =
+        parts.into_iter().zip(&order).map(|((m, _), &id)| (m, material_of(id))).collect();
+    out[0].0.warnings = mesh.warnings;
+    out
 }
 
 /// A mesh's name from its file: the file's stem.
@@ -323,6 +431,72 @@ impl Mesh {
         } else {
             Ok((shapes::builtin_within(spec, options.max_triangles())?, Up::Y))
         }
+    }
+
+    /// A built-in shape or a mesh file (as [`Mesh::load_with_up`] takes them) as a [`Model`]
+    /// (a built-in has one part and no material of its own).
+    ///
+    /// # Errors
+    /// As [`Mesh::load_model`] and [`Mesh::load`].
+    pub fn load_model_spec(spec: &str, options: &LoadOptions) -> Result<Model> {
+        let path = Path::new(spec);
+        if path.exists() || looks_like_file(spec) {
+            Self::load_model(path, options)
+        } else {
+            let mesh = shapes::builtin_within(spec, options.max_triangles())?;
+            Ok(Model { fit: mesh.unit_sphere_fit(), parts: vec![(mesh, None)], up: Up::Y })
+        }
+    }
+
+    /// Reads a mesh file as [`Mesh::load_file_with_up`] does, with its own materials where it
+    /// has them (an OBJ file's `usemtl` groups and their MTL files): one mesh per material,
+    /// placed together.
+    ///
+    /// # Errors
+    /// As [`Mesh::load_file`]; more materials than the instance budget.
+    pub fn load_model(path: &Path, options: &LoadOptions) -> Result<Model> {
+        let bytes = crate::input::read_file(path, options.max_file_bytes())?;
+        refuse_unsupported(&bytes, path)?;
+        let format = Format::sniff(&bytes);
+        let up = format.up(&bytes);
+        if format != Format::Obj || bytes.is_empty() {
+            let mesh = Self::parse(format, Cow::Owned(bytes), path, options)?;
+            return Ok(Model { fit: mesh.unit_sphere_fit(), parts: vec![(mesh, None)], up });
+        }
+        let (mut mesh, materials) = obj::parse_obj_parts(&bytes, path, options)?;
+        let fit = mesh.unit_sphere_fit();
+        let Some(materials) = materials.filter(|_| !options.ignore_file_materials) else {
+            return Ok(Model { fit, parts: vec![(mesh, None)], up });
+        };
+        if materials.names.len() as u64 > options.max_instances() {
+            return Err(Error::Mesh {
+                path: path.to_owned(),
+                line: None,
+                message: format!(
+                    "{} materials, over the instance budget of {} (raise it with --max-instances)",
+                    materials.names.len(),
+                    options.max_instances()
+                ),
+            });
+        }
+        let library = read_mtllibs(path, &materials.mtllibs, options, &mut mesh.warnings);
+        let looked_up: Vec<Option<Material>> = materials
+            .names
+            .iter()
+            .map(|name| {
+                let found = library.iter().rev().find(|(n, _)| n == name).map(|(_, m)| *m);
+                if found.is_none() {
+                    mesh.warnings.push(format!(
+                        "{}: material {} is in no MTL file read; its faces get the default",
+                        crate::error::shown_path(path),
+                        crate::error::quoted(name)
+                    ));
+                }
+                found
+            })
+            .collect();
+        let parts = split_by_material(mesh, &materials.per_triangle, &looked_up);
+        Ok(Model { fit, parts, up })
     }
 
     /// Reads a mesh file of any format phong knows, chosen by its content.

@@ -1,7 +1,8 @@
 //! Wavefront OBJ files, read here: positions, and normals when every face corner names one
 //! (else crease-angle normals, or the file's smoothing groups where it has them); polygons
-//! fanned into triangles; all objects and groups of the file in one mesh; materials
-//! (`mtllib`) ignored.
+//! fanned into triangles; all objects and groups of the file in one mesh, with each
+//! triangle's `usemtl` material kept for [`crate::Mesh::load_model`] (which reads the MTL
+//! files, `mtl.rs`, and cuts the mesh into one part per material).
 //!
 //! The file is read in chunks of lines in parallel (a 10M-triangle file is 900 MB of text):
 //! a first pass counts each chunk's lines and `v`, `vt` and `vn` statements, so that the
@@ -19,6 +20,30 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// Parses OBJ text (`path` is for messages), with the normals `options` asks for where the
 /// file has none.
 pub(crate) fn parse_obj_with(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Mesh> {
+    let (mut mesh, materials) = parse_obj_parts(bytes, path, options)?;
+    if materials.is_some() {
+        mesh.warnings.push(format!(
+            "{}: materials (mtllib) are not read here; phong uses its own",
+            crate::error::shown_path(path)
+        ));
+    }
+    Ok(mesh)
+}
+
+/// What `usemtl` and `mtllib` said: each triangle's material (an index into `names`, or
+/// [`NO_MATERIAL`]) and the material files to look in.
+pub(crate) struct ObjMaterials {
+    pub per_triangle: Vec<u32>,
+    pub names: Vec<String>,
+    pub mtllibs: Vec<String>,
+}
+
+/// [`parse_obj_with`], keeping what the file says of materials, where it says something.
+pub(crate) fn parse_obj_parts(
+    bytes: &[u8],
+    path: &Path,
+    options: &LoadOptions,
+) -> Result<(Mesh, Option<ObjMaterials>)> {
     let joined = continued_lines_joined(bytes);
     let bytes = joined.as_deref().unwrap_or(bytes);
     let parsed = read(bytes, path, options.max_triangles())?;
@@ -31,10 +56,6 @@ pub(crate) fn parse_obj_with(bytes: &[u8], path: &Path, options: &LoadOptions) -
             parsed.short_faces
         ));
     }
-    if parsed.has_mtl {
-        warnings
-            .push(format!("{}: materials (mtllib) are not read; phong uses its own", crate::error::shown_path(path)));
-    }
     if parsed.triangles.is_empty() {
         let why = match parsed.short_faces {
             0 => String::new(),
@@ -42,7 +63,13 @@ pub(crate) fn parse_obj_with(bytes: &[u8], path: &Path, options: &LoadOptions) -
         };
         return Err(Error::EmptyMesh { what: format!("{}{why}", crate::error::shown_path(path)) });
     }
-    let Parsed { positions, normals, triangles, corner_normals, groups, .. } = parsed;
+    let parsed_has_mtl = parsed.has_mtl;
+    let Parsed { positions, normals, triangles, corner_normals, groups, materials, material_names, mtllibs, .. } =
+        parsed;
+    let materials = materials.map(|per_triangle| ObjMaterials { per_triangle, names: material_names, mtllibs });
+    if parsed_has_mtl && materials.is_none() {
+        warnings.push(format!("{}: mtllib but no usemtl: no face names a material", crate::error::shown_path(path)));
+    }
     let mut mesh = match (corner_normals, groups) {
         (Some(corner_normals), _) => {
             let (positions, normals, triangles) = with_file_normals(&positions, &normals, triangles, &corner_normals);
@@ -62,7 +89,9 @@ pub(crate) fn parse_obj_with(bytes: &[u8], path: &Path, options: &LoadOptions) -
     };
     mesh.positions.shrink_to_fit();
     mesh.validate().map_err(|e| mesh_error(path, None, e.to_string()))?;
-    Ok(mesh)
+    // The normals keep the triangles and their order, so each keeps its material.
+    debug_assert!(materials.as_ref().is_none_or(|m| m.per_triangle.len() == mesh.triangles.len()));
+    Ok((mesh, materials))
 }
 
 /// Parses OBJ text as [`parse_obj_with`] with the default options.
@@ -115,7 +144,17 @@ struct Parsed {
     groups: Option<Vec<u32>>,
     short_faces: usize,
     has_mtl: bool,
+    /// Each triangle's material (an index into `material_names`, or [`NO_MATERIAL`]), when
+    /// the file has `usemtl` statements.
+    materials: Option<Vec<u32>>,
+    /// The names `usemtl` gave, in the order the file first uses them.
+    material_names: Vec<String>,
+    /// The files `mtllib` names, in order.
+    mtllibs: Vec<String>,
 }
+
+/// A triangle before any `usemtl`: the default material.
+pub(crate) const NO_MATERIAL: u32 = u32::MAX - 1;
 
 /// Bytes of text a parallel chunk takes (it ends at a line's end).
 const CHUNK_BYTES: usize = 4 << 20;
@@ -132,6 +171,7 @@ struct Counts {
     vt: u64,
     vn: u64,
     s: u64,
+    usemtl: u64,
 }
 
 /// What the second pass makes of a chunk.
@@ -146,6 +186,14 @@ struct Chunk {
     last_group: u32,
     short_faces: usize,
     has_mtl: bool,
+    /// Each triangle's material, an index into `names` (or [`INHERITED`]: the one in force
+    /// where the chunk starts), when the file has `usemtl` statements.
+    materials: Vec<u32>,
+    /// The material names this chunk's `usemtl` statements gave, in order of first use.
+    names: Vec<String>,
+    /// The material in force at the chunk's end.
+    last_material: u32,
+    mtllibs: Vec<String>,
     /// The largest index that referred ahead of its statement, per kind (v, vt, vn), with
     /// its line (in the chunk) and corner: valid only if the whole file has that many.
     ahead: [Option<(u64, usize, String)>; 3],
@@ -207,6 +255,7 @@ fn count(text: &[u8]) -> Counts {
             b"vt" => c.vt += 1,
             b"vn" => c.vn += 1,
             b"s" => c.s += 1,
+            b"usemtl" => c.usemtl += 1,
             _ => {}
         }
     }
@@ -227,8 +276,14 @@ fn read(bytes: &[u8], path: &Path, max_triangles: u64) -> Result<Parsed> {
     let mut sum = Counts::default();
     for c in &counts {
         before.push(sum);
-        sum =
-            Counts { lines: sum.lines + c.lines, v: sum.v + c.v, vt: sum.vt + c.vt, vn: sum.vn + c.vn, s: sum.s + c.s };
+        sum = Counts {
+            lines: sum.lines + c.lines,
+            v: sum.v + c.v,
+            vt: sum.vt + c.vt,
+            vn: sum.vn + c.vn,
+            s: sum.s + c.s,
+            usemtl: sum.usemtl + c.usemtl,
+        };
     }
     let total = sum;
     if total.v > u64::from(u32::MAX) || total.vn > u64::from(u32::MAX) {
@@ -293,7 +348,29 @@ fn read(bytes: &[u8], path: &Path, max_triangles: u64) -> Result<Parsed> {
     let mut corner_normals = Vec::with_capacity(if all_normals { n } else { 0 });
     let mut groups = Vec::with_capacity(if has_groups { n } else { 0 });
     let (mut short_faces, mut has_mtl, mut group) = (0, false, 0);
+    let has_materials = total.usemtl > 0;
+    let mut materials = Vec::with_capacity(if has_materials { n } else { 0 });
+    let (mut material_names, mut mtllibs): (Vec<String>, Vec<String>) = (Vec::new(), Vec::new());
+    let mut known: HashMap<String, u32> = HashMap::new();
+    let mut material = NO_MATERIAL;
     for c in parts {
+        if has_materials {
+            // The chunk's names to the file's, first use first.
+            let global: Vec<u32> = c
+                .names
+                .iter()
+                .map(|name| {
+                    *known.entry(name.clone()).or_insert_with(|| {
+                        material_names.push(name.clone());
+                        (material_names.len() - 1) as u32
+                    })
+                })
+                .collect();
+            let resolve = |m: u32| if m == INHERITED { material } else { global[m as usize] };
+            materials.extend(c.materials.iter().map(|&m| resolve(m)));
+            material = resolve(c.last_material);
+        }
+        mtllibs.extend(c.mtllibs.iter().cloned());
         triangles.extend_from_slice(&c.triangles);
         if all_normals {
             corner_normals.extend_from_slice(&c.corner_normals);
@@ -315,6 +392,9 @@ fn read(bytes: &[u8], path: &Path, max_triangles: u64) -> Result<Parsed> {
         groups: has_groups.then_some(groups),
         short_faces,
         has_mtl,
+        materials: has_materials.then_some(materials),
+        material_names,
+        mtllibs,
     })
 }
 
@@ -332,10 +412,11 @@ fn parse_chunk(
     triangles_so_far: &AtomicU64,
     max_triangles: u64,
 ) -> std::result::Result<Chunk, (usize, String)> {
-    let mut c = Chunk { all_normals: true, last_group: INHERITED, ..Chunk::default() };
+    let mut c = Chunk { all_normals: true, last_group: INHERITED, last_material: INHERITED, ..Chunk::default() };
     let (mut v, mut vt, mut vn) = (0usize, 0u64, 0usize);
     let mut corners: Vec<(u32, u32)> = Vec::new();
     let mut counted = 0usize;
+    let mut names: HashMap<String, u32> = HashMap::new();
     for (line, text) in lines(text) {
         let (key, rest) = keyword(text);
         match key {
@@ -376,6 +457,9 @@ fn parse_chunk(
                     if total.s > 0 {
                         c.groups.push(c.last_group);
                     }
+                    if total.usemtl > 0 {
+                        c.materials.push(c.last_material);
+                    }
                 }
                 // The budget is the file's: chunks add what they made every so often.
                 if c.triangles.len() - counted >= 1 << 12 {
@@ -391,7 +475,20 @@ fn parse_chunk(
                 c.last_group =
                     std::str::from_utf8(w).ok().and_then(|w| w.parse::<u32>().ok()).unwrap_or(0).min(INHERITED - 1);
             }
-            b"mtllib" => c.has_mtl = true,
+            b"mtllib" => {
+                c.has_mtl = true;
+                let text =
+                    std::str::from_utf8(rest).map_err(|_| (line, "mtllib: the file name is not UTF-8".to_owned()))?;
+                c.mtllibs.extend(text.split_whitespace().map(str::to_owned));
+            }
+            b"usemtl" => {
+                let name =
+                    std::str::from_utf8(rest).map_err(|_| (line, "usemtl: the name is not UTF-8".to_owned()))?.trim();
+                c.last_material = *names.entry(name.to_owned()).or_insert_with(|| {
+                    c.names.push(name.to_owned());
+                    (c.names.len() - 1) as u32
+                });
+            }
             _ if std::str::from_utf8(key).is_err() => {
                 return Err((line, "is not UTF-8 text; expected an OBJ statement".into()));
             }
@@ -764,6 +861,32 @@ mod tests {
 
     /// A file of many chunks: relative indices and line numbers mean what they mean in the
     /// whole file, whichever chunk they fall in.
+    #[test]
+    fn usemtl_holds_across_chunks_and_names_are_shared() {
+        // Chunks of 4 MB: "a" for the first third, "b" after, "a" again near the end; a
+        // chunk with no usemtl of its own inherits the one in force.
+        let mut t = String::from("mtllib x.mtl\nf 1 2 3\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\n");
+        let n = 3 * CHUNK_BYTES / 12;
+        let mut want = vec![NO_MATERIAL];
+        for i in 0..n {
+            if i == n / 3 {
+                t += "usemtl b\n";
+            }
+            if i == n - 10 {
+                t += "usemtl a\n";
+            }
+            t += "f 1 2 3\n";
+            want.push(if i >= n - 10 || i < n / 3 { 0 } else { 1 });
+        }
+        let (_, m) = parse_obj_parts(t.as_bytes(), Path::new("t.obj"), &LoadOptions::default()).unwrap();
+        let m = m.unwrap();
+        assert_eq!(
+            (m.names.as_slice(), m.mtllibs.as_slice()),
+            (&["a".to_owned(), "b".to_owned()][..], &["x.mtl".to_owned()][..])
+        );
+        assert!(m.per_triangle == want, "materials differ from the file's");
+    }
+
     #[test]
     fn chunks_agree_with_the_whole_file() {
         let mut t = String::from("v 0 0 0\n");
