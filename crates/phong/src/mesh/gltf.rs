@@ -1,8 +1,9 @@
 //! glTF 2.0, `.gltf` (JSON, with buffers in data URIs or files beside it) and `.glb`
 //! (binary): every triangle primitive (lists, strips and fans) of every mesh in the default
 //! scene, placed by its nodes' transforms, in one mesh. Primitives without normals get
-//! crease-angle normals; lines and points are skipped with a warning; materials and textures
-//! are not read (phong's materials are the lecture's).
+//! crease-angle normals; lines and points are skipped with a warning; materials' factors
+//! are mapped to the Phong model ([`phong_material`], for `Mesh::load_model`), textures are
+//! not read.
 //!
 //! The JSON is read with serde_json into the few fields phong uses, and every accessor is
 //! read here, each offset, stride, count and type checked against its buffer before a byte
@@ -38,6 +39,101 @@ struct Root<'a> {
     extensions_used: Vec<String>,
     #[serde(default)]
     extensions_required: Vec<String>,
+    #[serde(default)]
+    materials: Vec<MaterialJson>,
+}
+
+/// A glTF material: only the factors phong maps to the Phong model (textures are not read).
+#[derive(Deserialize, Default)]
+#[serde(rename_all = "camelCase")]
+struct MaterialJson {
+    pbr_metallic_roughness: Option<MetallicRoughness>,
+    emissive_factor: Option<[f32; 3]>,
+    #[serde(default)]
+    extensions: MaterialExtensions,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(rename_all = "camelCase")]
+struct MetallicRoughness {
+    base_color_factor: Option<[f32; 4]>,
+    metallic_factor: Option<f32>,
+    roughness_factor: Option<f32>,
+}
+
+#[derive(Deserialize, Default)]
+struct MaterialExtensions {
+    #[serde(rename = "KHR_materials_pbrSpecularGlossiness")]
+    specular_glossiness: Option<SpecularGlossiness>,
+    #[serde(rename = "KHR_materials_specular")]
+    specular: Option<SpecularExt>,
+    #[serde(rename = "KHR_materials_emissive_strength")]
+    emissive_strength: Option<EmissiveStrength>,
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct SpecularGlossiness {
+    diffuse_factor: Option<[f32; 4]>,
+    specular_factor: Option<[f32; 3]>,
+    glossiness_factor: Option<f32>,
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct SpecularExt {
+    specular_factor: Option<f32>,
+    specular_color_factor: Option<[f32; 3]>,
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct EmissiveStrength {
+    emissive_strength: Option<f32>,
+}
+
+/// The Phong exponent of a glTF roughness `r` (docs/model.md, "Materials from files"):
+/// `2 / r^4 - 2` (Blinn-Phong's match of a GGX lobe of that roughness), from 1 to 1000.
+pub(crate) fn exponent_of_roughness(r: f32) -> f32 {
+    let r = r.clamp(0.0, 1.0).max(0.03);
+    (2.0 / (r * r * r * r) - 2.0).clamp(1.0, 1000.0)
+}
+
+/// A glTF material as the Phong model (docs/model.md, "Materials from files"): `Kd = base
+/// (1 - metallic)`, `Ks = mix(F0, base, metallic)` with `F0 = 0.04` (or
+/// `KHR_materials_specular`'s), the exponent from the roughness, `Ka = Kd / 4`, `Ke` the
+/// emissive factor (times `KHR_materials_emissive_strength`). With
+/// `KHR_materials_pbrSpecularGlossiness`, its diffuse and specular colours are `Kd` and
+/// `Ks`, and `1 - glossiness` is the roughness. Every factor is clamped to its range.
+fn phong_material(m: &MaterialJson) -> crate::material::Material {
+    let unit = |v: f32| if v.is_finite() { v.clamp(0.0, 1.0) } else { 0.0 };
+    let rgb = |c: &[f32]| Vec3::new(unit(c[0]), unit(c[1]), unit(c[2]));
+    let strength = m.extensions.emissive_strength.as_ref().and_then(|e| e.emissive_strength).unwrap_or(1.0);
+    let strength = if strength.is_finite() { strength.max(0.0) } else { 1.0 };
+    let ke = m.emissive_factor.map_or(Vec3::ZERO, |e| rgb(&e) * strength);
+    let (kd, ks, roughness) = match &m.extensions.specular_glossiness {
+        Some(sg) => (
+            sg.diffuse_factor.map_or(Vec3::ONE, |c| rgb(&c)),
+            sg.specular_factor.map_or(Vec3::ONE, |c| rgb(&c)),
+            1.0 - unit(sg.glossiness_factor.unwrap_or(1.0)),
+        ),
+        None => {
+            let pbr = m.pbr_metallic_roughness.as_ref();
+            let base = pbr.and_then(|p| p.base_color_factor).map_or(Vec3::ONE, |c| rgb(&c));
+            let metallic = unit(pbr.and_then(|p| p.metallic_factor).unwrap_or(1.0));
+            let roughness = unit(pbr.and_then(|p| p.roughness_factor).unwrap_or(1.0));
+            let f0 = match &m.extensions.specular {
+                Some(s) => {
+                    Vec3::splat(0.04)
+                        * s.specular_color_factor.map_or(Vec3::ONE, |c| rgb(&c))
+                        * unit(s.specular_factor.unwrap_or(1.0))
+                }
+                None => Vec3::splat(0.04),
+            };
+            (base * (1.0 - metallic), f0.lerp(base, metallic), roughness)
+        }
+    };
+    crate::material::Material { ka: kd * 0.25, kd, ks, shininess: exponent_of_roughness(roughness), ke }
 }
 
 #[derive(Deserialize)]
@@ -74,6 +170,7 @@ struct Primitive {
     attributes: BTreeMap<String, usize>,
     indices: Option<usize>,
     mode: Option<u32>,
+    material: Option<usize>,
 }
 
 #[derive(Deserialize)]
@@ -439,6 +536,15 @@ fn node_matrix(node: &Node) -> Mat4 {
 }
 
 pub(crate) fn parse_gltf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Mesh> {
+    parse_gltf_parts(bytes, path, options).map(|(mesh, _)| mesh)
+}
+
+/// Each triangle's material (an index into the list, or `obj::NO_MATERIAL`) and the file's
+/// materials as the Phong model.
+pub(crate) type Materials = (Vec<u32>, Vec<Option<crate::material::Material>>);
+
+/// [`parse_gltf`], with each triangle's material where the file's primitives have some.
+pub(crate) fn parse_gltf_parts(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<(Mesh, Option<Materials>)> {
     let bad = |message: String| Error::Mesh { path: path.to_owned(), line: None, message };
     let (json, bin) = if bytes.starts_with(b"glTF") {
         split_glb(bytes).map_err(|m| bad(format!("not a readable glTF binary (GLB) file: {m}")))?
@@ -525,6 +631,7 @@ pub(crate) fn parse_gltf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Re
     let (max_triangles, max_instances) = (options.max_triangles(), options.max_instances());
     let (mut skipped, mut visits, mut triangles) = (0usize, 0u64, 0u64);
     let mut cache: HashMap<(usize, usize), PrimitiveData> = HashMap::new();
+    let mut per_triangle: Vec<u32> = Vec::new();
     let mut stack: Vec<(usize, Mat4, usize)> = roots.into_iter().map(|n| (n, Mat4::IDENTITY, 0)).collect();
     while let Some((n, parent, depth)) = stack.pop() {
         let node = nodes.get(n).ok_or_else(|| bad(format!("node {n} does not exist")))?;
@@ -568,6 +675,12 @@ pub(crate) fn parse_gltf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Re
                 out.positions.extend(positions);
                 out.normals.extend(normals);
                 out.triangles.extend(tris.iter().map(|t| t.map(|i| i + base)));
+                let material = match prim.material {
+                    Some(i) if i < root.materials.len() => i as u32,
+                    Some(i) => return Err(bad(format!("a primitive uses material {i}, which does not exist"))),
+                    None => super::obj::NO_MATERIAL,
+                };
+                per_triangle.resize(out.triangles.len(), material);
             }
         }
         for &c in &node.children {
@@ -585,7 +698,9 @@ pub(crate) fn parse_gltf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Re
             .push(format!("{}: skipped {skipped} primitives of points or lines", crate::error::shown_path(path)));
     }
     out.validate().map_err(|e| bad(e.to_string()))?;
-    Ok(out)
+    let any = per_triangle.iter().any(|&m| m != super::obj::NO_MATERIAL);
+    let materials = any.then(|| (per_triangle, root.materials.iter().map(|m| Some(phong_material(m))).collect()));
+    Ok((out, materials))
 }
 
 /// The buffer of `mesh` (positions, normals, u32 indices, little endian) and the glTF JSON
@@ -668,6 +783,62 @@ pub fn glb(json: &[u8], bin: &[u8]) -> Vec<u8> {
 mod tests {
     use super::*;
     use crate::mesh::builtin;
+
+    #[test]
+    fn materials_map_to_the_phong_model_by_the_documented_rule() {
+        let m = builtin("sphere:8x4").unwrap();
+        let text = write_gltf(&m)
+            .replace(r#""scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}]"#, r#""scenes":[{"nodes":[0,1,2]}],"nodes":[{"mesh":0},{"mesh":1,"translation":[3,0,0]},{"mesh":0,"translation":[6,0,0]}]"#)
+            .replace(
+                r#""meshes":[{"primitives":[{"attributes":{"POSITION":0,"NORMAL":1},"indices":2}]}]"#,
+                r#""meshes":[{"primitives":[{"attributes":{"POSITION":0,"NORMAL":1},"indices":2,"material":0}]},
+                  {"primitives":[{"attributes":{"POSITION":0,"NORMAL":1},"indices":2,"material":1}]}],
+                  "materials":[{"pbrMetallicRoughness":{"baseColorFactor":[0.8,0.2,0.1,1],"metallicFactor":0,"roughnessFactor":0.5}},
+                  {"pbrMetallicRoughness":{"baseColorFactor":[1,0.8,0.3,1],"metallicFactor":1,"roughnessFactor":0.2},"emissiveFactor":[0.1,0,0]}]"#,
+            );
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("two.gltf");
+        std::fs::write(&path, &text).unwrap();
+        let model = crate::Mesh::load_model(&path, &LoadOptions::default()).unwrap();
+        // Nodes 0 and 2 share material 0: two parts, the first twice the triangles.
+        assert_eq!(
+            model.parts.iter().map(|(p, _)| p.triangles.len()).collect::<Vec<_>>(),
+            [2 * m.triangles.len(), m.triangles.len()]
+        );
+        let (a, b) = (model.parts[0].1.unwrap(), model.parts[1].1.unwrap());
+        // Dielectric: Kd = base, Ks = 0.04, s = 2 / 0.5^4 - 2 = 30, Ka = Kd / 4.
+        assert_eq!((a.kd, a.ks, a.shininess, a.ke), (Vec3::new(0.8, 0.2, 0.1), Vec3::splat(0.04), 30.0, Vec3::ZERO));
+        assert_eq!(a.ka, a.kd * 0.25);
+        // Metal: Kd = 0, Ks = base, s = 2 / 0.2^4 - 2 = 1248, clamped to 1000; Ke emissive.
+        assert_eq!(
+            (b.kd, b.ks, b.shininess, b.ke),
+            (Vec3::ZERO, Vec3::new(1.0, 0.8, 0.3), 1000.0, Vec3::new(0.1, 0.0, 0.0))
+        );
+        assert!(a.validate().is_ok() && b.validate().is_ok());
+        // A primitive naming a material the file lacks is an error; without the file's
+        // materials, one part.
+        let broken = text.replace(r#""indices":2,"material":1"#, r#""indices":2,"material":7"#);
+        std::fs::write(&path, broken).unwrap();
+        let e = crate::Mesh::load_model(&path, &LoadOptions::default()).unwrap_err().to_string();
+        assert!(e.contains("material 7, which does not exist"), "{e}");
+        std::fs::write(&path, &text).unwrap();
+        let off = LoadOptions { ignore_file_materials: true, ..LoadOptions::default() };
+        assert_eq!(crate::Mesh::load_model(&path, &off).unwrap().parts.len(), 1);
+        // Specular-glossiness: its colours, and 1 - glossiness as the roughness.
+        let sg = MaterialJson {
+            extensions: MaterialExtensions {
+                specular_glossiness: Some(SpecularGlossiness {
+                    diffuse_factor: Some([0.5, 0.5, 0.2, 1.0]),
+                    specular_factor: Some([0.3, 0.3, 0.3]),
+                    glossiness_factor: Some(0.5),
+                }),
+                ..MaterialExtensions::default()
+            },
+            ..MaterialJson::default()
+        };
+        let p = phong_material(&sg);
+        assert_eq!((p.kd, p.ks, p.shininess), (Vec3::new(0.5, 0.5, 0.2), Vec3::splat(0.3), 30.0));
+    }
 
     #[test]
     fn a_written_gltf_reads_back_bit_exact() {

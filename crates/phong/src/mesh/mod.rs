@@ -110,6 +110,21 @@ pub struct Model {
     pub up: Up,
 }
 
+/// An error if a file's `n` materials, each a part of its own, are over the instance budget.
+fn over_material_budget(path: &Path, n: usize, options: &LoadOptions) -> Result<()> {
+    if n as u64 > options.max_instances() {
+        return Err(Error::Mesh {
+            path: path.to_owned(),
+            line: None,
+            message: format!(
+                "{n} materials, over the instance budget of {} (raise it with --max-instances)",
+                options.max_instances()
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// The MTL files `names` (beside the OBJ file `obj`, inside its folder unless the options
 /// allow references anywhere), their materials in order; what goes wrong is a warning.
 fn read_mtllibs(
@@ -459,6 +474,20 @@ impl Mesh {
         refuse_unsupported(&bytes, path)?;
         let format = Format::sniff(&bytes);
         let up = format.up(&bytes);
+        #[cfg(feature = "formats")]
+        if format == Format::Gltf && !bytes.is_empty() {
+            let (mesh, materials) = gltf::parse_gltf_parts(&bytes, path, options)?;
+            if let Some((_, m)) = &materials {
+                over_material_budget(path, m.len(), options)?;
+            }
+            let fit = mesh.unit_sphere_fit();
+            return Ok(match materials.filter(|_| !options.ignore_file_materials) {
+                Some((per_triangle, materials)) => {
+                    Model { fit, parts: split_by_material(mesh, &per_triangle, &materials), up }
+                }
+                None => Model { fit, parts: vec![(mesh, None)], up },
+            });
+        }
         if format != Format::Obj || bytes.is_empty() {
             let mesh = Self::parse(format, Cow::Owned(bytes), path, options)?;
             return Ok(Model { fit: mesh.unit_sphere_fit(), parts: vec![(mesh, None)], up });
@@ -468,17 +497,7 @@ impl Mesh {
         let Some(materials) = materials.filter(|_| !options.ignore_file_materials) else {
             return Ok(Model { fit, parts: vec![(mesh, None)], up });
         };
-        if materials.names.len() as u64 > options.max_instances() {
-            return Err(Error::Mesh {
-                path: path.to_owned(),
-                line: None,
-                message: format!(
-                    "{} materials, over the instance budget of {} (raise it with --max-instances)",
-                    materials.names.len(),
-                    options.max_instances()
-                ),
-            });
-        }
+        over_material_budget(path, materials.names.len(), options)?;
         let library = read_mtllibs(path, &materials.mtllibs, options, &mut mesh.warnings);
         let looked_up: Vec<Option<Material>> = materials
             .names
