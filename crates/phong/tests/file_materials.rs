@@ -117,3 +117,25 @@ fn missing_and_outside_materials_are_warnings() {
     let e = Mesh::load_model(&path, &tight).unwrap_err().to_string();
     assert!(e.contains("100 materials") && e.contains("--max-instances"), "{e}");
 }
+
+/// Hostile material files stay bounded: one MTL named 10,000 times is read once, a hundred
+/// MTL files are read at most 64, and an MTL of 100,000 bad lines gives a bounded warning.
+#[test]
+fn hostile_material_files_stay_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let bad: String = (0..100_000).map(|i| format!("Kd x{i}\n")).collect();
+    std::fs::write(d.join("bad.mtl"), format!("newmtl red\nKd 1 0 0\n{bad}")).unwrap();
+    let mut text = "mtllib bad.mtl\n".repeat(10_000);
+    text += &(0..100).map(|i| format!("mtllib missing{i}.mtl\n")).collect::<String>();
+    text += "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n";
+    std::fs::write(d.join("t.obj"), text).unwrap();
+    let start = std::time::Instant::now();
+    let model = Mesh::load_model(&d.join("t.obj"), &LoadOptions::default()).unwrap();
+    assert!(start.elapsed().as_secs() < 20, "took {:?}", start.elapsed());
+    assert_eq!(model.parts[0].1.map(|m| m.kd), Some(Vec3::new(1.0, 0.0, 0.0)));
+    let w = &model.parts[0].0.warnings;
+    assert!(w.len() < 100, "{} warnings", w.len());
+    assert!(w.iter().any(|l| l.contains("101 MTL files named; the first 64 are read")), "{w:?}");
+    assert!(w.iter().any(|l| l.contains("more problems like these")), "{w:?}");
+}

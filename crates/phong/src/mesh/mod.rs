@@ -110,6 +110,9 @@ pub struct Model {
     pub up: Up,
 }
 
+/// The most MTL files one OBJ file's `mtllib` statements may have read.
+const MAX_MTLLIBS: usize = 64;
+
 /// An error if a file's `n` materials, each a part of its own, are over the instance budget.
 fn over_material_budget(path: &Path, n: usize, options: &LoadOptions) -> Result<()> {
     if n as u64 > options.max_instances() {
@@ -135,6 +138,14 @@ fn read_mtllibs(
 ) -> Vec<(String, Material)> {
     let mut out = Vec::new();
     let shown = crate::error::shown_path(obj);
+    // Each file once, at most MAX_MTLLIBS of them, all within the file budget together.
+    let mut seen = std::collections::HashSet::new();
+    let mut names: Vec<&String> = names.iter().filter(|n| seen.insert(n.as_str())).collect();
+    if names.len() > MAX_MTLLIBS {
+        warnings.push(format!("{shown}: {} MTL files named; the first {MAX_MTLLIBS} are read", names.len()));
+        names.truncate(MAX_MTLLIBS);
+    }
+    let mut budget = options.max_file_bytes();
     for name in names {
         let file = match crate::input::resolve_reference(obj, name, false, options.references) {
             Ok(f) => f,
@@ -144,7 +155,7 @@ fn read_mtllibs(
                 continue;
             }
         };
-        let text = match crate::input::read_file(&file, options.max_file_bytes()).map(String::from_utf8) {
+        let text = match crate::input::read_file(&file, budget).map(String::from_utf8) {
             Ok(Ok(text)) => text,
             Ok(Err(_)) => {
                 warnings.push(format!("{shown}: mtllib {}: not UTF-8 text; left out", crate::error::quoted(name)));
@@ -156,6 +167,7 @@ fn read_mtllibs(
                 continue;
             }
         };
+        budget = budget.saturating_sub(text.len() as u64);
         let (materials, notes) = mtl::parse_mtl(&text, &crate::error::shown_path(&file));
         out.extend(materials);
         warnings.extend(notes);
@@ -498,12 +510,15 @@ impl Mesh {
             return Ok(Model { fit, parts: vec![(mesh, None)], up });
         };
         over_material_budget(path, materials.names.len(), options)?;
-        let library = read_mtllibs(path, &materials.mtllibs, options, &mut mesh.warnings);
+        // By name, the last definition winning (a hash map: a hostile file may have a
+        // million names and a million definitions).
+        let library: std::collections::HashMap<String, Material> =
+            read_mtllibs(path, &materials.mtllibs, options, &mut mesh.warnings).into_iter().collect();
         let looked_up: Vec<Option<Material>> = materials
             .names
             .iter()
             .map(|name| {
-                let found = library.iter().rev().find(|(n, _)| n == name).map(|(_, m)| *m);
+                let found = library.get(name).copied();
                 if found.is_none() {
                     mesh.warnings.push(format!(
                         "{}: material {} is in no MTL file read; its faces get the default",

@@ -94,8 +94,17 @@ pub(crate) fn parse_mtl(text: &str, file: &str) -> (Vec<(String, Material)>, Vec
             if textures { " (phong does not apply textures yet)" } else { "" }
         ));
     }
+    if warnings.len() > MAX_WARNINGS {
+        let more = warnings.len() - MAX_WARNINGS;
+        warnings.truncate(MAX_WARNINGS);
+        warnings.push(format!("{file}: {more} more problems like these"));
+    }
     (out, warnings)
 }
+
+/// The most warnings one MTL file gives, one per line of it (a hostile file could have
+/// millions).
+const MAX_WARNINGS: usize = 20;
 
 #[cfg(test)]
 mod tests {
