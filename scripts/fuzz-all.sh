@@ -11,7 +11,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 secs=${1:-600}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(render gltf_structured gltf obj stl ply off threemf scene)
+[ ${#targets[@]} -gt 0 ] || targets=(render gltf_structured gltf obj model stl ply off threemf scene)
 cd "$root/fuzz"
 export RUSTC_BOOTSTRAP=1
 cargo fuzz build -s none -O >/dev/null

@@ -125,7 +125,7 @@ mod tests {
         assert_eq!((m[2].1.kd, m[2].1.ke), (Vec3::ZERO, Vec3::new(1.0, 0.9, 0.2)), "illum 0: the colour alone");
         assert_eq!((m[3].1.kd, m[3].1.ks), (unset().kd, Vec3::new(1.0, 0.5, 0.5)));
         let all = warnings.join("\n");
-        assert!(all.contains("x.mtl line 18: Kd: expected R G B"), "{all}");
+        assert!(all.contains("x.mtl line 17: Kd: expected R G B"), "{all}");
         assert!(all.contains("Ks [2, 0.5, 0.5] taken as [1, 0.5, 0.5]"), "{all}");
         assert!(all.contains("d, map_Kd read and ignored (phong does not apply textures yet)"), "{all}");
         for (_, m) in &m {
