@@ -51,7 +51,6 @@ pub fn run(w: &WebArgs) -> Result<()> {
     let reference = phong::render(&job.scene, &job.options)?;
     let mut png = Vec::new();
     reference.write_png(&mut png)?;
-    let b64 = |bytes: &[u8]| base64::engine::general_purpose::STANDARD.encode(bytes);
     let data = page_data(&job.scene, &job.options, w.lang, &format!("data:image/png;base64,{}", b64(&png)));
     let shaders: serde_json::Map<String, Value> = SHADERS.iter().map(|(k, v)| ((*k).to_owned(), json!(v))).collect();
     let title = match w.lang {
@@ -82,13 +81,17 @@ fn escape_html(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
+/// Standard base64, as the page's `atob` reads it.
+fn b64(bytes: &[u8]) -> String {
+    base64::engine::general_purpose::STANDARD.encode(bytes)
+}
+
 fn v3(v: Vec3) -> Value {
     json!([v.x, v.y, v.z])
 }
 
 /// Everything the page's script reads (`DATA` there).
 fn page_data(scene: &phong::Scene, options: &phong::RenderOptions, lang: Lang, reference: &str) -> Value {
-    let b64 = |bytes: &[u8]| base64::engine::general_purpose::STANDARD.encode(bytes);
     let floats = |v: &[Vec3]| b64(&v.iter().flat_map(|p| p.to_array()).flat_map(f32::to_le_bytes).collect::<Vec<u8>>());
     let objects: Vec<Value> = scene
         .objects

@@ -113,6 +113,16 @@ pub struct Model {
 /// The most MTL files one OBJ file's `mtllib` statements may have read.
 const MAX_MTLLIBS: usize = 64;
 
+/// A mesh file's bytes (within the file budget; formats phong does not read refused by
+/// name), its format by content, and its up axis by that format's convention.
+fn read_mesh_file(path: &Path, options: &LoadOptions) -> Result<(Vec<u8>, Format, Up)> {
+    let bytes = crate::input::read_file(path, options.max_file_bytes())?;
+    refuse_unsupported(&bytes, path)?;
+    let format = Format::sniff(&bytes);
+    let up = format.up(&bytes);
+    Ok((bytes, format, up))
+}
+
 /// An error if a file's `n` materials, each a part of its own, are over the instance budget.
 fn over_material_budget(path: &Path, n: usize, options: &LoadOptions) -> Result<()> {
     if n as u64 > options.max_instances() {
@@ -482,10 +492,7 @@ impl Mesh {
     /// # Errors
     /// As [`Mesh::load_file`]; more materials than the instance budget.
     pub fn load_model(path: &Path, options: &LoadOptions) -> Result<Model> {
-        let bytes = crate::input::read_file(path, options.max_file_bytes())?;
-        refuse_unsupported(&bytes, path)?;
-        let format = Format::sniff(&bytes);
-        let up = format.up(&bytes);
+        let (bytes, format, up) = read_mesh_file(path, options)?;
         #[cfg(feature = "formats")]
         if format == Format::Gltf && !bytes.is_empty() {
             let (mesh, materials) = gltf::parse_gltf_parts(&bytes, path, options)?;
@@ -548,10 +555,7 @@ impl Mesh {
     /// # Errors
     /// As [`Mesh::load_file`].
     pub fn load_file_with_up(path: &Path, options: &LoadOptions) -> Result<(Self, Up)> {
-        let bytes = crate::input::read_file(path, options.max_file_bytes())?;
-        refuse_unsupported(&bytes, path)?;
-        let format = Format::sniff(&bytes);
-        let up = format.up(&bytes);
+        let (bytes, format, up) = read_mesh_file(path, options)?;
         Ok((Self::parse(format, Cow::Owned(bytes), path, options)?, up))
     }
 

@@ -29,9 +29,7 @@ pub(crate) fn parse_mtl(text: &str, file: &str) -> (Vec<(String, Material)>, Vec
             continue;
         }
         let Some((_, m)) = out.last_mut() else {
-            if !key.starts_with('#') {
-                warnings.push(format!("{file} line {}: {key} before any newmtl, ignored", i + 1));
-            }
+            warnings.push(format!("{file} line {}: {key} before any newmtl, ignored", i + 1));
             continue;
         };
         let rgb = || -> Option<Vec3> {

@@ -215,6 +215,19 @@ fn normalize8(v: Vec3x8) -> Vec3x8 {
     [v[0] * inv, v[1] * inv, v[2] * inv]
 }
 
+/// The highlight's cosine in eight lanes: `R.V` with `R = reflect(-L, N)`, or `N.H` with the
+/// half vector (both kernels share it, so they cannot drift apart).
+#[inline(always)]
+fn highlight_cos8(n: Vec3x8, l: Vec3x8, v: Vec3x8, n_dot_l: f32x8, specular: SpecularModel) -> f32x8 {
+    match specular {
+        SpecularModel::Phong => {
+            let two_nl = n_dot_l + n_dot_l;
+            dot8([two_nl * n[0] - l[0], two_nl * n[1] - l[1], two_nl * n[2] - l[2]], v)
+        }
+        SpecularModel::Blinn => dot8(n, normalize8([l[0] + v[0], l[1] + v[1], l[2] + v[2]])),
+    }
+}
+
 /// `x^s` in eight lanes, for the cosines of a highlight: `x` at most a few ulp over 1, `s`
 /// at least 0. It is `exp(s ln x)` with Cephes' polynomials for `ln` and `exp`, the same as
 /// `wide`'s `pow_f32x8`, less what that one spends on inputs that cannot occur here: lanes
@@ -424,14 +437,7 @@ fn lecture_groups<const K: usize>(
         let l = normalize8([lp[0] - p[0], lp[1] - p[1], lp[2] - p[2]]);
         let v = normalize8([-p[0], -p[1], -p[2]]);
         let n_dot_l = dot8(n, l);
-        let cos = match specular {
-            SpecularModel::Phong => {
-                let two_nl = n_dot_l + n_dot_l;
-                dot8([two_nl * n[0] - l[0], two_nl * n[1] - l[1], two_nl * n[2] - l[2]], v)
-            }
-            SpecularModel::Blinn => dot8(n, normalize8([l[0] + v[0], l[1] + v[1], l[2] + v[2]])),
-        };
-        (n_dot_l, cos)
+        (n_dot_l, highlight_cos8(n, l, v, n_dot_l, specular))
     });
     let s = f32x8::splat(lit.shininess);
     // pow(0, 0) = 1
@@ -543,13 +549,7 @@ fn many_x8(p: Vec3x8, n: Vec3x8, lit: &LitMany, specular: SpecularModel) -> Vec3
             inside.blend(pow_unit(cos.fast_max(f32x8::ZERO), splat(exponent)), f32x8::ZERO)
         });
         let n_dot_l = dot8(n, l);
-        let cos = match specular {
-            SpecularModel::Phong => {
-                let two_nl = n_dot_l + n_dot_l;
-                dot8([two_nl * n[0] - l[0], two_nl * n[1] - l[1], two_nl * n[2] - l[2]], v)
-            }
-            SpecularModel::Blinn => dot8(n, normalize8([l[0] + v[0], l[1] + v[1], l[2] + v[2]])),
-        };
+        let cos = highlight_cos8(n, l, v, n_dot_l, specular);
         let lit_lanes = n_dot_l.cmp_gt(f32x8::ZERO);
         let highlight = if (lit_lanes & cos.cmp_gt(f32x8::ZERO)).any() {
             cos.cmp_gt(f32x8::ZERO).blend(pow_unit(cos, s), zero_pow)
