@@ -1,3 +1,4 @@
+// Flat shading's fragment stage: the triangle's colour (its back's, with two-sided lighting), encoded.
 flat in vec3 vColor;
 flat in vec3 vBack;
 uniform int Srgb;

@@ -1,3 +1,4 @@
+// Gouraud shading's fragment stage: the interpolated colour (the back's, with two-sided lighting), encoded.
 in vec3 vColor;
 in vec3 vBack;
 uniform int Srgb;
