@@ -537,12 +537,14 @@ pub struct RenderArgs {
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
     /// Material from the library, English or Spanish (`phong materials`), for the whole mesh:
-    /// it replaces the file's own materials too. [default: the file's materials (an OBJ
-    /// file's MTL), else gold]
+    /// it replaces the file's own materials and colours too. [default: the file's materials
+    /// (an OBJ file's MTL, glTF's, vertex colours, textures), else gold]
     #[arg(long, short)]
     pub material: Option<String>,
-    /// Use the file's own materials (an OBJ file's `usemtl` groups and their MTL files) or
-    /// not. --ka/--kd/--ks/--shininess/--ke override those fields of every part. [default: on]
+    /// Use the file's own materials (an OBJ file's `usemtl` groups and their MTL files, glTF
+    /// materials), vertex colours (PLY, glTF, OBJ, 3MF) and textures (glTF baseColorTexture, MTL
+    /// map_Kd; PNG or JPEG), which tint Ka and Kd, or not.
+    /// --ka/--kd/--ks/--shininess/--ke override those fields of every part. [default: on]
     #[arg(long, value_name = "on|off", value_parser = ["on", "off"])]
     pub file_materials: Option<String>,
     /// Ambient reflectance, overriding the material's.
@@ -882,7 +884,8 @@ impl RenderArgs {
             } else {
                 phong::mesh::NormalWeighting::Area
             },
-            ignore_file_materials: self.file_materials.as_deref() == Some("off"),
+            // An explicit --material replaces the file's appearance, its colours too.
+            ignore_file_materials: self.file_materials.as_deref() == Some("off") || self.material.is_some(),
             ..self.limits.load_options()
         }
     }

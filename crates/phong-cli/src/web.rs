@@ -48,6 +48,23 @@ pub fn run(w: &WebArgs) -> Result<()> {
         None => std::path::PathBuf::from(format!("{name}.html")),
     };
     job.options.aa = 1;
+    // The page's shaders sample no textures yet: the page and phong's image beside it both
+    // show the textured parts in their untextured materials, and the user hears so.
+    let mut textured = 0;
+    for o in &mut job.scene.objects {
+        if o.mesh.textured() {
+            textured += 1;
+            let mut mesh = (*o.mesh).clone();
+            (mesh.texture, mesh.uvs) = (None, Vec::new());
+            o.mesh = std::sync::Arc::new(mesh);
+        }
+    }
+    if textured > 0 {
+        eprintln!(
+            "phong: warning: {}: the page draws no textures yet; its {textured} textured parts show their materials untextured",
+            phong::error::shown(&name)
+        );
+    }
     let reference = phong::render(&job.scene, &job.options)?;
     let mut png = Vec::new();
     reference.write_png(&mut png)?;
@@ -103,6 +120,8 @@ fn page_data(scene: &phong::Scene, options: &phong::RenderOptions, lang: Lang, r
                 "name": o.mesh.name,
                 "positions": floats(&o.mesh.positions),
                 "normals": floats(&o.mesh.normals),
+                // The file's vertex colours, which tint Ka and Kd (docs/model.md), or none.
+                "colors": (!o.mesh.colors.is_empty()).then(|| floats(&o.mesh.colors)),
                 "indices": b64(&indices),
                 "model": o.world_from_object.to_cols_array(),
                 "material": {"ka": v3(m.ka), "kd": v3(m.kd), "ks": v3(m.ks), "shininess": m.shininess, "ke": v3(m.ke)},

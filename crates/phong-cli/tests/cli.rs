@@ -595,3 +595,29 @@ fn the_files_own_materials_and_what_overrides_them() {
     assert!(o.status.success() && stderr(&o).contains("tri.mtl"), "{}", stderr(&o));
     assert_eq!(phong::Image::load_png(&d.join("t.png")).unwrap().pixel(16, 18), gold);
 }
+
+/// A PLY file's vertex colours tint the image unless `--material` names a material for the
+/// whole mesh or `--file-materials off` leaves them out; `--ka`/`--kd` are tinted by them.
+#[test]
+fn vertex_colours_and_what_overrides_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n\
+property uchar red\nproperty uchar green\nproperty uchar blue\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+    std::fs::write(d.join("tri.ply"), format!("{head}-1 -1 0 0 0 255\n1 -1 0 0 0 255\n0 1 0 0 0 255\n3 0 1 2\n"))
+        .unwrap();
+    let centre = |args: &[&str]| {
+        let o = phong(
+            d,
+            &[&["render", "tri.ply", "--size", "32x32", "--eye", "0,0,3", "-q", "-o", "t.png"][..], args].concat(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        phong::Image::load_png(&d.join("t.png")).unwrap().pixel(16, 18)
+    };
+    let blue = centre(&["--ks", "0,0,0"]);
+    assert!(blue[0] == 0 && blue[1] == 0 && blue[2] > 100, "the colour tints Ka and Kd: {blue:?}");
+    let gold = centre(&["--material", "gold"]);
+    assert!(gold[0] > gold[2], "gold, untinted: {gold:?}");
+    assert_eq!(centre(&["--file-materials", "off"]), gold, "off: the default, gold");
+    assert_eq!(centre(&["--ka", "1,1,1", "--kd", "0,0,0", "--ks", "0,0,0"]), [0, 0, 255], "--ka, tinted blue");
+}

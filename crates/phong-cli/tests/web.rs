@@ -93,6 +93,23 @@ fn the_page_draws_what_phong_renders() {
     std::fs::copy(here().join("tests/data/bunny.obj"), d.join("bunny.obj")).unwrap();
     phong(d, &["export", "cube", "-o", "cube.stl"]);
     phong(d, &["export", "torus:32x16", "-o", "torus.glb"]);
+    // Vertex colours (docs/model.md): a sphere coloured by its position.
+    let sphere = phong::Mesh::load("sphere:32x16").unwrap();
+    let mut ply = format!(
+        "ply\nformat ascii 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\n\
+property float nx\nproperty float ny\nproperty float nz\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n\
+element face {}\nproperty list uchar int vertex_indices\nend_header\n",
+        sphere.positions.len(),
+        sphere.triangles.len()
+    );
+    for (p, n) in sphere.positions.iter().zip(&sphere.normals) {
+        let c = (*p * 0.5 + glam::Vec3::splat(0.5)) * 255.0;
+        ply += &format!("{} {} {} {} {} {} {} {} {}\n", p.x, p.y, p.z, n.x, n.y, n.z, c.x as u8, c.y as u8, c.z as u8);
+    }
+    for t in &sphere.triangles {
+        ply += &format!("3 {} {} {}\n", t[0], t[1], t[2]);
+    }
+    std::fs::write(d.join("colored.ply"), ply).unwrap();
     let mut failures = Vec::new();
     for (mesh, extra) in [
         ("sphere:48x24", &[][..]),
@@ -100,6 +117,7 @@ fn the_page_draws_what_phong_renders() {
         ("bunny.obj", &["--material", "emerald", "--crease", "180"][..]),
         ("cube.stl", &["--view", "iso"][..]),
         ("torus.glb", &["--material", "ruby", "--eye", "0.4,1.5,2"][..]),
+        ("colored.ply", &["--eye", "1,1,2.5"][..]),
     ] {
         let base: Vec<&str> = [&[mesh, "--size", "160x120"][..], extra].concat();
         phong(d, &[&["web"][..], &base, &["-o", "page.html", "-q"]].concat());
@@ -174,7 +192,7 @@ fn the_shader_panel_compiles_as_you_type() {
     let fragment = include_str!("../web/phong.frag");
     let illumination = include_str!("../web/illumination.glsl");
     let source = format!("{illumination}\n{fragment}");
-    let broken = source.replace("vec3 c = shade(vPos, n);", "vec3 c = shade(vPos, n)\n    oops;");
+    let broken = source.replace("vec3 c = shade(vPos, n, vTint);", "vec3 c = shade(vPos, n)\n    oops;");
     let doubled = source
         .replace("vec3 diffuse = Kd * Ld[i] * max(NdotL, 0.0);", "vec3 diffuse = 2.0 * Kd * Ld[i] * max(NdotL, 0.0);");
     assert!(broken != source && doubled != source);
@@ -210,7 +228,7 @@ fn the_shader_panel_compiles_as_you_type() {
     assert_eq!(within("reset"), within("start"), "Reset did not restore phong's shaders");
     let exercise = r["exercise_text"].as_str().unwrap();
     assert!(
-        exercise.contains("// EXERCISE: light this pixel") && !exercise.contains("vec3 c = shade(vPos, n);"),
+        exercise.contains("// EXERCISE: light this pixel") && !exercise.contains("vec3 c = shade(vPos, n, vTint);"),
         "{exercise}"
     );
     assert!(within("exercise") < within("start") - 0.05, "the exercise's starting point draws phong's image");

@@ -11,13 +11,15 @@ uniform float SpotExponent[MAXL];
 uniform vec3 GlobalAmbient;       // Ga
 uniform int InfiniteViewer;       // Viewer::Infinite
 uniform int Blinn;                // SpecularModel::Blinn: (N.H)^s, else (R.V)^s
-uniform vec3 Ka, Kd, Ks, Ke;
+uniform vec3 MaterialKa, MaterialKd, Ks, Ke;
 uniform float Shininess;
 
 // x^e with 0^0 = 1, as Rust's powf.
 float powz(float x, float e) { return e == 0.0 ? 1.0 : pow(x, e); }
 
-vec3 shade(vec3 P, vec3 N) {
+// T: the vertex colour that tints Ka and Kd (Material::tinted), white where there is none.
+vec3 shade(vec3 P, vec3 N, vec3 T) {
+    vec3 Ka = MaterialKa * T, Kd = MaterialKd * T;            // Material::tinted
     N = normalize(N);                                         // normal_and_viewer
     vec3 V = InfiniteViewer != 0 ? vec3(0.0, 0.0, 1.0) : normalize(-P);
     vec3 color = Ke + Ka * GlobalAmbient;                     // Ke + Ka Ga

@@ -47,6 +47,18 @@ impl Encoding {
     }
 }
 
+/// The sRGB decoding of a stored value in `[0, 1]` to linear (IEC 61966-2-1): `v / 12.92`
+/// in the toe, `((v + 0.055) / 1.055)^2.4` above it. For textures in sRGB frames.
+#[must_use]
+#[inline]
+pub fn linear_from_srgb(v: f32) -> f32 {
+    if v <= 0.040_45 {
+        v / 12.92
+    } else {
+        ((v + 0.055) / 1.055).powf(2.4)
+    }
+}
+
 /// The sRGB encoding of a linear value in `[0, 1]`: `12.92 v` in the toe, `1.055 v^(1/2.4) -
 /// 0.055` above it.
 #[must_use]

@@ -27,6 +27,7 @@ mod scene_file;
 pub mod shading;
 #[doc(hidden)]
 pub mod stages;
+pub mod texture;
 
 pub use camera::Camera;
 pub use color::Encoding;
@@ -42,3 +43,4 @@ pub use render::{
 };
 pub use scene::{Object, Scene};
 pub use shading::{ShadingModel, SpecularModel};
+pub use texture::Texture;

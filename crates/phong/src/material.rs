@@ -168,6 +168,21 @@ impl Material {
         lookup(name).map(|row| row.material)
     }
 
+    /// The material a file's vertex colours tint where the file has no material of its own:
+    /// docs/model.md's glTF rule for a white dielectric of roughness 1/2 (`Kd = 1`, so a
+    /// vertex colour becomes `Kd` itself; `Ka = Kd / 4`, `Ks = 0.04`, exponent 30).
+    pub const FOR_COLORS: Self =
+        Self { ka: Vec3::splat(0.25), kd: Vec3::ONE, ks: Vec3::splat(0.04), shininess: 30.0, ke: Vec3::ZERO };
+
+    /// This material under the tint `t` (a vertex colour): `Ka` and `Kd` multiplied by it,
+    /// channel by channel, the rest as it is (docs/model.md, "Vertex colours"). The
+    /// renderer computes these products per pixel or vertex in this same order, so a mesh
+    /// of one colour draws as the material tinted by it, bit for bit.
+    #[must_use]
+    pub fn tinted(&self, t: Rgb) -> Self {
+        Self { ka: self.ka * t, kd: self.kd * t, ..*self }
+    }
+
     /// Whether every value is finite, reflectances are in `[0, 1]` and the exponent is `>= 0`.
     ///
     /// # Errors

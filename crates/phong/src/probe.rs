@@ -161,18 +161,29 @@ impl<'a> Prober<'a> {
         let o = &inputs.objects[object];
         let triangle = (found.prim - transformed.first_triangle[object]) as usize;
         let vertices = o.mesh.triangles[triangle];
-        let material = o.material;
+        let tinted = !o.mesh.colors.is_empty();
+        // The material where the pixel was lit: tinted there by the vertex colours if any.
+        let mut material = o.material;
         let reversed = lighting.two_sided && found.back;
         let how = match found.at {
-            ProbedAt::Flat { p, n } => How::Flat { p, explanation: explain(p, n, &lighting, &material) },
-            ProbedAt::Phong { p, n } => How::Phong { p, explanation: explain(p, n, &lighting, &material) },
+            ProbedAt::Flat { p, n } => {
+                if tinted {
+                    material = material.tinted(crate::shading::vertex::flat_tint(o.mesh, &vertices));
+                }
+                How::Flat { p, explanation: explain(p, n, &lighting, &material) }
+            }
+            ProbedAt::Phong { p, n, tint } => {
+                material = tint.map_or(material, |t| material.tinted(t));
+                How::Phong { p, explanation: explain(p, n, &lighting, &material) }
+            }
             ProbedAt::Gouraud { weights, color } => {
                 let (view, nm) = transformed.view_of(object);
                 let vertices = vertices.map(|v| {
                     let (p, n) = (o.mesh.positions[v as usize], o.mesh.normals[v as usize]);
                     let e = (view * p.extend(1.0)).truncate();
                     let n = nm * n;
-                    (e, explain(e, if reversed { -n } else { n }, &lighting, &material))
+                    let m = if tinted { material.tinted(o.mesh.colors[v as usize]) } else { material };
+                    (e, explain(e, if reversed { -n } else { n }, &lighting, &m))
                 });
                 How::Gouraud { vertices: Box::new(vertices), weights, color }
             }

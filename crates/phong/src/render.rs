@@ -361,6 +361,7 @@ pub(crate) fn shader<'a>(
         shading: options.shading,
         background,
         encoding: options.encoding,
+        textured: options.shading != crate::ShadingModel::Phong && objects.iter().any(|o| o.mesh.textured()),
     }
 }
 

@@ -10,7 +10,7 @@
 //! is touched: a file is an error or a mesh, never a panic (the `gltf` crate's reader
 //! asserted on a stride shorter than its element) nor a silently short one.
 
-use super::{crease_normals, LoadOptions, Mesh};
+use super::{LoadOptions, Mesh};
 use crate::error::{Error, Result};
 use base64::Engine;
 use glam::{Mat3, Mat4, Quat, Vec3};
@@ -41,6 +41,82 @@ struct Root<'a> {
     extensions_required: Vec<String>,
     #[serde(default)]
     materials: Vec<MaterialJson>,
+    #[serde(default)]
+    textures: Vec<TextureJson>,
+    #[serde(default, borrow)]
+    images: Vec<ImageJson<'a>>,
+    #[serde(default)]
+    samplers: Vec<SamplerJson>,
+}
+
+#[derive(Deserialize)]
+struct TextureJson {
+    sampler: Option<usize>,
+    source: Option<usize>,
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct ImageJson<'a> {
+    #[serde(borrow)]
+    uri: Option<std::borrow::Cow<'a, str>>,
+    buffer_view: Option<usize>,
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct SamplerJson {
+    mag_filter: Option<u32>,
+    min_filter: Option<u32>,
+    wrap_s: Option<u32>,
+    wrap_t: Option<u32>,
+}
+
+/// A material's colour texture: which texture, which coordinate set, and its transform.
+#[derive(Deserialize, Clone)]
+#[serde(rename_all = "camelCase")]
+struct TextureInfo {
+    index: usize,
+    tex_coord: Option<u32>,
+    #[serde(default)]
+    extensions: TextureInfoExtensions,
+}
+
+#[derive(Deserialize, Default, Clone)]
+struct TextureInfoExtensions {
+    #[serde(rename = "KHR_texture_transform")]
+    transform: Option<TextureTransformJson>,
+}
+
+#[derive(Deserialize, Clone)]
+#[serde(rename_all = "camelCase")]
+struct TextureTransformJson {
+    offset: Option<[f32; 2]>,
+    rotation: Option<f32>,
+    scale: Option<[f32; 2]>,
+    tex_coord: Option<u32>,
+}
+
+impl TextureInfo {
+    /// The coordinate set it reads (`KHR_texture_transform` may override it).
+    fn set(&self) -> u32 {
+        self.extensions.transform.as_ref().and_then(|t| t.tex_coord).or(self.tex_coord).unwrap_or(0)
+    }
+
+    /// Its `KHR_texture_transform` (non-finite numbers taken as the defaults).
+    fn transform(&self) -> crate::texture::UvTransform {
+        let Some(t) = &self.extensions.transform else { return crate::texture::UvTransform::default() };
+        let v2 = |v: Option<[f32; 2]>, d: f32| {
+            let v = v.map_or(glam::Vec2::splat(d), glam::Vec2::from);
+            if v.is_finite() {
+                v
+            } else {
+                glam::Vec2::splat(d)
+            }
+        };
+        let rotation = t.rotation.filter(|r| r.is_finite()).unwrap_or(0.0);
+        crate::texture::UvTransform::offset_rotation_scale(v2(t.offset, 0.0), rotation, v2(t.scale, 1.0))
+    }
 }
 
 /// A glTF material: only the factors phong maps to the Phong model (textures are not read).
@@ -57,6 +133,7 @@ struct MaterialJson {
 #[serde(rename_all = "camelCase")]
 struct MetallicRoughness {
     base_color_factor: Option<[f32; 4]>,
+    base_color_texture: Option<TextureInfo>,
     metallic_factor: Option<f32>,
     roughness_factor: Option<f32>,
 }
@@ -75,6 +152,7 @@ struct MaterialExtensions {
 #[serde(rename_all = "camelCase")]
 struct SpecularGlossiness {
     diffuse_factor: Option<[f32; 4]>,
+    diffuse_texture: Option<TextureInfo>,
     specular_factor: Option<[f32; 3]>,
     glossiness_factor: Option<f32>,
 }
@@ -134,6 +212,17 @@ fn phong_material(m: &MaterialJson) -> crate::material::Material {
         }
     };
     crate::material::Material { ka: kd * 0.25, kd, ks, shininess: exponent_of_roughness(roughness), ke }
+}
+
+impl MaterialJson {
+    /// The texture that tints `Kd` (and `Ka`): the base colour's, or with
+    /// `KHR_materials_pbrSpecularGlossiness` the diffuse one.
+    fn color_texture(&self) -> Option<&TextureInfo> {
+        match &self.extensions.specular_glossiness {
+            Some(sg) => sg.diffuse_texture.as_ref(),
+            None => self.pbr_metallic_roughness.as_ref().and_then(|p| p.base_color_texture.as_ref()),
+        }
+    }
 }
 
 #[derive(Deserialize)]
@@ -270,6 +359,10 @@ fn split_glb(bytes: &[u8]) -> std::result::Result<(&[u8], Option<&[u8]>), String
 struct PrimitiveData {
     positions: Vec<Vec3>,
     normals: Option<Vec<Vec3>>,
+    /// `COLOR_0`'s red, green and blue (its alpha dropped), when the primitive has it.
+    colors: Option<Vec<Vec3>>,
+    /// The texture coordinates its material's colour texture reads, when it has both.
+    uvs: Option<Vec<glam::Vec2>>,
     triangles: Vec<[u32; 3]>,
 }
 
@@ -370,6 +463,8 @@ impl File<'_> {
         let acc = self.root.accessors.get(a).ok_or_else(|| format!("{what}: accessor {a} does not exist"))?;
         let kind = match width {
             1 => "SCALAR",
+            2 => "VEC2",
+            4 => "VEC4",
             _ => "VEC3",
         };
         if acc.kind != kind {
@@ -501,6 +596,53 @@ impl File<'_> {
                 Some(n.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect())
             }
         };
+        let colors = match prim.attributes.get("COLOR_0") {
+            None => None,
+            Some(&a) => {
+                // glTF 2.0, 3.7.2.1: floats, or normalized unsigned bytes or shorts; VEC3 or VEC4.
+                let color_type =
+                    |t: u32, normalized: bool| t == FLOAT && !normalized || normalized && (t == 5121 || t == 5123);
+                let width = match self.root.accessors.get(a).map(|acc| acc.kind.as_str()) {
+                    Some("VEC4") => 4,
+                    _ => 3,
+                };
+                let c = self.floats(a, width, &format!("{what} COLOR_0"), &color_type)?;
+                if c.len() != width * positions.len() {
+                    return Err(format!("{what}: {} colours for {} positions", c.len() / width, positions.len()));
+                }
+                let unit = |v: f32| if v.is_finite() { v.clamp(0.0, 1.0) } else { 0.0 };
+                Some(c.chunks_exact(width).map(|c| Vec3::new(unit(c[0]), unit(c[1]), unit(c[2]))).collect())
+            }
+        };
+        let set = prim
+            .material
+            .and_then(|m| self.root.materials.get(m))
+            .and_then(|m| m.color_texture())
+            .map(TextureInfo::set);
+        let uvs = match set.and_then(|n| prim.attributes.get(&format!("TEXCOORD_{n}"))) {
+            None => None,
+            Some(&a) => {
+                // glTF 2.0, 3.7.2.1: floats, or normalized unsigned bytes or shorts (any
+                // integer type with KHR_mesh_quantization).
+                let uv_type = |t: u32, normalized: bool| {
+                    t == FLOAT && !normalized
+                        || normalized && (t == 5121 || t == 5123)
+                        || quantized && t != 5125 && t != FLOAT
+                };
+                let name = format!("{what} TEXCOORD_{}", set.unwrap_or(0));
+                let c = self.floats(a, 2, &name, &uv_type)?;
+                if c.len() != 2 * positions.len() {
+                    return Err(format!(
+                        "{what}: {} texture coordinates for {} positions",
+                        c.len() / 2,
+                        positions.len()
+                    ));
+                }
+                // A non-finite coordinate would fail the mesh's check: it samples black instead.
+                let finite = |v: f32| if v.is_finite() { v } else { 0.0 };
+                Some(c.chunks_exact(2).map(|c| glam::Vec2::new(finite(c[0]), finite(c[1]))).collect())
+            }
+        };
         let count = positions.len() as u32;
         let flat: Vec<u32> = match prim.indices {
             Some(a) => self.indices(a, &format!("{what} indices"))?,
@@ -518,7 +660,7 @@ impl File<'_> {
             }
             _ => (0..flat.len().saturating_sub(2)).map(|i| [flat[i + 1], flat[i + 2], flat[0]]).collect(),
         };
-        Ok(PrimitiveData { positions, normals, triangles })
+        Ok(PrimitiveData { positions, normals, colors, uvs, triangles })
     }
 }
 
@@ -539,9 +681,104 @@ pub(crate) fn parse_gltf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Re
     parse_gltf_parts(bytes, path, options).map(|(mesh, _)| mesh)
 }
 
-/// Each triangle's material (an index into the list, or `obj::NO_MATERIAL`) and the file's
-/// materials as the Phong model.
-pub(crate) type Materials = (Vec<u32>, Vec<Option<crate::material::Material>>);
+/// Each triangle's material (an index into the list, or `obj::NO_MATERIAL`), the file's
+/// materials as the Phong model, and each one's colour texture with its coordinate
+/// transform.
+pub(crate) struct Materials {
+    pub per_triangle: Vec<u32>,
+    pub materials: Vec<Option<crate::material::Material>>,
+    pub textures: Vec<Option<(std::sync::Arc<crate::texture::Texture>, crate::texture::UvTransform)>>,
+}
+
+impl File<'_> {
+    /// The bytes of image `i`: a data URI, a buffer view, or a file inside the model's folder
+    /// (within the file budget).
+    fn image_bytes(&self, i: usize, path: &Path, options: &LoadOptions) -> std::result::Result<Vec<u8>, String> {
+        let image = self.root.images.get(i).ok_or_else(|| format!("image {i} does not exist"))?;
+        match (&image.uri, image.buffer_view) {
+            (Some(uri), _) if uri.starts_with("data:") => {
+                let b64 = uri.split_once(";base64,").map(|(_, d)| d).ok_or("a data URI that is not base64")?;
+                base64::engine::general_purpose::STANDARD.decode(b64).map_err(|e| format!("a data URI: {e}"))
+            }
+            (Some(uri), _) => {
+                let file = crate::input::resolve_reference(path, uri, true, options.references)?;
+                crate::input::read_file(&file, options.max_file_bytes()).map_err(|e| e.to_string())
+            }
+            (None, Some(v)) => {
+                let view = self.root.buffer_views.get(v).ok_or_else(|| format!("buffer view {v} does not exist"))?;
+                let buffer =
+                    self.buffers.get(view.buffer).ok_or_else(|| format!("buffer {} does not exist", view.buffer))?;
+                let end = view.byte_offset.checked_add(view.byte_length).filter(|&e| e <= buffer.len() as u64);
+                let end =
+                    end.ok_or_else(|| format!("buffer view {v} runs past its buffer's {} bytes", buffer.len()))?;
+                Ok(buffer[view.byte_offset as usize..end as usize].to_vec())
+            }
+            (None, None) => Err("neither a uri nor a bufferView".into()),
+        }
+    }
+
+    /// Each material's colour texture, decoded once per image and sampler; one that cannot
+    /// be read is a warning, and its part is drawn untextured.
+    fn textures(
+        &self,
+        path: &Path,
+        options: &LoadOptions,
+        warnings: &mut Vec<String>,
+    ) -> Vec<Option<(std::sync::Arc<crate::texture::Texture>, crate::texture::UvTransform)>> {
+        use crate::texture::{wrap_from_gl, Filter};
+        let mut decoded: HashMap<usize, Option<crate::texture::Texture>> = HashMap::new();
+        let mut budget = super::image::MODEL_TEXELS;
+        let mut made: HashMap<(usize, Option<usize>), std::sync::Arc<crate::texture::Texture>> = HashMap::new();
+        let shown = crate::error::shown_path(path);
+        let mut out = Vec::with_capacity(self.root.materials.len());
+        for (m, material) in self.root.materials.iter().enumerate() {
+            let Some(info) = material.color_texture() else {
+                out.push(None);
+                continue;
+            };
+            let Some(texture) = self.root.textures.get(info.index) else {
+                warnings.push(format!(
+                    "{shown}: material {m} uses texture {}, which does not exist; drawn untextured",
+                    info.index
+                ));
+                out.push(None);
+                continue;
+            };
+            let Some(source) = texture.source else {
+                // An image only in an extension (KHR_texture_basisu, EXT_texture_webp).
+                warnings.push(format!(
+                    "{shown}: texture {} has no PNG or JPEG source phong reads; drawn untextured",
+                    info.index
+                ));
+                out.push(None);
+                continue;
+            };
+            let image = decoded.entry(source).or_insert_with(|| {
+                let name = format!("{shown} image {source}");
+                match self.image_bytes(source, path, options).and_then(|b| super::image::decode(&b, &name, &mut budget))
+                {
+                    Ok(t) => Some(t),
+                    Err(e) => {
+                        warnings.push(format!("{shown}: image {source}: {e}; drawn untextured"));
+                        None
+                    }
+                }
+            });
+            let Some(image) = image else {
+                out.push(None);
+                continue;
+            };
+            let texture = made.entry((source, texture.sampler)).or_insert_with(|| {
+                let sampler = texture.sampler.and_then(|s| self.root.samplers.get(s));
+                let wrap = [wrap_from_gl(sampler.and_then(|s| s.wrap_s)), wrap_from_gl(sampler.and_then(|s| s.wrap_t))];
+                let filter = Filter::from_gl(sampler.and_then(|s| s.mag_filter), sampler.and_then(|s| s.min_filter));
+                std::sync::Arc::new(image.clone().with_sampler(wrap, filter))
+            });
+            out.push(Some((texture.clone(), info.transform())));
+        }
+        out
+    }
+}
 
 /// [`parse_gltf`], with each triangle's material where the file's primitives have some.
 pub(crate) fn parse_gltf_parts(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<(Mesh, Option<Materials>)> {
@@ -667,11 +904,54 @@ pub(crate) fn parse_gltf_parts(bytes: &[u8], path: &Path, options: &LoadOptions)
                     }
                 };
                 let positions: Vec<Vec3> = data.positions.iter().map(|&p| world.transform_point3(p)).collect();
-                let (positions, normals, tris) = match &data.normals {
-                    Some(n) => (positions, n.iter().map(|&n| normal_matrix * n).collect(), data.triangles.clone()),
-                    None => crease_normals(&positions, &data.triangles, options.crease_deg(), options.weighting),
+                let colors = data.colors.as_ref().filter(|_| !options.ignore_file_materials);
+                let uvs = data.uvs.as_ref().filter(|_| !options.ignore_file_materials);
+                let (positions, normals, tris, colors, uvs) = match &data.normals {
+                    Some(n) => (
+                        positions,
+                        n.iter().map(|&n| normal_matrix * n).collect(),
+                        data.triangles.clone(),
+                        colors.cloned(),
+                        uvs.cloned(),
+                    ),
+                    None => {
+                        let (p, n, t, sources) = super::normals::crease_normals_from(
+                            &positions,
+                            &data.triangles,
+                            options.crease_deg(),
+                            options.weighting,
+                            colors.is_some() || uvs.is_some(),
+                        );
+                        let follow = |c: &Vec<Vec3>| sources.iter().map(|&v| c[v as usize]).collect();
+                        let follow_uv = |c: &Vec<glam::Vec2>| sources.iter().map(|&v| c[v as usize]).collect();
+                        (p, n, t, colors.map(follow), uvs.map(follow_uv))
+                    }
                 };
                 let base = u32::try_from(out.positions.len()).map_err(|_| bad("over 4 billion vertices".into()))?;
+                // Colours for all vertices once any primitive has them: white (no tint) for
+                // the others.
+                match colors {
+                    Some(c) => {
+                        out.colors.resize(out.positions.len(), Vec3::ONE);
+                        out.colors.extend(c);
+                    }
+                    None if !out.colors.is_empty() => {
+                        out.colors.resize(out.positions.len() + positions.len(), Vec3::ONE)
+                    }
+                    None => {}
+                }
+                // Likewise texture coordinates: (0, 0) where a primitive has none (its part
+                // has no texture to read them).
+                match uvs {
+                    Some(c) => {
+                        out.uvs.resize(out.positions.len(), glam::Vec2::ZERO);
+                        out.uvs.extend(c);
+                    }
+                    None if !out.uvs.is_empty() => {
+                        out.uvs.resize(out.positions.len() + positions.len(), glam::Vec2::ZERO)
+                    }
+                    None => {}
+                }
                 out.positions.extend(positions);
                 out.normals.extend(normals);
                 out.triangles.extend(tris.iter().map(|t| t.map(|i| i + base)));
@@ -699,7 +979,12 @@ pub(crate) fn parse_gltf_parts(bytes: &[u8], path: &Path, options: &LoadOptions)
     }
     out.validate().map_err(|e| bad(e.to_string()))?;
     let any = per_triangle.iter().any(|&m| m != super::obj::NO_MATERIAL);
-    let materials = any.then(|| (per_triangle, root.materials.iter().map(|m| Some(phong_material(m))).collect()));
+    let materials = any.then(|| {
+        let textures =
+            if options.ignore_file_materials { Vec::new() } else { file.textures(path, options, &mut out.warnings) };
+        let materials = root.materials.iter().map(|m| Some(phong_material(m))).collect();
+        Materials { per_triangle, materials, textures }
+    });
     Ok((out, materials))
 }
 
@@ -829,6 +1114,7 @@ mod tests {
             extensions: MaterialExtensions {
                 specular_glossiness: Some(SpecularGlossiness {
                     diffuse_factor: Some([0.5, 0.5, 0.2, 1.0]),
+                    diffuse_texture: None,
                     specular_factor: Some([0.3, 0.3, 0.3]),
                     glossiness_factor: Some(0.5),
                 }),

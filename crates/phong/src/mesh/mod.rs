@@ -3,6 +3,7 @@
 
 #[cfg(feature = "formats")]
 mod gltf;
+mod image;
 mod mtl;
 mod normals;
 mod obj;
@@ -39,6 +40,15 @@ pub struct Mesh {
     pub normals: Vec<Vec3>,
     /// Triangles as indices into `positions` and `normals`.
     pub triangles: Vec<[u32; 3]>,
+    /// A colour per vertex, or none (empty): the file's vertex colours, which tint the
+    /// material's `Ka` and `Kd` (docs/model.md, "Vertex colours"; [`Material::tinted`]).
+    pub colors: Vec<crate::color::Rgb>,
+    /// A texture coordinate per vertex, or none (empty), row 0 of the image at `v = 0`
+    /// (glTF's convention; OBJ's `vt` are flipped to it on reading).
+    pub uvs: Vec<glam::Vec2>,
+    /// The colour texture, which tints `Ka` and `Kd` per pixel at the `uvs` (docs/model.md,
+    /// "Textures"); drawn only with `uvs`.
+    pub texture: Option<std::sync::Arc<crate::texture::Texture>>,
     /// What the loader fixed or ignored (degenerate triangles dropped, materials not read),
     /// for the user to hear about.
     pub warnings: Vec<String>,
@@ -123,6 +133,162 @@ fn read_mesh_file(path: &Path, options: &LoadOptions) -> Result<(Vec<u8>, Format
     Ok((bytes, format, up))
 }
 
+/// Texturing a part of a file.
+mod texture {
+    use super::Mesh;
+    use crate::texture::{Texture, UvTransform};
+    use std::sync::Arc;
+
+    /// A vertex per distinct (vertex, texture coordinate) pair of the corners (`corner_uvs`,
+    /// indices into `uvs`, for `mesh`'s triangles in order): each vertex keeps its first
+    /// corner's coordinate, and the others make copies after it, with its normal and colour.
+    /// After the normals are made, so a texture seam is no crease.
+    pub(super) fn split_by_corner_uvs(mesh: &mut Mesh, corner_uvs: &[[u32; 3]], uvs: &[glam::Vec2]) {
+        const NONE: u32 = u32::MAX;
+        if corner_uvs.len() != mesh.triangles.len() {
+            return;
+        }
+        let n = mesh.positions.len();
+        let mut first = vec![NONE; n];
+        let mut extra: std::collections::HashMap<(u32, u32), u32> = std::collections::HashMap::new();
+        let mut copies: Vec<(u32, u32)> = Vec::new();
+        for (t, c) in mesh.triangles.iter_mut().zip(corner_uvs) {
+            for (v, &uv) in t.iter_mut().zip(c) {
+                let f = &mut first[*v as usize];
+                if *f == NONE {
+                    *f = uv;
+                } else if *f != uv {
+                    let next = (n + copies.len()) as u32;
+                    *v = *extra.entry((*v, uv)).or_insert_with(|| {
+                        copies.push((*v, uv));
+                        next
+                    });
+                }
+            }
+        }
+        let uv = |i: u32| uvs.get(i as usize).copied().unwrap_or(glam::Vec2::ZERO);
+        mesh.uvs = first.iter().map(|&i| uv(i)).chain(copies.iter().map(|&(_, i)| uv(i))).collect();
+        for &(v, _) in &copies {
+            mesh.positions.push(mesh.positions[v as usize]);
+            mesh.normals.push(mesh.normals[v as usize]);
+            if !mesh.colors.is_empty() {
+                mesh.colors.push(mesh.colors[v as usize]);
+            }
+        }
+    }
+
+    /// Each OBJ material's texture (its `map_Kd`, resolved beside its MTL file), decoded once
+    /// per file and within the file budget; one that cannot be read, or a file without a
+    /// texture coordinate at every corner, is a warning.
+    pub(super) fn obj_textures(
+        obj: &std::path::Path,
+        maps: &[Option<&(std::path::PathBuf, super::mtl::TextureMap)>],
+        has_uvs: bool,
+        options: &super::LoadOptions,
+        warnings: &mut Vec<String>,
+    ) -> Vec<Option<(Arc<Texture>, UvTransform)>> {
+        use crate::texture::{Filter, Wrap};
+        let shown = crate::error::shown_path(obj);
+        if maps.iter().all(Option::is_none) {
+            return Vec::new();
+        }
+        if !has_uvs {
+            warnings.push(format!("{shown}: its materials have textures, but not every face corner has a texture coordinate (v/vt); drawn untextured"));
+            return Vec::new();
+        }
+        let (mut budget, mut texels) = (options.max_file_bytes(), super::image::MODEL_TEXELS);
+        let mut cache: std::collections::HashMap<(std::path::PathBuf, bool), Option<Arc<Texture>>> =
+            std::collections::HashMap::new();
+        maps.iter()
+            .map(|map| {
+                let (mtl, map) = (*map)?;
+                let file = match crate::input::resolve_reference(mtl, &map.file, false, options.references) {
+                    Ok(f) => f,
+                    Err(why) => {
+                        warnings.push(format!(
+                            "{shown}: map_Kd {}: {why}; drawn untextured",
+                            crate::error::quoted(&map.file)
+                        ));
+                        return None;
+                    }
+                };
+                let texture = cache.entry((file.clone(), map.clamp)).or_insert_with(|| {
+                    let decoded = crate::input::read_file(&file, budget).map_err(|e| e.to_string()).and_then(|bytes| {
+                        budget = budget.saturating_sub(bytes.len() as u64);
+                        super::image::decode(&bytes, &crate::error::shown_path(&file), &mut texels)
+                    });
+                    match decoded {
+                        Ok(t) => {
+                            let wrap = if map.clamp { Wrap::Clamp } else { Wrap::Repeat };
+                            Some(Arc::new(t.with_sampler([wrap; 2], Filter::default())))
+                        }
+                        Err(e) => {
+                            warnings.push(format!(
+                                "{shown}: map_Kd {}: {e}; drawn untextured",
+                                crate::error::quoted(&map.file)
+                            ));
+                            None
+                        }
+                    }
+                });
+                Some((texture.clone()?, map.transform))
+            })
+            .collect()
+    }
+
+    /// `part` with `texture`, its coordinates mapped by `transform`; a part without
+    /// coordinates stays untextured (its file said why, if it was wrong).
+    pub(super) fn textured(part: &mut Mesh, texture: &Arc<Texture>, transform: &UvTransform) {
+        if part.uvs.is_empty() {
+            return;
+        }
+        if !transform.is_identity() {
+            for uv in &mut part.uvs {
+                // A hostile transform (a scale of 1e38) must not make the mesh invalid: a
+                // coordinate that overflows reads the texture at 0.
+                let t = transform.apply(*uv);
+                *uv = if t.is_finite() { t } else { glam::Vec2::ZERO };
+            }
+        }
+        part.texture = Some(texture.clone());
+    }
+}
+
+/// A part of a file with its material; one with vertex colours and no material of its own
+/// gets [`Material::FOR_COLORS`] for them to tint.
+fn with_colors_material(mesh: Mesh, material: Option<Material>) -> (Mesh, Option<Material>) {
+    let material = material.or_else(|| (!mesh.colors.is_empty()).then_some(Material::FOR_COLORS));
+    (mesh, material)
+}
+
+/// Positions, vertex colours and triangles from triangles whose corners each have a colour:
+/// a vertex per distinct (position index, colour) pair, so a vertex whose corners have
+/// different colours becomes one vertex per colour.
+#[cfg(any(feature = "formats", feature = "format-3mf"))]
+pub(crate) fn split_by_corner_colors(
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    corner_colors: &[[crate::color::Rgb; 3]],
+) -> (Vec<Vec3>, Vec<crate::color::Rgb>, Vec<[u32; 3]>) {
+    let mut split: std::collections::HashMap<(u32, [u32; 3]), u32> = std::collections::HashMap::new();
+    let (mut out_pos, mut colors) = (Vec::new(), Vec::new());
+    let out_tri = triangles
+        .iter()
+        .zip(corner_colors)
+        .map(|(t, c)| {
+            std::array::from_fn(|k| {
+                let key = (t[k], c[k].to_array().map(f32::to_bits));
+                *split.entry(key).or_insert_with(|| {
+                    out_pos.push(positions[t[k] as usize]);
+                    colors.push(c[k]);
+                    (out_pos.len() - 1) as u32
+                })
+            })
+        })
+        .collect();
+    (out_pos, colors, out_tri)
+}
+
 /// An error if a file's `n` materials, each a part of its own, are over the instance budget.
 fn over_material_budget(path: &Path, n: usize, options: &LoadOptions) -> Result<()> {
     if n as u64 > options.max_instances() {
@@ -138,6 +304,9 @@ fn over_material_budget(path: &Path, n: usize, options: &LoadOptions) -> Result<
     Ok(())
 }
 
+/// An MTL material and its texture, with the MTL file it was named in.
+type MtlEntry = (Material, Option<(std::path::PathBuf, mtl::TextureMap)>);
+
 /// The MTL files `names` (beside the OBJ file `obj`, inside its folder unless the options
 /// allow references anywhere), their materials in order; what goes wrong is a warning.
 fn read_mtllibs(
@@ -145,7 +314,7 @@ fn read_mtllibs(
     names: &[String],
     options: &LoadOptions,
     warnings: &mut Vec<String>,
-) -> Vec<(String, Material)> {
+) -> Vec<(String, MtlEntry)> {
     let mut out = Vec::new();
     let shown = crate::error::shown_path(obj);
     // Each file once, at most MAX_MTLLIBS of them, all within the file budget together.
@@ -179,22 +348,17 @@ fn read_mtllibs(
         };
         budget = budget.saturating_sub(text.len() as u64);
         let (materials, notes) = mtl::parse_mtl(&text, &crate::error::shown_path(&file));
-        out.extend(materials);
+        out.extend(materials.into_iter().map(|(name, m, map)| (name, (m, map.map(|t| (file.clone(), t))))));
         warnings.extend(notes);
     }
     out
 }
 
-/// `mesh` cut into one mesh per material: triangle `t` goes to part `per_triangle[t]` (an
-/// index into `materials`, or `NO_MATERIAL`), each part's vertices the ones it uses, in
-/// order, and triangles kept in the file's order. Parts come in the order of their first
-/// triangle. A mesh of one material is returned whole.
-fn split_by_material(
-    mesh: Mesh,
-    per_triangle: &[u32],
-    materials: &[Option<Material>],
-) -> Vec<(Mesh, Option<Material>)> {
-    let material_of = |id: u32| materials.get(id as usize).copied().flatten();
+/// `mesh` cut into one mesh per material, each with its material's id: triangle `t` goes
+/// to part `per_triangle[t]` (a material's index, or `NO_MATERIAL`), each part's vertices
+/// the ones it uses, in order, and triangles kept in the file's order. Parts come in the
+/// order of their first triangle. A mesh of one material is returned whole.
+fn split_by_material(mesh: Mesh, per_triangle: &[u32]) -> Vec<(Mesh, u32)> {
     let mut order: Vec<u32> = Vec::new();
     let mut slot: std::collections::HashMap<u32, usize> = std::collections::HashMap::new();
     for &id in per_triangle {
@@ -204,19 +368,13 @@ fn split_by_material(
         });
     }
     if order.len() <= 1 {
-        let m = order.first().and_then(|&id| material_of(id));
-        return vec![(mesh, m)];
+        let id = order.first().copied().unwrap_or(obj::NO_MATERIAL);
+        return vec![(mesh, id)];
     }
     let mut parts: Vec<(Mesh, Vec<u32>)> = order
         .iter()
         .map(|_| {
-            let part = Mesh {
-                name: mesh.name.clone(),
-                positions: Vec::new(),
-                normals: Vec::new(),
-                triangles: Vec::new(),
-                warnings: Vec::new(),
-            };
+            let part = Mesh { name: mesh.name.clone(), ..Mesh::default() };
             (part, vec![u32::MAX; mesh.positions.len()])
         })
         .collect();
@@ -227,14 +385,19 @@ fn split_by_material(
                 remap[v as usize] = part.positions.len() as u32;
                 part.positions.push(mesh.positions[v as usize]);
                 part.normals.push(mesh.normals[v as usize]);
+                if let Some(&c) = mesh.colors.get(v as usize) {
+                    part.colors.push(c);
+                }
+                if let Some(&uv) = mesh.uvs.get(v as usize) {
+                    part.uvs.push(uv);
+                }
             }
             remap[v as usize]
         };
         let tri = [corner(t[0], part, remap), corner(t[1], part, remap), corner(t[2], part, remap)];
         part.triangles.push(tri);
     }
-    let mut out: Vec<(Mesh, Option<Material>)> =
-        parts.into_iter().zip(&order).map(|((m, _), &id)| (m, material_of(id))).collect();
+    let mut out: Vec<(Mesh, u32)> = parts.into_iter().zip(&order).map(|((m, _), &id)| (m, id)).collect();
     out[0].0.warnings = mesh.warnings;
     out
 }
@@ -496,36 +659,47 @@ impl Mesh {
         #[cfg(feature = "formats")]
         if format == Format::Gltf && !bytes.is_empty() {
             let (mesh, materials) = gltf::parse_gltf_parts(&bytes, path, options)?;
-            if let Some((_, m)) = &materials {
-                over_material_budget(path, m.len(), options)?;
+            if let Some(m) = &materials {
+                over_material_budget(path, m.materials.len(), options)?;
             }
             let fit = mesh.unit_sphere_fit();
-            return Ok(match materials.filter(|_| !options.ignore_file_materials) {
-                Some((per_triangle, materials)) => {
-                    Model { fit, parts: split_by_material(mesh, &per_triangle, &materials), up }
+            let parts = match materials.filter(|_| !options.ignore_file_materials) {
+                Some(m) => {
+                    let (textures, parts) = (&m.textures, split_by_material(mesh, &m.per_triangle));
+                    parts
+                        .into_iter()
+                        .map(|(mut part, id)| {
+                            if let Some(Some((texture, transform))) = textures.get(id as usize) {
+                                texture::textured(&mut part, texture, transform);
+                            }
+                            (part, m.materials.get(id as usize).copied().flatten())
+                        })
+                        .collect()
                 }
-                None => Model { fit, parts: vec![(mesh, None)], up },
-            });
+                None => vec![(mesh, None)],
+            };
+            let parts = parts.into_iter().map(|(mesh, m)| with_colors_material(mesh, m)).collect();
+            return Ok(Model { fit, parts, up });
         }
         if format != Format::Obj || bytes.is_empty() {
             let mesh = Self::parse(format, Cow::Owned(bytes), path, options)?;
-            return Ok(Model { fit: mesh.unit_sphere_fit(), parts: vec![(mesh, None)], up });
+            return Ok(Model { fit: mesh.unit_sphere_fit(), parts: vec![with_colors_material(mesh, None)], up });
         }
-        let (mut mesh, materials) = obj::parse_obj_parts(&bytes, path, options)?;
+        let (mut mesh, materials) = obj::parse_obj_parts(&bytes, path, options, !options.ignore_file_materials)?;
         let fit = mesh.unit_sphere_fit();
         let Some(materials) = materials.filter(|_| !options.ignore_file_materials) else {
-            return Ok(Model { fit, parts: vec![(mesh, None)], up });
+            return Ok(Model { fit, parts: vec![with_colors_material(mesh, None)], up });
         };
         over_material_budget(path, materials.names.len(), options)?;
         // By name, the last definition winning (a hash map: a hostile file may have a
         // million names and a million definitions).
-        let library: std::collections::HashMap<String, Material> =
+        let library: std::collections::HashMap<String, MtlEntry> =
             read_mtllibs(path, &materials.mtllibs, options, &mut mesh.warnings).into_iter().collect();
         let looked_up: Vec<Option<Material>> = materials
             .names
             .iter()
             .map(|name| {
-                let found = library.get(name).copied();
+                let found = library.get(name).map(|(m, _)| *m);
                 if found.is_none() {
                     mesh.warnings.push(format!(
                         "{}: material {} is in no MTL file read; its faces get the default",
@@ -536,7 +710,22 @@ impl Mesh {
                 found
             })
             .collect();
-        let parts = split_by_material(mesh, &materials.per_triangle, &looked_up);
+        let maps: Vec<Option<&(std::path::PathBuf, mtl::TextureMap)>> =
+            materials.names.iter().map(|name| library.get(name).and_then(|(_, t)| t.as_ref())).collect();
+        let textures = texture::obj_textures(path, &maps, materials.corner_uvs.is_some(), options, &mut mesh.warnings);
+        if let (Some(corner_uvs), true) = (&materials.corner_uvs, textures.iter().any(Option::is_some)) {
+            texture::split_by_corner_uvs(&mut mesh, corner_uvs, &materials.uvs);
+        }
+        let parts = split_by_material(mesh, &materials.per_triangle);
+        let parts: Vec<_> = parts
+            .into_iter()
+            .map(|(mut part, id)| {
+                if let Some(Some((texture, transform))) = textures.get(id as usize) {
+                    texture::textured(&mut part, texture, transform);
+                }
+                with_colors_material(part, looked_up.get(id as usize).copied().flatten())
+            })
+            .collect();
         Ok(Model { fit, parts, up })
     }
 
@@ -620,12 +809,26 @@ impl Mesh {
     pub(crate) fn from_welded(
         path: &Path,
         positions: Vec<Vec3>,
+        triangles: Vec<[u32; 3]>,
+        options: &LoadOptions,
+    ) -> Result<Self> {
+        Self::from_welded_colored(path, positions, Vec::new(), triangles, options)
+    }
+
+    /// [`Mesh::from_welded`] with a colour per vertex (or none, empty), which follows its
+    /// vertex where the crease angle splits it.
+    pub(crate) fn from_welded_colored(
+        path: &Path,
+        positions: Vec<Vec3>,
+        colors: Vec<crate::color::Rgb>,
         mut triangles: Vec<[u32; 3]>,
         options: &LoadOptions,
     ) -> Result<Self> {
         let crease_deg = options.crease_deg();
         let dropped = normals::drop_degenerate(&positions, &mut triangles);
-        let (positions, normals, triangles) = crease_normals(&positions, &triangles, crease_deg, options.weighting);
+        let (positions, normals, triangles, sources) =
+            normals::crease_normals_from(&positions, &triangles, crease_deg, options.weighting, !colors.is_empty());
+        let colors: Vec<crate::color::Rgb> = sources.iter().map(|&v| colors[v as usize]).collect();
         let name = name_from_path(path);
         let mut warnings = Vec::new();
         if dropped > 0 {
@@ -634,9 +837,21 @@ impl Mesh {
         if triangles.is_empty() {
             return Err(Error::EmptyMesh { what: path.display().to_string() });
         }
-        let mesh = Self { name, positions, normals, triangles, warnings };
+        let mesh = Self { name, positions, normals, triangles, colors, warnings, ..Self::default() };
         mesh.validate()?;
         Ok(mesh)
+    }
+
+    /// Whether the mesh has a texture to draw: one and its coordinates.
+    #[must_use]
+    pub fn textured(&self) -> bool {
+        self.texture.is_some() && !self.uvs.is_empty()
+    }
+
+    /// Whether Phong shading tints its pixels one by one: it has vertex colours or a texture.
+    #[must_use]
+    pub fn tinted_per_pixel(&self) -> bool {
+        !self.colors.is_empty() || self.textured()
     }
 
     /// Checks that the mesh can be drawn: at least one triangle, indices in range, one normal
@@ -672,6 +887,28 @@ impl Mesh {
         if !all_finite(&self.normals) {
             let i = self.normals.iter().position(|p| !p.is_finite()).expect("one is not finite");
             return Err(Error::invalid(&self.name, format!("normal {} is {}, not finite", i + 1, self.normals[i])));
+        }
+        if !self.colors.is_empty() && self.colors.len() != self.positions.len() {
+            return Err(Error::invalid(
+                &self.name,
+                format!("{} colours for {} vertices", self.colors.len(), self.positions.len()),
+            ));
+        }
+        if !all_finite(&self.colors) {
+            let i = self.colors.iter().position(|c| !c.is_finite()).expect("one is not finite");
+            return Err(Error::invalid(&self.name, format!("colour {} is {}, not finite", i + 1, self.colors[i])));
+        }
+        if !self.uvs.is_empty() && self.uvs.len() != self.positions.len() {
+            return Err(Error::invalid(
+                &self.name,
+                format!("{} texture coordinates for {} vertices", self.uvs.len(), self.positions.len()),
+            ));
+        }
+        if let Some(i) = self.uvs.iter().position(|c| !c.is_finite()) {
+            return Err(Error::invalid(
+                &self.name,
+                format!("texture coordinate {} is {}, not finite", i + 1, self.uvs[i]),
+            ));
         }
         Ok(())
     }

@@ -34,6 +34,19 @@ pub fn crease_normals(
     crease_deg: f32,
     weighting: NormalWeighting,
 ) -> (Vec<Vec3>, Vec<Vec3>, Vec<[u32; 3]>) {
+    let (p, n, t, _) = crease_normals_from(positions, triangles, crease_deg, weighting, false);
+    (p, n, t)
+}
+
+/// [`crease_normals`], also giving, if `sources`, each output vertex's input vertex (so
+/// that other per-vertex attributes, such as colours, can follow the split).
+pub(crate) fn crease_normals_from(
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    crease_deg: f32,
+    weighting: NormalWeighting,
+    sources: bool,
+) -> (Vec<Vec3>, Vec<Vec3>, Vec<[u32; 3]>, Vec<u32>) {
     let p = |i: u32| positions[i as usize].as_dvec3();
     // Each face's cross product: its normal times twice its area, all a corner needs of its
     // face under area weighting (12 bytes a face; a 10M-triangle mesh is common).
@@ -89,10 +102,10 @@ pub fn crease_normals(
     let smooth = crease_deg >= 180.0;
     // Runs of vertices, each with its corners' slots; a run overwrites each of its slots
     // with the corner's output vertex, numbered within the run.
-    let made: Vec<(Vec<Vec3>, Vec<Vec3>)> = runs(&mut corners, &offset)
+    let made: Vec<(Vec<Vec3>, Vec<Vec3>, Vec<u32>)> = runs(&mut corners, &offset)
         .into_par_iter()
         .map(|(vertices, slots)| {
-            let (mut out_pos, mut out_nrm) = (Vec::new(), Vec::new());
+            let (mut out_pos, mut out_nrm, mut out_src) = (Vec::new(), Vec::new(), Vec::new());
             let mut many = ManyFaces::default();
             let mut made = Vec::new();
             let mut faces: Vec<(DVec3, f64)> = Vec::with_capacity(FEW_FACES);
@@ -108,6 +121,9 @@ pub fn crease_normals(
                     None => {
                         out_pos.push(positions[v]);
                         out_nrm.push(n);
+                        if sources {
+                            out_src.push(v as u32);
+                        }
                         (out_nrm.len() - 1) as u32
                     }
                 };
@@ -140,13 +156,13 @@ pub fn crease_normals(
                     *slot = emit(n);
                 }
             }
-            (out_pos, out_nrm)
+            (out_pos, out_nrm, out_src)
         })
         .collect();
     // Runs laid end to end: each slot's number becomes global.
     let mut run_base = Vec::with_capacity(made.len());
     let mut total = 0u32;
-    for (pos, _) in &made {
+    for (pos, _, _) in &made {
         run_base.push(total);
         total += pos.len() as u32;
     }
@@ -159,11 +175,13 @@ pub fn crease_normals(
         .map(|s| [corners[s[0] as usize], corners[s[1] as usize], corners[s[2] as usize]])
         .collect();
     let (mut out_pos, mut out_nrm) = (Vec::with_capacity(total as usize), Vec::with_capacity(total as usize));
-    for (pos, nrm) in made {
+    let mut out_src = Vec::with_capacity(if sources { total as usize } else { 0 });
+    for (pos, nrm, src) in made {
         out_pos.extend(pos);
         out_nrm.extend(nrm);
+        out_src.extend(src);
     }
-    (out_pos, out_nrm, out_tri)
+    (out_pos, out_nrm, out_tri, out_src)
 }
 
 /// Vertices a parallel run of [`crease_normals`] takes.

@@ -20,7 +20,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// Parses OBJ text (`path` is for messages), with the normals `options` asks for where the
 /// file has none.
 pub(crate) fn parse_obj_with(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Mesh> {
-    let (mut mesh, materials) = parse_obj_parts(bytes, path, options)?;
+    let (mut mesh, materials) = parse_obj_parts(bytes, path, options, false)?;
     if materials.is_some() {
         mesh.warnings.push(format!(
             "{}: materials (mtllib) are not read here; phong uses its own",
@@ -36,17 +36,23 @@ pub(crate) struct ObjMaterials {
     pub per_triangle: Vec<u32>,
     pub names: Vec<String>,
     pub mtllibs: Vec<String>,
+    /// The file's `vt` (flipped to row 0 at `v = 0`) and each triangle's corners' indices
+    /// into them, when every corner names one: for the parts with a texture.
+    pub uvs: Vec<glam::Vec2>,
+    pub corner_uvs: Option<Vec<[u32; 3]>>,
 }
 
-/// [`parse_obj_with`], keeping what the file says of materials, where it says something.
+/// [`parse_obj_with`], keeping what the file says of materials, where it says something,
+/// and, if `textures`, the texture coordinates their textures would need.
 pub(crate) fn parse_obj_parts(
     bytes: &[u8],
     path: &Path,
     options: &LoadOptions,
+    textures: bool,
 ) -> Result<(Mesh, Option<ObjMaterials>)> {
     let joined = continued_lines_joined(bytes);
     let bytes = joined.as_deref().unwrap_or(bytes);
-    let parsed = read(bytes, path, options.max_triangles())?;
+    let parsed = read(bytes, path, options.max_triangles(), textures)?;
     let name = super::name_from_path(path);
     let mut warnings = Vec::new();
     if parsed.short_faces > 0 {
@@ -64,27 +70,67 @@ pub(crate) fn parse_obj_parts(
         return Err(Error::EmptyMesh { what: format!("{}{why}", crate::error::shown_path(path)) });
     }
     let parsed_has_mtl = parsed.has_mtl;
-    let Parsed { positions, normals, triangles, corner_normals, groups, materials, material_names, mtllibs, .. } =
-        parsed;
-    let materials = materials.map(|per_triangle| ObjMaterials { per_triangle, names: material_names, mtllibs });
+    if parsed.partly_colored {
+        warnings.push(format!(
+            "{}: only some vertices have colours (v x y z r g b); the colours are ignored",
+            crate::error::shown_path(path)
+        ));
+    }
+    let Parsed {
+        positions,
+        normals,
+        colors,
+        triangles,
+        corner_normals,
+        groups,
+        materials,
+        material_names,
+        mtllibs,
+        uvs,
+        corner_uvs,
+        ..
+    } = parsed;
+    let colors = if options.ignore_file_materials { Vec::new() } else { colors };
+    // Each output vertex's colour: that of the file's vertex it came from.
+    let follow = |sources: &[u32]| -> Vec<Vec3> {
+        if colors.is_empty() {
+            Vec::new()
+        } else {
+            sources.iter().map(|&v| colors[v as usize]).collect()
+        }
+    };
+    let materials =
+        materials.map(|per_triangle| ObjMaterials { per_triangle, names: material_names, mtllibs, uvs, corner_uvs });
     if parsed_has_mtl && materials.is_none() {
         warnings.push(format!("{}: mtllib but no usemtl: no face names a material", crate::error::shown_path(path)));
     }
     let mut mesh = match (corner_normals, groups) {
         (Some(corner_normals), _) => {
-            let (positions, normals, triangles) = with_file_normals(&positions, &normals, triangles, &corner_normals);
-            Mesh { name, positions, normals, triangles, warnings }
+            let (sources, normals, triangles) = with_file_normals(&positions, &normals, triangles, &corner_normals);
+            let colors =
+                if colors.is_empty() { Vec::new() } else { colors.iter().copied().chain(follow(&sources)).collect() };
+            let mut positions = positions;
+            positions.extend(sources.iter().map(|&v| positions[v as usize]).collect::<Vec<_>>());
+            Mesh { name, positions, normals, triangles, colors, warnings, ..Mesh::default() }
         }
         (None, Some(groups)) => {
-            let (positions, triangles) = split_by_group(&positions, &triangles, &groups);
+            let (sources, triangles) = split_by_group(&positions, &triangles, &groups);
+            let positions: Vec<Vec3> = sources.iter().map(|&v| positions[v as usize]).collect();
+            let colors = follow(&sources);
             let normals = super::area_weighted_normals(&positions, &triangles);
-            Mesh { name, positions, normals, triangles, warnings }
+            Mesh { name, positions, normals, triangles, colors, warnings, ..Mesh::default() }
         }
         (None, None) => {
             let crease = options.crease_deg();
-            let (positions, normals, triangles) =
-                super::crease_normals(&positions, &triangles, crease, options.weighting);
-            Mesh { name, positions, normals, triangles, warnings }
+            let (positions, normals, triangles, sources) = super::normals::crease_normals_from(
+                &positions,
+                &triangles,
+                crease,
+                options.weighting,
+                !colors.is_empty(),
+            );
+            let colors = follow(&sources);
+            Mesh { name, positions, normals, triangles, colors, warnings, ..Mesh::default() }
         }
     };
     mesh.positions.shrink_to_fit();
@@ -137,9 +183,17 @@ fn mesh_error(path: &Path, line: Option<usize>, message: impl Into<String>) -> E
 struct Parsed {
     positions: Vec<Vec3>,
     normals: Vec<Vec3>,
+    /// A colour per vertex, when every `v` statement gives one; else empty.
+    colors: Vec<Vec3>,
+    /// Whether some `v` statements give colours and others not (the colours are dropped).
+    partly_colored: bool,
     triangles: Vec<[u32; 3]>,
     /// Each triangle's corners' normal indices, when every corner of the file names one.
     corner_normals: Option<Vec<[u32; 3]>>,
+    /// The `vt` coordinates, `v` flipped (row 0 of an image at `v = 0`).
+    uvs: Vec<glam::Vec2>,
+    /// Each triangle's corners' `vt` indices, when every corner of the file names one.
+    corner_uvs: Option<Vec<[u32; 3]>>,
     /// Each triangle's smoothing group (0: none), when the file has `s` statements.
     groups: Option<Vec<u32>>,
     short_faces: usize,
@@ -181,6 +235,9 @@ struct Chunk {
     corner_normals: Vec<[u32; 3]>,
     /// Whether every corner so far named a normal.
     all_normals: bool,
+    corner_uvs: Vec<[u32; 3]>,
+    /// Whether every corner so far named a texture coordinate.
+    all_uvs: bool,
     groups: Vec<u32>,
     /// The group in force at the chunk's end.
     last_group: u32,
@@ -194,6 +251,9 @@ struct Chunk {
     /// The material in force at the chunk's end.
     last_material: u32,
     mtllibs: Vec<String>,
+    /// The colours of its vertices written `v x y z r g b`, in order (complete only if all
+    /// of its vertices were written so).
+    colors: Vec<Vec3>,
     /// The largest index that referred ahead of its statement, per kind (v, vt, vn), with
     /// its line (in the chunk) and corner: valid only if the whole file has that many.
     ahead: [Option<(u64, usize, String)>; 3],
@@ -268,7 +328,7 @@ fn count(text: &[u8]) -> Counts {
 
 /// Reads the statements phong draws; on the first line it cannot take, its number and
 /// what was expected there.
-fn read(bytes: &[u8], path: &Path, max_triangles: u64) -> Result<Parsed> {
+fn read(bytes: &[u8], path: &Path, max_triangles: u64, textures: bool) -> Result<Parsed> {
     let ranges = chunks(bytes);
     let counts: Vec<Counts> = ranges.par_iter().map(|r| count(&bytes[r.clone()])).collect();
     // Each chunk's counts before it.
@@ -286,27 +346,32 @@ fn read(bytes: &[u8], path: &Path, max_triangles: u64) -> Result<Parsed> {
         };
     }
     let total = sum;
-    if total.v > u64::from(u32::MAX) || total.vn > u64::from(u32::MAX) {
+    if total.v > u64::from(u32::MAX) || total.vn > u64::from(u32::MAX) || total.vt > u64::from(u32::MAX) {
         return Err(mesh_error(path, None, format!("{} vertices: more than phong can index", total.v)));
     }
     let mut positions = vec![Vec3::ZERO; total.v as usize];
     let mut normals = vec![Vec3::ZERO; total.vn as usize];
-    // Each chunk writes its own vertices and normals.
+    // Texture coordinates only where a material could have a texture (a `usemtl`): a
+    // 10M-triangle file would otherwise keep 12 bytes a triangle for nothing.
+    let keep_uvs = textures && total.usemtl > 0;
+    let mut uvs = vec![glam::Vec2::ZERO; if keep_uvs { total.vt as usize } else { 0 }];
+    // Each chunk writes its own vertices, normals and texture coordinates.
     let mut slices = Vec::with_capacity(ranges.len());
-    let (mut rest_p, mut rest_n) = (positions.as_mut_slice(), normals.as_mut_slice());
+    let (mut rest_p, mut rest_n, mut rest_t) = (positions.as_mut_slice(), normals.as_mut_slice(), uvs.as_mut_slice());
     for c in &counts {
         let (p, tail_p) = rest_p.split_at_mut(c.v as usize);
         let (n, tail_n) = rest_n.split_at_mut(c.vn as usize);
-        slices.push((p, n));
-        (rest_p, rest_n) = (tail_p, tail_n);
+        let (t, tail_t) = rest_t.split_at_mut(if keep_uvs { c.vt as usize } else { 0 });
+        slices.push((p, n, keep_uvs.then_some(t)));
+        (rest_p, rest_n, rest_t) = (tail_p, tail_n, tail_t);
     }
     let triangles_so_far = AtomicU64::new(0);
     let chunks: Vec<std::result::Result<Chunk, (usize, String)>> = ranges
         .par_iter()
         .zip(slices)
         .zip(&before)
-        .map(|((range, (p, n)), at)| {
-            parse_chunk(&bytes[range.clone()], p, n, at, &total, &triangles_so_far, max_triangles)
+        .map(|((range, (p, n, t)), at)| {
+            parse_chunk(&bytes[range.clone()], (p, n, t), at, &total, &triangles_so_far, max_triangles)
                 .map_err(|(line, m)| (at.lines + line + 1, m))
         })
         .collect();
@@ -342,10 +407,19 @@ fn read(bytes: &[u8], path: &Path, max_triangles: u64) -> Result<Parsed> {
         }
     }
     let all_normals = total.vn > 0 && parts.iter().all(|c| c.all_normals);
+    let all_uvs = total.vt > 0 && parts.iter().all(|c| c.all_uvs);
+    // Colours only if every vertex of the file has one.
+    let colored: usize = parts.iter().map(|c| c.colors.len()).sum();
+    let colors: Vec<Vec3> = if colored as u64 == total.v && colored > 0 {
+        parts.iter_mut().flat_map(|c| std::mem::take(&mut c.colors)).collect()
+    } else {
+        Vec::new()
+    };
     let has_groups = total.s > 0;
     let n: usize = parts.iter().map(|c| c.triangles.len()).sum();
     let mut triangles = Vec::with_capacity(n);
     let mut corner_normals = Vec::with_capacity(if all_normals { n } else { 0 });
+    let mut corner_uvs = Vec::with_capacity(if all_uvs { n } else { 0 });
     let mut groups = Vec::with_capacity(if has_groups { n } else { 0 });
     let (mut short_faces, mut has_mtl, mut group) = (0, false, 0);
     let has_materials = total.usemtl > 0;
@@ -375,6 +449,9 @@ fn read(bytes: &[u8], path: &Path, max_triangles: u64) -> Result<Parsed> {
         if all_normals {
             corner_normals.extend_from_slice(&c.corner_normals);
         }
+        if all_uvs {
+            corner_uvs.extend_from_slice(&c.corner_uvs);
+        }
         if has_groups {
             groups.extend(c.groups.iter().map(|&g| if g == INHERITED { group } else { g }));
             if c.last_group != INHERITED {
@@ -387,8 +464,12 @@ fn read(bytes: &[u8], path: &Path, max_triangles: u64) -> Result<Parsed> {
     Ok(Parsed {
         positions,
         normals,
+        colors,
+        partly_colored: colored > 0 && (colored as u64) < total.v,
         triangles,
         corner_normals: all_normals.then_some(corner_normals),
+        uvs: if all_uvs { uvs } else { Vec::new() },
+        corner_uvs: all_uvs.then_some(corner_uvs),
         groups: has_groups.then_some(groups),
         short_faces,
         has_mtl,
@@ -405,16 +486,17 @@ const BUDGET: &str = "over the triangle budget";
 /// fanned into triangles with indices resolved (`at` counts what came before it).
 fn parse_chunk(
     text: &[u8],
-    positions: &mut [Vec3],
-    normals: &mut [Vec3],
+    (positions, normals, mut uvs): (&mut [Vec3], &mut [Vec3], Option<&mut [glam::Vec2]>),
     at: &Counts,
     total: &Counts,
     triangles_so_far: &AtomicU64,
     max_triangles: u64,
 ) -> std::result::Result<Chunk, (usize, String)> {
-    let mut c = Chunk { all_normals: true, last_group: INHERITED, last_material: INHERITED, ..Chunk::default() };
+    let all_uvs = uvs.is_some();
+    let mut c =
+        Chunk { all_normals: true, all_uvs, last_group: INHERITED, last_material: INHERITED, ..Chunk::default() };
     let (mut v, mut vt, mut vn) = (0usize, 0u64, 0usize);
-    let mut corners: Vec<(u32, u32)> = Vec::new();
+    let mut corners: Vec<(u32, u32, u32)> = Vec::new();
     let mut counted = 0usize;
     let mut names: HashMap<String, u32> = HashMap::new();
     for (line, text) in lines(text) {
@@ -423,13 +505,25 @@ fn parse_chunk(
             b"" => {}
             b"v" => {
                 positions[v] = xyz(key, rest, "a vertex position").map_err(|m| (line, m))?;
+                if let Some(color) = vertex_color(rest) {
+                    c.colors.push(color);
+                }
                 v += 1;
             }
             b"vn" => {
                 normals[vn] = xyz(key, rest, "a normal").map_err(|m| (line, m))?;
                 vn += 1;
             }
-            b"vt" => vt += 1,
+            b"vt" => {
+                // `vt u [v [w]]`; a coordinate that is not a number reads as 0 (textures are
+                // a tint: a bad one should not refuse the mesh).
+                if let Some(uvs) = uvs.as_deref_mut() {
+                    let mut w = words(rest).map(|w| decimal(w).filter(|x| x.is_finite()).unwrap_or(0.0));
+                    let (u, t) = (w.next().unwrap_or(0.0), w.next().unwrap_or(0.0));
+                    uvs[vt as usize] = glam::Vec2::new(u, 1.0 - t);
+                }
+                vt += 1;
+            }
             b"f" => {
                 corners.clear();
                 for corner in words(rest) {
@@ -443,16 +537,23 @@ fn parse_chunk(
                     c.short_faces += 1;
                     continue;
                 }
-                if c.all_normals && corners.iter().any(|&(_, n)| n == NONE) {
+                if c.all_normals && corners.iter().any(|&(_, n, _)| n == NONE) {
                     // Normals are the file's only if every corner has one: stop keeping them.
                     c.all_normals = false;
                     c.corner_normals = Vec::new();
+                }
+                if c.all_uvs && corners.iter().any(|&(_, _, t)| t == NONE) {
+                    c.all_uvs = false;
+                    c.corner_uvs = Vec::new();
                 }
                 for k in 1..corners.len() - 1 {
                     let (a, b, d) = (corners[0], corners[k], corners[k + 1]);
                     c.triangles.push([a.0, b.0, d.0]);
                     if c.all_normals {
                         c.corner_normals.push([a.1, b.1, d.1]);
+                    }
+                    if c.all_uvs {
+                        c.corner_uvs.push([a.2, b.2, d.2]);
                     }
                     if total.s > 0 {
                         c.groups.push(c.last_group);
@@ -506,6 +607,19 @@ fn parse_chunk(
 const NONE: u32 = u32::MAX;
 
 /// The three numbers of a `v` or `vn` statement (a `v` may add a weight or a colour).
+/// The colour of a vertex written `v x y z r g b` (the extension MeshLab and scanners
+/// write), each channel clamped to [0, 1]; none for `v x y z` and `v x y z w`.
+fn vertex_color(rest: &[u8]) -> Option<Vec3> {
+    let mut words = words(rest).skip(3);
+    let mut rgb = [0.0f32; 3];
+    for slot in &mut rgb {
+        let w = words.next()?;
+        let x = decimal(w).or_else(|| std::str::from_utf8(w).ok().and_then(|w| w.parse::<f32>().ok()))?;
+        *slot = if x.is_finite() { x.clamp(0.0, 1.0) } else { 0.0 };
+    }
+    words.next().is_none().then_some(Vec3::from_array(rgb))
+}
+
 fn xyz(key: &[u8], rest: &[u8], what: &str) -> std::result::Result<Vec3, String> {
     let key = String::from_utf8_lossy(key);
     let mut out = [0.0f32; 3];
@@ -589,15 +703,16 @@ fn decimal(w: &[u8]) -> Option<f32> {
     Some(if negative { -x } else { x })
 }
 
-/// One face corner, `v`, `v/vt`, `v//vn` or `v/vt/vn`: its position and normal (or
-/// [`NONE`]) as indices from 0 into the file's. `known` counts what came before it.
+/// One face corner, `v`, `v/vt`, `v//vn` or `v/vt/vn`: its position, normal and texture
+/// coordinate (or [`NONE`]) as indices from 0 into the file's. `known` counts what came
+/// before it.
 fn corner(
     corner: &[u8],
     known: [u64; 3],
     total: &Counts,
     line: usize,
     ahead: &mut [Option<(u64, usize, String)>; 3],
-) -> std::result::Result<(u32, u32), String> {
+) -> std::result::Result<(u32, u32, u32), String> {
     let shown = || String::from_utf8_lossy(corner).chars().take(40).collect::<String>();
     let not_a_corner = || format!("'{}' is not a face corner; expected v, v/vt, v//vn or v/vt/vn", shown());
     let mut fields = corner.split(|&b| b == b'/');
@@ -638,7 +753,7 @@ fn corner(
     if fields.next().is_some() {
         return Err(not_a_corner());
     }
-    Ok((resolved[0], resolved[2]))
+    Ok((resolved[0], resolved[2], resolved[1]))
 }
 
 /// A decimal integer with an optional sign; `None` for anything else or one past `i64`.
@@ -657,15 +772,16 @@ fn integer(field: &[u8]) -> Option<i64> {
 
 /// One output vertex per distinct (position, normal) pair of the corners. Most files pair
 /// each position with one normal: those keep their positions as they are, and only the
-/// corners that pair a position with a second normal make new vertices.
+/// corners that pair a position with a second normal make new vertices, after them: returned
+/// as the positions they copy (indices), with every vertex's normal and the triangles.
 fn with_file_normals(
     positions: &[Vec3],
     normals: &[Vec3],
     mut triangles: Vec<[u32; 3]>,
     corner_normals: &[[u32; 3]],
-) -> (Vec<Vec3>, Vec<Vec3>, Vec<[u32; 3]>) {
+) -> (Vec<u32>, Vec<Vec3>, Vec<[u32; 3]>) {
     let mut normal_of = vec![NONE; positions.len()];
-    let mut out_pos = positions.to_vec();
+    let mut out_pos: Vec<u32> = Vec::new();
     let mut extra: HashMap<(u32, u32), u32> = HashMap::new();
     let mut out_nrm_index: Vec<u32> = Vec::new();
     for (t, n) in triangles.iter_mut().zip(corner_normals) {
@@ -674,9 +790,9 @@ fn with_file_normals(
             if *first == NONE {
                 *first = n;
             } else if *first != n {
-                let next = (out_pos.len()) as u32;
+                let next = (positions.len() + out_pos.len()) as u32;
                 let v = *extra.entry((*p, n)).or_insert_with(|| {
-                    out_pos.push(positions[*p as usize]);
+                    out_pos.push(*p);
                     out_nrm_index.push(n);
                     next
                 });
@@ -692,8 +808,9 @@ fn with_file_normals(
 
 /// A vertex per (position, smoothing group) for the faces of a group, and one per corner
 /// for faces in none (group 0: faceted), so that area-weighted normals smooth exactly
-/// within each group.
-fn split_by_group(positions: &[Vec3], triangles: &[[u32; 3]], groups: &[u32]) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+/// within each group: returned as the positions each vertex copies (indices), and the
+/// triangles.
+fn split_by_group(positions: &[Vec3], triangles: &[[u32; 3]], groups: &[u32]) -> (Vec<u32>, Vec<[u32; 3]>) {
     let mut out_pos = Vec::with_capacity(positions.len());
     let mut index: HashMap<(u32, u32), u32> = HashMap::new();
     let out_tri = triangles
@@ -702,7 +819,7 @@ fn split_by_group(positions: &[Vec3], triangles: &[[u32; 3]], groups: &[u32]) ->
         .map(|(t, &g)| {
             t.map(|p| {
                 let mut make = || {
-                    out_pos.push(positions[p as usize]);
+                    out_pos.push(p);
                     (out_pos.len() - 1) as u32
                 };
                 if g == 0 {
@@ -878,7 +995,7 @@ mod tests {
             t += "f 1 2 3\n";
             want.push(if i >= n - 10 || i < n / 3 { 0 } else { 1 });
         }
-        let (_, m) = parse_obj_parts(t.as_bytes(), Path::new("t.obj"), &LoadOptions::default()).unwrap();
+        let (_, m) = parse_obj_parts(t.as_bytes(), Path::new("t.obj"), &LoadOptions::default(), false).unwrap();
         let m = m.unwrap();
         assert_eq!(
             (m.names.as_slice(), m.mtllibs.as_slice()),

@@ -36,6 +36,51 @@ fn number(p: &Property) -> Option<f64> {
     })
 }
 
+/// What a colour channel of type `t` is as a fraction: integers over their largest value,
+/// floats as they are.
+fn color_scale(t: &ScalarType) -> f64 {
+    match t {
+        ScalarType::Char => 1.0 / 127.0,
+        ScalarType::UChar => 1.0 / 255.0,
+        ScalarType::Short => 1.0 / 32767.0,
+        ScalarType::UShort => 1.0 / 65535.0,
+        ScalarType::Int => 1.0 / 2_147_483_647.0,
+        ScalarType::UInt => 1.0 / 4_294_967_295.0,
+        ScalarType::Float | ScalarType::Double => 1.0,
+    }
+}
+
+/// A colour property's value as a fraction ([`color_scale`]).
+fn color_value(p: &Property) -> Option<f64> {
+    let t = match p {
+        Property::Char(_) => ScalarType::Char,
+        Property::UChar(_) => ScalarType::UChar,
+        Property::Short(_) => ScalarType::Short,
+        Property::UShort(_) => ScalarType::UShort,
+        Property::Int(_) => ScalarType::Int,
+        Property::UInt(_) => ScalarType::UInt,
+        _ => ScalarType::Float,
+    };
+    Some(number(p)? * color_scale(&t))
+}
+
+/// The colour channel (0 red, 1 green, 2 blue) a property of that name is, by the names
+/// scanners and MeshLab write.
+fn color_channel(name: &str) -> Option<usize> {
+    match name {
+        "red" | "r" | "diffuse_red" => Some(0),
+        "green" | "g" | "diffuse_green" => Some(1),
+        "blue" | "b" | "diffuse_blue" => Some(2),
+        _ => None,
+    }
+}
+
+/// A colour read from a file, each channel clamped to [0, 1] (NaN as 0).
+fn clamped(c: [f64; 3]) -> Vec3 {
+    let unit = |v: f64| if v.is_finite() { v.clamp(0.0, 1.0) as f32 } else { 0.0 };
+    Vec3::new(unit(c[0]), unit(c[1]), unit(c[2]))
+}
+
 fn indices(p: &Property) -> Option<Vec<i64>> {
     Some(match p {
         Property::ListChar(v) => v.iter().map(|&x| i64::from(x)).collect(),
@@ -109,8 +154,8 @@ pub(crate) fn parse_ply(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
     if !matches!(header.encoding, Encoding::Ascii) && order("vertex") < order("face") {
         let big = matches!(header.encoding, Encoding::BinaryBigEndian);
         let start = payload_start(bytes).ok_or_else(|| bad("no end of the header".into()))?;
-        let (positions, normals, triangles) = binary(&header, &bytes[start..], big, path, options.max_triangles())?;
-        return finish(path, positions, normals, triangles, options);
+        let payload = binary(&header, &bytes[start..], big, path, options.max_triangles())?;
+        return finish(path, payload, options);
     }
     // Elements are read into compact structs in the header's order (the crate's generic
     // element, a map per vertex, took 35 times the mesh's size in memory).
@@ -132,6 +177,8 @@ pub(crate) fn parse_ply(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
     let mut positions = Vec::with_capacity(vertices.len());
     let mut normals = Vec::with_capacity(vertices.len());
     let has_normals = vertices.first().is_some_and(|v| v.set & 0b111000 == 0b111000);
+    let has_colors = vertices.first().is_some_and(|v| v.colored == 0b111);
+    let colors: Vec<Vec3> = if has_colors { vertices.iter().map(|v| clamped(v.color)).collect() } else { Vec::new() };
     for (i, v) in vertices.iter().enumerate() {
         if v.set & 0b111 != 0b111 {
             return Err(bad(format!("vertex {}: x, y and z are not all numbers", i + 1)));
@@ -147,6 +194,8 @@ pub(crate) fn parse_ply(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
     }
     drop(vertices);
     let mut triangles = Vec::with_capacity(faces.len());
+    let face_colored = faces.first().is_some_and(|f| f.colored == 0b111);
+    let mut face_colors = Vec::new();
     for (f, face) in faces.iter().enumerate() {
         let list = face.corners();
         if !face.found {
@@ -160,31 +209,48 @@ pub(crate) fn parse_ply(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
         }
         for k in 1..list.len() - 1 {
             triangles.push([list[0] as u32, list[k] as u32, list[k + 1] as u32]);
+            if face_colored {
+                face_colors.push(clamped(face.color));
+            }
         }
     }
     drop(faces);
-    finish(path, positions, has_normals.then_some(normals), triangles, options)
+    let payload = Payload { positions, normals: has_normals.then_some(normals), triangles, colors, face_colors };
+    finish(path, payload, options)
 }
 
-/// The mesh of a file's positions, normals (if it has them) and triangles.
-fn finish(
-    path: &Path,
-    positions: Vec<Vec3>,
-    normals: Option<Vec<Vec3>>,
-    triangles: Vec<[u32; 3]>,
-    options: &LoadOptions,
-) -> Result<Mesh> {
-    match normals {
+/// The mesh of a file's payload: normals computed where it has none; face colours made
+/// vertex colours, a vertex split where faces of different colours meet.
+fn finish(path: &Path, payload: Payload, options: &LoadOptions) -> Result<Mesh> {
+    let Payload { positions, normals, mut triangles, colors, face_colors } = payload;
+    let mut colors = if options.ignore_file_materials { Vec::new() } else { colors };
+    let (mut positions, mut normals) = (positions, normals);
+    if colors.is_empty() && !face_colors.is_empty() && !options.ignore_file_materials {
+        // Face colours become vertex colours, a vertex split where faces of different colours
+        // meet (before normals are computed: each colour's side is smoothed on its own).
+        let corners: Vec<[Vec3; 3]> = face_colors.iter().map(|&c| [c; 3]).collect();
+        let (split, split_colors, split_triangles) = super::split_by_corner_colors(&positions, &triangles, &corners);
+        // The file's normals follow their positions (matched by the same split).
+        if let Some(n) = normals.take() {
+            let (with_normals, _, _) = super::split_by_corner_colors(&n, &triangles, &corners);
+            normals = Some(with_normals);
+        }
+        (positions, triangles, colors) = (split, split_triangles, split_colors);
+    }
+    let mesh = match normals {
         Some(normals) => {
             if triangles.is_empty() {
                 return Err(Error::EmptyMesh { what: path.display().to_string() });
             }
-            let mesh = Mesh { name: super::name_from_path(path), positions, normals, triangles, warnings: Vec::new() };
-            mesh.validate()?;
-            Ok(mesh)
+            Mesh { name: super::name_from_path(path), positions, normals, triangles, colors, ..Mesh::default() }
         }
-        None => Mesh::from_soup(path, positions, triangles, options),
-    }
+        // Vertex colours keep the file's own vertices: welding by position alone would
+        // merge vertices of different colours.
+        None if !colors.is_empty() => return Mesh::from_welded_colored(path, positions, colors, triangles, options),
+        None => Mesh::from_soup(path, positions, triangles, options)?,
+    };
+    mesh.validate()?;
+    Ok(mesh)
 }
 
 /// Where the payload starts: after the line `end_header`.
@@ -193,8 +259,18 @@ fn payload_start(bytes: &[u8]) -> Option<usize> {
     Some(at + bytes[at..].iter().position(|&b| b == b'\n')? + 1)
 }
 
-/// Positions, normals (when the file has them) and triangles.
-type Payload = (Vec<Vec3>, Option<Vec<Vec3>>, Vec<[u32; 3]>);
+/// What phong reads of a PLY file.
+struct Payload {
+    positions: Vec<Vec3>,
+    /// When every vertex has `nx ny nz`.
+    normals: Option<Vec<Vec3>>,
+    triangles: Vec<[u32; 3]>,
+    /// Per vertex, when the vertices have red, green and blue; else empty.
+    colors: Vec<Vec3>,
+    /// Per triangle (a face's colour for each triangle fanned from it), when the faces have
+    /// colours; else empty.
+    face_colors: Vec<Vec3>,
+}
 
 /// A binary file's payload, read here item by item in the header's order (`ply-rs` reads
 /// each item through a map of property names, several times slower). Positions, normals
@@ -227,6 +303,7 @@ fn binary(
         })
     };
     let (mut positions, mut normals, mut triangles) = (Vec::new(), None, Vec::new());
+    let (mut colors, mut face_colors) = (Vec::new(), Vec::new());
     let mut at = 0usize;
     for def in header.elements.values() {
         let ends = |i: usize| {
@@ -242,6 +319,8 @@ fn binary(
             ("vertex", "ny") => Some(4),
             ("vertex", "nz") => Some(5),
             ("face", "vertex_indices" | "vertex_index") => Some(6),
+            ("vertex", c) => color_channel(c).map(|k| 7 + k),
+            ("face", c) => color_channel(c).map(|k| 10 + k),
             _ => None,
         };
         let props: Vec<(&PropertyType, Option<usize>)> =
@@ -261,14 +340,21 @@ fn binary(
         if face && !props.iter().any(|(t, r)| *r == Some(6) && matches!(t, PropertyType::List(..))) {
             return Err(bad("face 1: no list 'vertex_indices'".into()));
         }
+        // Colours where all three channels are there, for the vertices or the faces.
+        let colored = if vertex { has(7) && has(8) && has(9) } else { face && has(10) && has(11) && has(12) };
         let mut corners: Vec<i64> = Vec::new();
         for i in 0..def.count {
             let mut value = [0.0f64; 6];
+            let mut color = [0.0f64; 3];
             for &(t, r) in &props {
                 match t {
                     PropertyType::Scalar(t) => {
-                        if let Some(k) = r.filter(|&k| k < 6) {
-                            value[k] = read(t, at).ok_or_else(|| ends(i))?;
+                        match r {
+                            Some(k) if k < 6 => value[k] = read(t, at).ok_or_else(|| ends(i))?,
+                            Some(k) if k >= 7 => {
+                                color[(k - 7) % 3] = read(t, at).ok_or_else(|| ends(i))? * color_scale(t)
+                            }
+                            _ => {}
                         }
                         at += scalar_bytes(t) as usize;
                     }
@@ -298,6 +384,9 @@ fn binary(
                 if let Some(normals) = &mut normals {
                     normals.push(Vec3::new(v[3], v[4], v[5]));
                 }
+                if colored {
+                    colors.push(clamped(color));
+                }
             } else if face {
                 if corners.len() < 3 {
                     return Err(bad(format!("face {}: {} corners; expected at least 3", i + 1, corners.len())));
@@ -312,24 +401,36 @@ fn binary(
                 }
                 triangles
                     .extend((1..corners.len() - 1).map(|k| [corners[0], corners[k], corners[k + 1]].map(|c| c as u32)));
+                if colored {
+                    face_colors.resize(triangles.len(), clamped(color));
+                }
             }
         }
     }
-    Ok((positions, normals, triangles))
+    Ok(Payload { positions, normals, triangles, colors, face_colors })
 }
 
-/// A vertex: x y z nx ny nz, and which of them the file gave (bit k for value k).
+/// A vertex: x y z nx ny nz, and which of them the file gave (bit k for value k); its
+/// colour and which channels the file gave.
 struct Vertex {
     value: [f64; 6],
     set: u8,
+    color: [f64; 3],
+    colored: u8,
 }
 
 impl PropertyAccess for Vertex {
     fn new() -> Self {
-        Self { value: [0.0; 6], set: 0 }
+        Self { value: [0.0; 6], set: 0, color: [0.0; 3], colored: 0 }
     }
 
     fn set_property(&mut self, key: &str, property: Property) {
+        if let Some(c) = color_channel(key) {
+            if let Some(v) = color_value(&property) {
+                (self.color[c], self.colored) = (v, self.colored | 1 << c);
+            }
+            return;
+        }
         let k = match key {
             "x" => 0,
             "y" => 1,
@@ -352,6 +453,8 @@ struct Face {
     len: usize,
     spill: Vec<i64>,
     found: bool,
+    color: [f64; 3],
+    colored: u8,
 }
 
 impl Face {
@@ -366,10 +469,16 @@ impl Face {
 
 impl PropertyAccess for Face {
     fn new() -> Self {
-        Self { inline: [0; 4], len: 0, spill: Vec::new(), found: false }
+        Self { inline: [0; 4], len: 0, spill: Vec::new(), found: false, color: [0.0; 3], colored: 0 }
     }
 
     fn set_property(&mut self, key: &str, property: Property) {
+        if let Some(c) = color_channel(key) {
+            if let Some(v) = color_value(&property) {
+                (self.color[c], self.colored) = (v, self.colored | 1 << c);
+            }
+            return;
+        }
         if key == "vertex_indices" || key == "vertex_index" {
             if let Some(list) = indices(&property) {
                 self.len = list.len();

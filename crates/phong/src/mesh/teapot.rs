@@ -86,7 +86,7 @@ pub(super) fn teapot(n: u32) -> Mesh {
             }
         }
     }
-    Mesh { name: String::new(), positions, normals, triangles, warnings: Vec::new() }
+    Mesh { name: String::new(), positions, normals, triangles, ..Mesh::default() }
 }
 
 #[cfg(test)]

@@ -3,7 +3,9 @@
 //! its mesh or its components (also those in other parts of the package, the production
 //! extension's `p:path`, as Bambu and Prusa write them), each placed by its transforms, in
 //! millimetres whatever the file's unit. 3MF is Z-up and has no normals: vertices get
-//! crease-angle normals, as STL's.
+//! crease-angle normals, as STL's. Colours come from `basematerials` display colours and
+//! the materials extension's colour groups, per triangle or per corner (vertex colours:
+//! docs/model.md).
 //!
 //! A package is hostile input too: each part is inflated up to the file budget and all of
 //! them together within it (a small ZIP can inflate to gigabytes), components nest at most
@@ -26,6 +28,9 @@ struct Part {
     /// Millimetres per unit of this part.
     unit: f32,
     objects: HashMap<String, Object>,
+    /// Its property groups that give colours, by id: `basematerials` (each base's
+    /// `displaycolor`) and the materials extension's `colorgroup`s.
+    colors: HashMap<String, Vec<Vec3>>,
     /// The build's items (the root part's): object id, transform, part path.
     build: Vec<(String, Mat4, Option<String>)>,
 }
@@ -34,6 +39,12 @@ struct Part {
 struct Object {
     positions: Vec<Vec3>,
     triangles: Vec<[u32; 3]>,
+    /// The object's default property: group id and index (`pid`, `pindex`).
+    property: Option<(String, u32)>,
+    /// Per triangle, when some triangle names properties: its group (an index into
+    /// `groups`, or `NO_GROUP` for the object's default) and its corners' indices.
+    properties: Vec<(u32, [Option<u32>; 3])>,
+    groups: Vec<String>,
     /// (object id, transform, part path) of each component.
     components: Vec<(String, Mat4, Option<String>)>,
 }
@@ -73,6 +84,20 @@ fn transform(text: &str) -> std::result::Result<Mat4, String> {
     Ok(Mat4::from_cols(col(0, 0.0), col(3, 0.0), col(6, 0.0), col(9, 1.0)))
 }
 
+/// A triangle whose properties are the object's.
+const NO_GROUP: u32 = u32::MAX;
+
+/// A 3MF colour, `#RRGGBB` or `#RRGGBBAA` (sRGB values, taken as stored: docs/model.md,
+/// "Vertex colours"); the alpha is dropped.
+fn color(text: &str) -> std::result::Result<Vec3, String> {
+    let hex = text.trim().strip_prefix('#').filter(|h| (h.len() == 6 || h.len() == 8) && h.is_ascii());
+    let byte = |h: &str, i: usize| u8::from_str_radix(&h[i..i + 2], 16).ok();
+    match hex.and_then(|h| Some([byte(h, 0)?, byte(h, 2)?, byte(h, 4)?])) {
+        Some(rgb) => Ok(Vec3::from_array(rgb.map(|c| f32::from(c) / 255.0))),
+        None => Err(format!("the colour {} is not #RRGGBB or #RRGGBBAA", crate::error::quoted(text))),
+    }
+}
+
 fn attributes(e: &BytesStart<'_>) -> std::result::Result<HashMap<String, String>, String> {
     let mut out = HashMap::new();
     for a in e.attributes() {
@@ -92,11 +117,14 @@ fn parse_part(xml: &[u8]) -> std::result::Result<Part, String> {
     let mut reader = quick_xml::Reader::from_reader(xml);
     let mut part = Part { unit: 1.0, ..Part::default() };
     let mut current: Option<(String, Object)> = None;
+    // The colour group being read: its id and colours.
+    let mut group: Option<(String, Vec<Vec3>)> = None;
     let mut buf = Vec::new();
     loop {
         let event = reader
             .read_event_into(&mut buf)
             .map_err(|e| format!("malformed XML at byte {}: {e}", reader.buffer_position()))?;
+        let empty = matches!(event, Event::Empty(_));
         match event {
             Event::Start(e) | Event::Empty(e) => {
                 let name = e.local_name();
@@ -109,8 +137,26 @@ fn parse_part(xml: &[u8]) -> std::result::Result<Part, String> {
                         }
                     }
                     b"object" => {
-                        let id = a()?.remove("id").ok_or("an object with no id")?;
-                        current = Some((id, Object::default()));
+                        let mut at = a()?;
+                        let id = at.remove("id").ok_or("an object with no id")?;
+                        let pindex = at.get("pindex").and_then(|v| v.trim().parse::<u32>().ok()).unwrap_or(0);
+                        let property = at.remove("pid").map(|pid| (pid, pindex));
+                        current = Some((id, Object { property, ..Object::default() }));
+                    }
+                    b"basematerials" | b"colorgroup" => {
+                        let id = a()?.remove("id").ok_or("a basematerials or colorgroup with no id")?;
+                        group = Some((id, Vec::new()));
+                        if empty {
+                            let (id, colors) = group.take().expect("just set");
+                            part.colors.insert(id, colors);
+                        }
+                    }
+                    b"base" | b"color" => {
+                        if let Some((_, colors)) = group.as_mut() {
+                            let key = if name.as_ref() == b"base" { "displaycolor" } else { "color" };
+                            // A base without a display colour shows grey, as slicers do.
+                            colors.push(a()?.get(key).map(|c| color(c)).transpose()?.unwrap_or(Vec3::splat(0.5)));
+                        }
                     }
                     b"vertex" => {
                         let Some((_, o)) = current.as_mut() else { return Err("a vertex outside an object".into()) };
@@ -129,6 +175,22 @@ fn parse_part(xml: &[u8]) -> std::result::Result<Part, String> {
                         match (i("v1"), i("v2"), i("v3")) {
                             (Some(a), Some(b), Some(c)) => o.triangles.push([a, b, c]),
                             _ => return Err(format!("triangle {} has no v1, v2 and v3", o.triangles.len())),
+                        }
+                        let p1 = i("p1");
+                        let corners = [p1, i("p2").or(p1), i("p3").or(p1)];
+                        if at.contains_key("pid") || p1.is_some() {
+                            let g = match at.get("pid") {
+                                Some(pid) => match o.groups.iter().position(|g| g == pid) {
+                                    Some(k) => k as u32,
+                                    None => {
+                                        o.groups.push(pid.clone());
+                                        (o.groups.len() - 1) as u32
+                                    }
+                                },
+                                None => NO_GROUP,
+                            };
+                            o.properties.resize(o.triangles.len() - 1, (NO_GROUP, [None; 3]));
+                            o.properties.push((g, corners));
                         }
                     }
                     b"component" | b"item" => {
@@ -149,8 +211,16 @@ fn parse_part(xml: &[u8]) -> std::result::Result<Part, String> {
                 }
             }
             Event::End(e) if e.local_name().as_ref() == b"object" => {
-                if let Some((id, o)) = current.take() {
+                if let Some((id, mut o)) = current.take() {
+                    if !o.properties.is_empty() {
+                        o.properties.resize(o.triangles.len(), (NO_GROUP, [None; 3]));
+                    }
                     part.objects.insert(id, o);
+                }
+            }
+            Event::End(e) if matches!(e.local_name().as_ref(), b"basematerials" | b"colorgroup") => {
+                if let Some((id, colors)) = group.take() {
+                    part.colors.insert(id, colors);
                 }
             }
             Event::Eof => break,
@@ -231,6 +301,8 @@ pub(crate) fn parse_3mf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
         return Err(bad(format!("{root}: a build with no items: nothing to show")));
     }
     let (mut positions, mut triangles) = (Vec::new(), Vec::new());
+    // Each triangle's corners' colours, once any object has colours (white before it).
+    let mut corner_colors: Vec<[Vec3; 3]> = Vec::new();
     let (mut instances, max_instances, max_triangles) = (0u64, options.max_instances(), options.max_triangles());
     // Depth-first through the components: (part, object id, transform, depth).
     let mut stack: Vec<(String, String, Mat4, usize)> =
@@ -269,6 +341,18 @@ pub(crate) fn parse_3mf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
         let to_mm = Mat4::from_scale(Vec3::splat(root_unit)) * world * scale;
         positions.extend(object.positions.iter().map(|&p| to_mm.transform_point3(p)));
         triangles.extend(object.triangles.iter().map(|t| t.map(|i| i + base)));
+        if !options.ignore_file_materials {
+            let colors = object_colors(part, object)
+                .map_err(|e| bad(format!("{part_name}: object {}: {e}", crate::error::quoted(&id))))?;
+            match colors {
+                Some(c) => {
+                    corner_colors.resize(triangles.len() - c.len(), [Vec3::ONE; 3]);
+                    corner_colors.extend(c);
+                }
+                None if !corner_colors.is_empty() => corner_colors.resize(triangles.len(), [Vec3::ONE; 3]),
+                None => {}
+            }
+        }
         for (child, m, p) in object.components.iter().rev() {
             // A component's path is its own part's, or else the part of the object holding it.
             stack.push((
@@ -279,7 +363,48 @@ pub(crate) fn parse_3mf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
             ));
         }
     }
-    Mesh::from_soup(path, positions, triangles, options)
+    if corner_colors.is_empty() {
+        return Mesh::from_soup(path, positions, triangles, options);
+    }
+    // A vertex per (position, colour); the vertices keep the file's, not welded by position.
+    let (positions, colors, triangles) = super::split_by_corner_colors(&positions, &triangles, &corner_colors);
+    Mesh::from_welded_colored(path, positions, colors, triangles, options)
+}
+
+/// The colours of `object`'s triangles' corners, from the property groups of its part, or
+/// none if neither it nor its triangles name a colour group (a group that is not a colour
+/// group, such as a texture's, gives none).
+fn object_colors(part: &Part, object: &Object) -> std::result::Result<Option<Vec<[Vec3; 3]>>, String> {
+    if object.property.is_none() && object.properties.is_empty() {
+        return Ok(None);
+    }
+    let lookup = |pid: &str, i: u32| -> std::result::Result<Option<Vec3>, String> {
+        let Some(colors) = part.colors.get(pid) else { return Ok(None) };
+        colors.get(i as usize).copied().map(Some).ok_or_else(|| {
+            format!("property {i} of group {} past its {} colours", crate::error::quoted(pid), colors.len())
+        })
+    };
+    let default = object.property.as_ref();
+    let mut any = false;
+    let mut out = Vec::with_capacity(object.triangles.len());
+    for t in 0..object.triangles.len() {
+        let (g, corners) = object.properties.get(t).copied().unwrap_or((NO_GROUP, [None; 3]));
+        let pid = match g {
+            NO_GROUP => default.map(|(pid, _)| pid.as_str()),
+            g => Some(object.groups[g as usize].as_str()),
+        };
+        let fallback = default.map_or(0, |&(_, i)| i);
+        let mut c = [Vec3::ONE; 3];
+        if let Some(pid) = pid {
+            for (k, slot) in c.iter_mut().enumerate() {
+                if let Some(color) = lookup(pid, corners[k].unwrap_or(fallback))? {
+                    (*slot, any) = (color, true);
+                }
+            }
+        }
+        out.push(c);
+    }
+    Ok(any.then_some(out))
 }
 
 #[cfg(test)]
@@ -362,5 +487,31 @@ pub(crate) mod tests {
         let tight = LoadOptions { max_file_bytes: Some(100_000), ..LoadOptions::default() };
         let e = parse_3mf(&package(&[("3D/3dmodel.model", big)]), Path::new("b.3mf"), &tight).unwrap_err().to_string();
         assert!(e.contains("--max-file-size"), "{e}");
+    }
+
+    /// Colours from `basematerials` (the object's default `pid`/`pindex`, and a triangle's
+    /// own `pid` and `p1`) and from a `colorgroup` per corner (`p1 p2 p3`); a triangle with
+    /// none is white. A property past its group is an error naming it.
+    #[test]
+    fn base_materials_and_colour_groups_colour_the_corners() {
+        let resources = r##"<basematerials id="5"><base name="red" displaycolor="#FF0000"/><base name="blue" displaycolor="#0000FFFF"/></basematerials><m:colorgroup id="6" xmlns:m="http://schemas.microsoft.com/3dmanufacturing/material/2015/02"><m:color color="#00FF00"/><m:color color="#808080"/></m:colorgroup><object id="1" type="model" pid="5" pindex="1"><mesh><vertices><vertex x="0" y="0" z="0"/><vertex x="1" y="0" z="0"/><vertex x="0" y="1" z="0"/><vertex x="0" y="0" z="1"/></vertices><triangles><triangle v1="0" v2="2" v3="1"/><triangle v1="0" v2="1" v3="3" pid="5" p1="0"/><triangle v1="0" v2="3" v3="2" pid="6" p1="0" p2="1" p3="0"/><triangle v1="1" v2="2" v3="3"/></triangles></mesh></object>"##;
+        let bytes = package(&[("3D/3dmodel.model", model("millimeter", resources, r#"<item objectid="1"/>"#))]);
+        let m = read(&bytes).unwrap();
+        let color_at = |t: usize, k: usize| m.colors[m.triangles[t][k] as usize];
+        let grey = Vec3::splat(128.0 / 255.0);
+        // The object's default (blue), the red base, the colour group by corner, the default.
+        assert_eq!([0, 1, 2].map(|k| color_at(0, k)), [Vec3::Z; 3]);
+        assert_eq!([0, 1, 2].map(|k| color_at(1, k)), [Vec3::X; 3]);
+        assert_eq!([0, 1, 2].map(|k| color_at(2, k)), [Vec3::Y, grey, Vec3::Y]);
+        assert_eq!(m.colors.len(), m.positions.len());
+        let past = resources.replace(r#"p1="0"/>"#, r#"p1="9"/>"#);
+        let bytes = package(&[("3D/3dmodel.model", model("millimeter", &past, r#"<item objectid="1"/>"#))]);
+        let e = read(&bytes).unwrap_err().to_string();
+        assert!(e.contains("property 9") && e.contains("past its 2 colours"), "{e}");
+        let bad = resources.replace("#FF0000", "#FF00");
+        let bytes = package(&[("3D/3dmodel.model", model("millimeter", &bad, r#"<item objectid="1"/>"#))]);
+        assert!(read(&bytes).unwrap_err().to_string().contains("not #RRGGBB"));
+        let plain = package(&[("3D/3dmodel.model", model("millimeter", &tetra(1), r#"<item objectid="1"/>"#))]);
+        assert!(read(&plain).unwrap().colors.is_empty());
     }
 }

@@ -165,6 +165,12 @@ const _: () = assert!(BACKS as usize + CHUNK == 1 << ID_SHIFT);
 pub(crate) const MAX_TRIANGLES: usize = CHUNK * ((1 << (32 - ID_SHIFT)) - 1);
 
 impl Setups {
+    /// The image the setups are for.
+    #[inline]
+    pub(crate) fn target(&self) -> &Target {
+        &self.target
+    }
+
     /// Whether the frame leads with clockwise faces ([`Target::clockwise_first`]): a setup
     /// is counter-clockwise in NDC where [`Setup::front`] differs from it.
     #[inline]

@@ -8,7 +8,7 @@
 //! was clipped.
 
 use super::illumination::Illumination;
-use super::illumination::{illuminate_groups, illuminate_x8, Vec3x8};
+use super::illumination::{illuminate_groups, illuminate_tinted_groups, illuminate_tinted_x8, illuminate_x8, Vec3x8};
 use super::ShadingModel;
 use crate::color::{srgb_from_linear, to_rgb8_x8, Encoding};
 use crate::raster::{Barycentrics, ColorPlanes, Plane, Planes, Setup, Setups, Visibility, EMPTY, LANE, TILE};
@@ -26,6 +26,9 @@ pub(crate) struct Shader<'a> {
     pub shading: ShadingModel,
     pub background: [u8; 3],
     pub encoding: Encoding,
+    /// Whether Gouraud or flat shading has textured objects, whose pixels are formed apart
+    /// ([`Shader::gouraud_textured_x8`], [`Shader::flat_textured_x8`]).
+    pub textured: bool,
 }
 
 /// Phong pixels waiting to be lit [`BATCH`] at a time: eye-space positions and normals in
@@ -37,7 +40,10 @@ pub(crate) struct Shader<'a> {
 pub(crate) struct Batch {
     p: [[f32; BATCH_ROOM]; 3],
     n: [[f32; BATCH_ROOM]; 3],
+    /// Each pixel's tint, where the material's object has vertex colours.
+    t: [[f32; BATCH_ROOM]; 3],
     pixel: [u32; BATCH_ROOM],
+    /// The object lit, with [`TINTED`] if it has vertex colours (and `t` holds their tints).
     material: u32,
     /// Pixels waiting, below `BATCH` between appends.
     len: usize,
@@ -52,6 +58,7 @@ impl Batch {
         Self {
             p: [[0.0; BATCH_ROOM]; 3],
             n: [[0.0; BATCH_ROOM]; 3],
+            t: [[0.0; BATCH_ROOM]; 3],
             pixel: [0; BATCH_ROOM],
             material: 0,
             len: 0,
@@ -84,12 +91,27 @@ impl Batch {
         self.len += 1;
     }
 
+    /// [`Batch::push`] with the pixels' tints.
+    #[inline]
+    fn push_tinted(&mut self, p: Vec3x8, n: Vec3x8, t: Vec3x8, pixel: u32, count: usize) {
+        let at = self.len;
+        for (c, t) in t.iter().enumerate() {
+            self.t[c][at..at + 8].copy_from_slice(&t.to_array());
+        }
+        self.push(p, n, pixel, count);
+    }
+
     /// After lighting the first `BATCH`: the rest moves down.
     #[inline]
     fn shift(&mut self) {
         for c in 0..3 {
             self.p[c].copy_within(BATCH..BATCH_ROOM, 0);
             self.n[c].copy_within(BATCH..BATCH_ROOM, 0);
+        }
+        if self.material & TINTED != 0 {
+            for c in 0..3 {
+                self.t[c].copy_within(BATCH..BATCH_ROOM, 0);
+            }
         }
         self.pixel.copy_within(BATCH..BATCH_ROOM, 0);
         self.len -= BATCH;
@@ -158,6 +180,145 @@ impl RunPlanes {
     }
 }
 
+/// What tints a piece's pixels: its vertex colours and its texture coordinates, each as
+/// `[v0, v1 - v0, v2 - v0]` ([`Setups::corners`]), with the texture's sampler.
+struct Tints<'a> {
+    color: Option<[glam::Vec3; 3]>,
+    uv: Option<([glam::Vec2; 3], crate::texture::Sampler<'a>)>,
+}
+
+/// A Phong run's planes ([`PhongPlanes`]) on its row, splatted, for eight pixels at a time.
+struct PhongLanes {
+    p: (Vec3x8, Vec3x8),
+    q: (Vec3x8, Vec3x8),
+    den: (f32x8, f32x8),
+    fx0: f32x8,
+}
+
+impl PhongLanes {
+    /// The planes' values `row` on the run's row and their steps `dx`, the run's first pixel
+    /// `fx0` from the triangle's origin.
+    #[inline(always)]
+    fn new(row: &[f32; 8], dx: &[f32; 8], fx0: f32) -> Self {
+        let splat = f32x8::splat;
+        let (r, d) = (|k: usize| splat(row[k]), |k: usize| splat(dx[k]));
+        Self {
+            p: ([r(0), r(1), r(2)], [d(0), d(1), d(2)]),
+            q: ([r(3), r(4), r(5)], [d(3), d(4), d(5)]),
+            den: (r(6), d(6)),
+            // fx0, k and i are whole numbers below 2^24, so (fx0 + k) + i is exactly fx0 + i + k.
+            fx0: splat(fx0) + LANE,
+        }
+    }
+
+    /// The eye-space positions and (unnormalised) normals of the run's pixels `i .. i + 8`.
+    #[inline(always)]
+    fn at(&self, i: usize) -> (Vec3x8, Vec3x8) {
+        let ((rp, dp), (rq, dq), (den, dden)) = (&self.p, &self.q, self.den);
+        let fx = self.fx0 + f32x8::splat(i as f32);
+        let inv = f32x8::ONE / (den + dden * fx);
+        let p = [(rp[0] + dp[0] * fx) * inv, (rp[1] + dp[1] * fx) * inv, (rp[2] + dp[2] * fx) * inv];
+        let q = [rq[0] + dq[0] * fx, rq[1] + dq[1] * fx, rq[2] + dq[2] * fx];
+        (p, q)
+    }
+}
+
+/// A flat label's bit for a textured face, `FLAT_TEXTURED | [FLAT_BACK] | prim`: the pixel is
+/// formed after the tile's colours ([`Shader::flat_textured_x8`]). Colours use the low 24
+/// bits and late faces [`LATE`]; triangle indices stay below `FLAT_BACK`.
+const FLAT_TEXTURED: u32 = 1 << 30;
+/// With two-sided lighting, a textured face that shows its back.
+const FLAT_BACK: u32 = 1 << 29;
+const _: () = assert!(crate::raster::MAX_TRIANGLES <= FLAT_BACK as usize);
+
+/// A textured flat face's colours, texture and barycentric map ([`Shader::flat_texturing`]).
+struct FlatTexturing<'a> {
+    tintable: glam::Vec3,
+    rest: glam::Vec3,
+    uv: [glam::Vec2; 3],
+    sampler: crate::texture::Sampler<'a>,
+    /// `lambda_k = a X + b Y + c` per corner at pixel `(X, Y)`.
+    planes: [[f32; 3]; 3],
+}
+
+/// A textured Gouraud run's colours and texture ([`Shader::gouraud_texturing`]).
+struct GouraudTexturing<'a> {
+    tintable: [glam::Vec3; 3],
+    rest: [glam::Vec3; 3],
+    tints: Tints<'a>,
+    run: TintRun,
+}
+
+/// A tinted run's barycentric planes along its row, and their `y` steps (`den`, `n1`,
+/// `n2`), for the derivatives.
+struct TintRun {
+    row: RunPlanes,
+    dy: [f32; 3],
+}
+
+impl TintRun {
+    /// The run that starts at the tile's `(x, y)` in the piece `s`.
+    #[inline]
+    fn new(s: &Setup, b: &Barycentrics, x0: i32, y0: i32, x: usize, y: usize) -> Self {
+        Self { row: Shader::run_planes(s, b, x0, y0, x, y), dy: [b.den.dy, b.num[0].dy, b.num[1].dy] }
+    }
+
+    /// `(1 / D, b1, b2)` at eight pixels `fx` from the piece's origin: [`RunPlanes::at`]'s
+    /// operations in lanes.
+    #[inline]
+    fn bary_x8(&self, fx: f32x8) -> (f32x8, f32x8, f32x8) {
+        let (r, splat) = (&self.row, f32x8::splat);
+        let inv = f32x8::ONE / (splat(r.den) + splat(r.dx[0]) * fx);
+        (inv, (splat(r.n1) + splat(r.dx[1]) * fx) * inv, (splat(r.n2) + splat(r.dx[2]) * fx) * inv)
+    }
+}
+
+impl Tints<'_> {
+    /// The tint of the run's pixel `i`: [`Tints::at_x8`] of one pixel.
+    #[inline]
+    fn at(&self, run: &TintRun, i: usize) -> glam::Vec3 {
+        let c = self.at_x8(run, f32x8::splat(run.row.fx0 + i as f32));
+        glam::Vec3::new(c[0].to_array()[0], c[1].to_array()[0], c[2].to_array()[0])
+    }
+
+    /// The tints of eight of the run's pixels, `fx` from the piece's origin: the vertex
+    /// colour times the texel. The texture is sampled at the perspective-correct coordinate
+    /// with its derivatives along x and y at the pixel's centre: `b_k = N_k / D` changes by
+    /// `(dN_k - b_k dD) / D` a pixel, exactly (what OpenGL's differences over the pixel's 2x2
+    /// quad approximate, without evaluating the quad's other pixels).
+    #[inline]
+    fn at_x8(&self, run: &TintRun, fx: f32x8) -> Vec3x8 {
+        self.at_bary_x8(run, run.bary_x8(fx))
+    }
+
+    /// [`Tints::at_x8`] from the pixels' `(1 / D, b1, b2)` ([`TintRun::bary_x8`]).
+    #[inline]
+    fn at_bary_x8(&self, run: &TintRun, (inv, b1, b2): (f32x8, f32x8, f32x8)) -> Vec3x8 {
+        let (r, splat) = (&run.row, f32x8::splat);
+        let color = self.color.map(|[c0, d1, d2]| {
+            let ch = |k: usize| splat(c0[k]) + splat(d1[k]) * b1 + splat(d2[k]) * b2;
+            [ch(0), ch(1), ch(2)]
+        });
+        let Some(([u0, e1, e2], sampler)) = &self.uv else {
+            return color.unwrap_or([f32x8::ONE; 3]);
+        };
+        let uv = |k: usize| splat(u0[k]) + splat(e1[k]) * b1 + splat(e2[k]) * b2;
+        let (d1x, d2x) = ((splat(r.dx[1]) - b1 * splat(r.dx[0])) * inv, (splat(r.dx[2]) - b2 * splat(r.dx[0])) * inv);
+        let (d1y, d2y) =
+            ((splat(run.dy[1]) - b1 * splat(run.dy[0])) * inv, (splat(run.dy[2]) - b2 * splat(run.dy[0])) * inv);
+        let step = |k: usize, d1: f32x8, d2: f32x8| splat(e1[k]) * d1 + splat(e2[k]) * d2;
+        let texel = sampler.sample_x8(
+            [uv(0), uv(1)],
+            [step(0, d1x, d2x), step(1, d1x, d2x)],
+            [step(0, d1y, d2y), step(1, d1y, d2y)],
+        );
+        match color {
+            None => texel,
+            Some(c) => [c[0] * texel[0], c[1] * texel[1], c[2] * texel[2]],
+        }
+    }
+}
+
 /// A Phong triangle's eye-space position and normal as planes, like Gouraud's colour ([`Shader::paint`]): the
 /// position is `N_p / den` for `N_p = p0 den + p1 n1 + p2 n2`, and the normal is `N_q`, the
 /// same for the normal's corners, not divided by `den`: lighting normalises it, and `den`
@@ -167,8 +328,14 @@ impl RunPlanes {
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct PhongPlanes {
     planes: Planes<8>,
+    /// The object, with [`TINTED`] if it has vertex colours, interpolated per pixel apart
+    /// from the planes ([`Shader::push_tinted_run`]).
     material: u32,
 }
+
+/// The bit of a Phong material that says its object has vertex colours (an object's index
+/// fits in the others: objects count against the instance budget).
+const TINTED: u32 = 1 << 31;
 
 /// The runs of tile row `y` (`w` pixels): `(x, end, slot)` for the pixels `x .. end` that
 /// show the same slot (`EMPTY`, with no label: no triangle, the background).
@@ -262,7 +429,9 @@ fn write_flat(slots: &[u32], labels: &[u32], background: [u8; 3], rows: &mut [&m
     // background (a bounds check's branch mispredicted along every silhouette).
     let color = |slot: u32| {
         let known = (slot as usize) < labels.len();
-        let label = *labels.get(slot as usize).unwrap_or(&first);
+        // The colour's three bytes only: a textured face's label has its flag above them
+        // ([`FLAT_TEXTURED`]), which must not spill into the next pixel's red.
+        let label = *labels.get(slot as usize).unwrap_or(&first) & 0x00FF_FFFF;
         if known {
             label
         } else {
@@ -303,7 +472,17 @@ impl Shader<'_> {
     pub(crate) fn label(&self) -> impl Fn(u32, &Setup) -> u32 + '_ {
         let flat = self.shading == ShadingModel::Flat;
         let two_sided = self.lighting.two_sided;
-        move |id, s| if flat { self.transformed.flat_label(s.prim, two_sided && self.shows_back(s)) } else { id }
+        move |id, s| {
+            if !flat {
+                return id;
+            }
+            let back = two_sided && self.shows_back(s);
+            if self.textured && self.objects[self.transformed.object_of(s.prim)].mesh.textured() {
+                // Textured: formed per pixel after the tile's colours are written.
+                return FLAT_TEXTURED | if back { FLAT_BACK } else { 0 } | s.prim;
+            }
+            self.transformed.flat_label(s.prim, back)
+        }
     }
 
     /// Whether the setup `s` shows the back of its triangle (clockwise in NDC): what
@@ -317,7 +496,7 @@ impl Shader<'_> {
     /// the image), from its visibility `vis`, labelled by [`Shader::label`].
     pub(crate) fn shade_tile(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
         match self.shading {
-            ShadingModel::Flat => self.shade_flat(vis, batch, rows),
+            ShadingModel::Flat => self.shade_flat(vis, batch, x0, y0, rows),
             ShadingModel::Gouraud => self.shade_gouraud(vis, x0, y0, rows),
             ShadingModel::Phong => self.shade_phong(vis, batch, x0, y0, rows),
         }
@@ -340,6 +519,17 @@ impl Shader<'_> {
     fn shade_gouraud(&self, vis: &Visibility, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
         if self.encoding == Encoding::Linear {
             self.shade_painted(vis, rows);
+            if self.textured {
+                // The textured objects' pixels, painted untextured, formed again.
+                for (y, row) in rows.iter_mut().enumerate() {
+                    let w = row.len() / 3;
+                    for (x, end, slot) in runs(vis, y, w) {
+                        if let Some(&id) = vis.labels.get(slot as usize) {
+                            self.gouraud_textured_run(vis, (slot, id), (x0, y0, x, y, end), row);
+                        }
+                    }
+                }
+            }
             return;
         }
         let background = self.background_row();
@@ -350,6 +540,9 @@ impl Shader<'_> {
                     row[3 * x..3 * end].copy_from_slice(&background[3 * x..3 * end]);
                     continue;
                 };
+                if self.textured && self.gouraud_textured_run(vis, (slot, id), (x0, y0, x, y, end), row) {
+                    continue;
+                }
                 let (s, b) = self.setup_of(vis, slot, id);
                 let tri = self.triangles[s.prim as usize].map(|v| v as usize);
                 let colors = self.vertex_colors(s);
@@ -388,6 +581,72 @@ impl Shader<'_> {
         })
     }
 
+    /// Writes a Gouraud run of the tile's row `y` (pixels `x .. end`) if its object is
+    /// textured, saying whether it was: eight pixels at a time, [`Shader::gouraud_textured_x8`].
+    fn gouraud_textured_run(
+        &self,
+        vis: &Visibility,
+        (slot, id): (u32, u32),
+        (x0, y0, x, y, end): (i32, i32, usize, usize, usize),
+        row: &mut [u8],
+    ) -> bool {
+        let (s, b) = self.setup_of(vis, slot, id);
+        let Some(g) = self.gouraud_texturing(id, s, b, (x0, y0, x, y)) else { return false };
+        let tx0 = f32x8::splat(g.run.row.fx0) + LANE;
+        let mut i = 0;
+        while x + i < end {
+            let q = self.encode_x8(self.gouraud_textured_x8(&g, tx0 + f32x8::splat(i as f32)));
+            let n = (end - x - i).min(8);
+            for (k, rgb) in row[3 * (x + i)..3 * (x + i + n)].chunks_exact_mut(3).enumerate() {
+                rgb.copy_from_slice(&[q[0][k] as u8, q[1][k] as u8, q[2][k] as u8]);
+            }
+            i += 8;
+        }
+        true
+    }
+
+    /// What a textured Gouraud run needs: its tintable and other colours' corners
+    /// ([`Transformed::vertex_rest`]), its texture coordinates, its planes; `None` if the
+    /// setup's object has no texture.
+    #[inline]
+    fn gouraud_texturing(
+        &self,
+        id: u32,
+        s: &Setup,
+        b: &Barycentrics,
+        (x0, y0, x, y): (i32, i32, usize, usize),
+    ) -> Option<GouraudTexturing<'_>> {
+        let t = self.transformed;
+        let mesh = self.objects[t.object_of(s.prim)].mesh;
+        if !mesh.textured() {
+            return None;
+        }
+        let tri = self.triangles[s.prim as usize].map(|v| v as usize);
+        let back = self.lighting.two_sided && self.shows_back(s);
+        let rest = if back { &t.vertex_back_rest } else { &t.vertex_rest };
+        let colors = self.vertex_colors(s);
+        let tintable = self.setups.corners(id, s, tri.map(|v| colors[v]));
+        let rest = self.setups.corners(id, s, tri.map(|v| rest[v]));
+        // The vertex colours are in `tintable` already: the texture alone tints.
+        let tints = Tints { color: None, uv: self.tints(id, s).uv };
+        Some(GouraudTexturing { tintable, rest, tints, run: TintRun::new(s, b, x0, y0, x, y) })
+    }
+
+    /// Eight textured Gouraud pixels `fx` from the piece's origin: the texel times the
+    /// interpolated tintable colour, plus the rest, clamped (as OpenGL clamps its primary and
+    /// secondary colours at the vertices, then their sum).
+    #[inline]
+    fn gouraud_textured_x8(&self, g: &GouraudTexturing<'_>, fx: f32x8) -> Vec3x8 {
+        let splat = f32x8::splat;
+        let bary = g.run.bary_x8(fx);
+        let (_, b1, b2) = bary;
+        let texel = g.tints.at_bary_x8(&g.run, bary);
+        let lerp = |[c0, d1, d2]: &[glam::Vec3; 3], k: usize| splat(c0[k]) + splat(d1[k]) * b1 + splat(d2[k]) * b2;
+        let c =
+            |k: usize| (texel[k] * lerp(&g.tintable, k) + lerp(&g.rest, k)).fast_max(f32x8::ZERO).fast_min(f32x8::ONE);
+        [c(0), c(1), c(2)]
+    }
+
     /// Gouraud's vertex colours for the setup `s`: those lit with the normals reversed where
     /// two-sided lighting shows its back.
     #[inline]
@@ -406,7 +665,8 @@ impl Shader<'_> {
     fn shade_phong(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
         let background = self.background_row();
         batch.phong.start(vis.labels.len());
-        batch.len = 0;
+        // No material yet: the tile's first slot sets it, and whether it is tinted.
+        (batch.len, batch.material) = (0, u32::MAX);
         for y in 0..rows.len() {
             let w = rows[y].len() / 3;
             for (x, end, slot) in runs(vis, y, w) {
@@ -422,7 +682,9 @@ impl Shader<'_> {
                 let (fx0, fy) = from_origin(g.origin, x0, y0, x, y);
                 let row = (f32x8::from(g.at) + f32x8::from(g.dy) * f32x8::splat(fy)).to_array();
                 let pixel = ((y as u32) << ROW_SHIFT) | x as u32;
-                if end - x <= SHORT_RUN {
+                if material & TINTED != 0 {
+                    self.push_tinted_run(vis, (slot, id), batch, rows, (&row, &g.dx, fx0), (x0, y0, x, y, end));
+                } else if end - x <= SHORT_RUN {
                     // Pixel by pixel: eight lanes for one or two pixels cost more. The same
                     // operations as `phong_run`'s lanes, so the same values.
                     let d = &g.dx;
@@ -442,6 +704,55 @@ impl Shader<'_> {
             }
         }
         self.light_batch(batch, rows);
+    }
+
+    /// A run of a tinted object's Phong pixels, eight at a time: position and normal as
+    /// [`Shader::phong_run`] makes them, the tint from the vertex colours and the texture at
+    /// the pixels' barycentrics ([`Tints::at_x8`]).
+    #[inline(never)]
+    fn push_tinted_run(
+        &self,
+        vis: &Visibility,
+        (slot, id): (u32, u32),
+        batch: &mut Batch,
+        rows: &mut [&mut [u8]],
+        (row, dx, fx0): (&[f32; 8], &[f32; 8], f32),
+        (x0, y0, x, y, end): (i32, i32, usize, usize, usize),
+    ) {
+        let (s, b) = self.setup_of(vis, slot, id);
+        let tints = self.tints(id, s);
+        let run = TintRun::new(s, b, x0, y0, x, y);
+        let pixel = ((y as u32) << ROW_SHIFT) | x as u32;
+        let lanes = PhongLanes::new(row, dx, fx0);
+        let tx0 = f32x8::splat(run.row.fx0) + LANE;
+        let n = end - x;
+        let mut i = 0;
+        while i < n {
+            let (p, q) = lanes.at(i);
+            let t = tints.at_x8(&run, tx0 + f32x8::splat(i as f32));
+            batch.push_tinted(p, q, t, pixel + i as u32, (n - i).min(8));
+            if batch.len >= BATCH {
+                self.light_batch(batch, rows);
+            }
+            i += 8;
+        }
+    }
+
+    /// What tints the setup `s`'s pixels (its object has vertex colours or a texture, or
+    /// both), as [`Setups::corners`].
+    #[inline]
+    fn tints(&self, id: u32, s: &Setup) -> Tints<'_> {
+        let t = self.transformed;
+        let o = t.object_of(s.prim);
+        let mesh = self.objects[o].mesh;
+        let tri = mesh.triangles[(s.prim - t.first_triangle[o]) as usize];
+        let color = (!mesh.colors.is_empty()).then(|| self.setups.corners(id, s, tri.map(|v| mesh.colors[v as usize])));
+        let uv = mesh
+            .texture
+            .as_deref()
+            .filter(|_| !mesh.uvs.is_empty())
+            .map(|tex| (self.setups.corners(id, s, tri.map(|v| mesh.uvs[v as usize])), tex.sampler(self.encoding)));
+        Tints { color, uv }
     }
 
     /// The setup `id` in the tile's `slot` and its barycentrics: resolved by the tile if it
@@ -473,7 +784,9 @@ impl Shader<'_> {
             let (p, q) = (p0 * den + p1 * n1 + p2 * n2, q0 * den + q1 * n1 + q2 * n2);
             [p.x, p.y, p.z, q.x, q.y, q.z, den, 0.0]
         });
-        PhongPlanes { planes, material: t.object_of(s.prim) as u32 }
+        let object = t.object_of(s.prim);
+        let tinted = if self.objects[object].mesh.tinted_per_pixel() { TINTED } else { 0 };
+        PhongPlanes { planes, material: object as u32 | tinted }
     }
 
     /// Appends a run of `n` Phong pixels, the first at `pixel` and `fx0` from its triangle's
@@ -491,19 +804,10 @@ impl Shader<'_> {
         n: usize,
         pixel: u32,
     ) {
-        let splat = f32x8::splat;
-        let (r, d) = (|k: usize| splat(row[k]), |k: usize| splat(dx[k]));
-        let (rp, dp) = ([r(0), r(1), r(2)], [d(0), d(1), d(2)]);
-        let (rq, dq) = ([r(3), r(4), r(5)], [d(3), d(4), d(5)]);
-        let (den, dden) = (r(6), d(6));
-        // fx0, k and i are whole numbers below 2^24, so (fx0 + k) + i is exactly fx0 + i + k.
-        let fx0 = splat(fx0) + LANE;
+        let lanes = PhongLanes::new(row, dx, fx0);
         let mut i = 0;
         while i < n {
-            let fx = fx0 + splat(i as f32);
-            let inv = f32x8::ONE / (den + dden * fx);
-            let p = [(rp[0] + dp[0] * fx) * inv, (rp[1] + dp[1] * fx) * inv, (rp[2] + dp[2] * fx) * inv];
-            let q = [rq[0] + dq[0] * fx, rq[1] + dq[1] * fx, rq[2] + dq[2] * fx];
+            let (p, q) = lanes.at(i);
             batch.push(p, q, pixel + i as u32, (n - i).min(8));
             if batch.len >= BATCH {
                 self.light_batch(batch, rows);
@@ -538,17 +842,111 @@ impl Shader<'_> {
     /// Flat shading's tile: each slot's label is its triangle's colour, packed, or says the
     /// face is still to light (those are lit first, together); an `EMPTY` slot has none, and
     /// shows the background.
-    fn shade_flat(&self, vis: &Visibility, batch: &mut Batch, rows: &mut [&mut [u8]]) {
+    fn shade_flat(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
         if !vis.labels.iter().any(|&l| l & LATE != 0) {
             write_flat(&vis.slot, &vis.labels, self.background, rows);
+        } else {
+            // Faces to light first: in a copy of the labels (the visibility is shared).
+            batch.labels.clear();
+            batch.labels.extend_from_slice(&vis.labels);
+            let frame = LateLight { objects: self.objects, lighting: self.lighting, encoding: self.encoding };
+            self.transformed.light_late(&frame, &mut batch.labels);
+            write_flat(&vis.slot, &batch.labels, self.background, rows);
+        }
+        if !self.textured {
             return;
         }
-        // Faces to light first: in a copy of the labels (the visibility is shared).
-        batch.labels.clear();
-        batch.labels.extend_from_slice(&vis.labels);
-        let frame = LateLight { objects: self.objects, lighting: self.lighting, encoding: self.encoding };
-        self.transformed.light_late(&frame, &mut batch.labels);
-        write_flat(&vis.slot, &batch.labels, self.background, rows);
+        // The textured faces' pixels, written above with their labels' low bytes. Each face
+        // is lit once per tile, on its first run (a face spans many rows).
+        let mut faces: Vec<Option<FlatTexturing<'_>>> = Vec::new();
+        faces.resize_with(vis.labels.len(), || None);
+        for (y, row) in rows.iter_mut().enumerate() {
+            let w = row.len() / 3;
+            for (x, end, slot) in runs(vis, y, w) {
+                let Some(&label) = vis.labels.get(slot as usize) else { continue };
+                if label & (LATE | FLAT_TEXTURED) != FLAT_TEXTURED {
+                    continue;
+                }
+                let f = faces[slot as usize].get_or_insert_with(|| self.flat_texturing(label));
+                let mut i = 0;
+                while x + i < end {
+                    let q = self.encode_x8(self.flat_textured_x8(f, (x0 + (x + i) as i32, y0 + y as i32)));
+                    let n = (end - x - i).min(8);
+                    for (k, rgb) in row[3 * (x + i)..3 * (x + i + n)].chunks_exact_mut(3).enumerate() {
+                        rgb.copy_from_slice(&[q[0][k] as u8, q[1][k] as u8, q[2][k] as u8]);
+                    }
+                    i += 8;
+                }
+            }
+        }
+    }
+
+    /// What a textured flat face needs, from its label ([`FLAT_TEXTURED`]): its tintable
+    /// part and the rest, lit once at its centroid as [`Transformed::flat_point_of`] says
+    /// (with its vertices' mean colour, `flat_tint`), each clamped; its texture coordinates;
+    /// and the map from a pixel to its perspective-correct barycentrics.
+    fn flat_texturing(&self, label: u32) -> FlatTexturing<'_> {
+        let prim = label & !(FLAT_TEXTURED | FLAT_BACK);
+        let t = self.transformed;
+        let o = t.object_of(prim);
+        let mesh = self.objects[o].mesh;
+        let local = mesh.triangles[(prim - t.first_triangle[o]) as usize];
+        let (p, n) = t.flat_point_of(self.objects, prim);
+        let n = if label & FLAT_BACK != 0 { -n } else { n };
+        let m = self.objects[o].material;
+        let m = if mesh.colors.is_empty() { m } else { m.tinted(super::vertex::flat_tint(mesh, &local)) };
+        let zero = glam::Vec3::ZERO;
+        let unit = |c: glam::Vec3| c.clamp(zero, glam::Vec3::ONE);
+        let tintable =
+            unit(super::illumination::illuminate(p, n, self.lighting, &crate::Material { ks: zero, ke: zero, ..m }));
+        let rest =
+            unit(super::illumination::illuminate(p, n, self.lighting, &crate::Material { ka: zero, kd: zero, ..m }));
+        let uv = local.map(|v| mesh.uvs[v as usize]);
+        let sampler = mesh.texture.as_deref().expect("a textured face's mesh has a texture").sampler(self.encoding);
+        // lambda = M^-1 (x_ndc, y_ndc, 1) for the clip positions' (x, y, w) as M's columns, in
+        // f64; barycentrics are lambda over its sum.
+        let c = self.triangles[prim as usize].map(|v| t.clip[v as usize].as_dvec4());
+        let m = glam::DMat3::from_cols(
+            glam::DVec3::new(c[0].x, c[0].y, c[0].w),
+            glam::DVec3::new(c[1].x, c[1].y, c[1].w),
+            glam::DVec3::new(c[2].x, c[2].y, c[2].w),
+        );
+        let inv = if m.determinant().abs() > 1e-300 { m.inverse() } else { glam::DMat3::ZERO };
+        let target = self.setups.target();
+        let (w2, h2) = (f64::from(target.width) * 0.5, f64::from(target.height) * 0.5);
+        // lambda_k = a_k X + b_k Y + c_k at pixel centre (X + 1/2, Y + 1/2): x_ndc = (X + 1/2) /
+        // w2 - 1, y_ndc = 1 - (Y + 1/2) / h2.
+        let row = |k: usize| glam::DVec3::new(inv.x_axis[k], inv.y_axis[k], inv.z_axis[k]);
+        let planes = [0, 1, 2].map(|k| {
+            let r = row(k);
+            let (a, b) = (r.x / w2, -r.y / h2);
+            [a as f32, b as f32, (r.z - r.x + r.y + 0.5 * (a + b)) as f32]
+        });
+        FlatTexturing { tintable, rest, uv, sampler, planes }
+    }
+
+    /// Eight textured flat pixels from `(x, y)` along a row of the image: the texel at each
+    /// pixel's coordinate (its derivatives exact, as [`Tints::at_x8`]'s) times the face's
+    /// tintable part, plus the rest, clamped.
+    #[inline]
+    fn flat_textured_x8(&self, f: &FlatTexturing<'_>, (x, y): (i32, i32)) -> Vec3x8 {
+        let splat = f32x8::splat;
+        let xs = splat(x as f32) + LANE;
+        let y = splat(y as f32);
+        let [l0, l1, l2] = f.planes.map(|[a, b, c]| splat(a) * xs + splat(b) * y + splat(c));
+        let inv = f32x8::ONE / (l0 + l1 + l2);
+        let (b1, b2) = (l1 * inv, l2 * inv);
+        // d(b_k)/dX = (a_k - b_k sum(a)) / sum(lambda), and likewise in Y.
+        let (sa, sb) = (f.planes.iter().map(|p| p[0]).sum::<f32>(), f.planes.iter().map(|p| p[1]).sum::<f32>());
+        let step = |k: usize, coef: usize, s: f32| (splat(f.planes[k][coef]) - [b1, b1, b2][k] * splat(s)) * inv;
+        let [u0, u1, u2] = f.uv;
+        let (e1, e2) = (u1 - u0, u2 - u0);
+        let uv = |c: usize| splat(u0[c]) + splat(e1[c]) * b1 + splat(e2[c]) * b2;
+        let d = |c: usize, coef: usize, s: f32| splat(e1[c]) * step(1, coef, s) + splat(e2[c]) * step(2, coef, s);
+        let texel = f.sampler.sample_x8([uv(0), uv(1)], [d(0, 0, sa), d(1, 0, sa)], [d(0, 1, sb), d(1, 1, sb)]);
+        let c =
+            |k: usize| (texel[k] * splat(f.tintable[k]) + splat(f.rest[k])).fast_max(f32x8::ZERO).fast_min(f32x8::ONE);
+        [c(0), c(1), c(2)]
     }
 
     /// A tile row of background pixels.
@@ -567,18 +965,13 @@ impl Shader<'_> {
         if b.len == 0 {
             return;
         }
+        if b.material & TINTED != 0 {
+            self.light_tinted_batch(b, rows);
+            return;
+        }
         let lit = &self.transformed.lit[b.material as usize];
-        let lane = |v: &[f32; BATCH_ROOM], k: usize| f32x8::from(<[f32; 8]>::try_from(&v[8 * k..8 * k + 8]).unwrap());
-        let p = |k: usize| [lane(&b.p[0], k), lane(&b.p[1], k), lane(&b.p[2], k)];
-        let n = |k: usize| [lane(&b.n[0], k), lane(&b.n[1], k), lane(&b.n[2], k)];
-        let encode = |c: Vec3x8| {
-            let c = if self.encoding == Encoding::Srgb {
-                c.map(|c| f32x8::from(c.to_array().map(srgb_from_linear)))
-            } else {
-                c
-            };
-            to_rgb8_x8(c)
-        };
+        let (p, n) = (|k: usize| lanes(&b.p, k), |k: usize| lanes(&b.n, k));
+        let encode = |c: Vec3x8| self.encode_x8(c);
         // Only the groups that hold pixels. (Lighting all four whatever the batch holds, or
         // a generic function of the group count, measured 2 to 4% slower on the 1080p
         // sphere, although batches are seldom short: at a tile's end, a change of material.)
@@ -597,6 +990,55 @@ impl Shader<'_> {
         } else {
             [encode(illuminate_x8(p(0), n(0), lit, self.lighting.specular)), z, z, z]
         };
+        Self::write_batch(b, &q, rows);
+    }
+
+    /// [`Shader::light_batch`] of a tinted object's pixels, eight at a time with each
+    /// pixel's tint (out of line: the untinted batches are the frame's hot loop).
+    #[inline(never)]
+    fn light_tinted_batch(&self, b: &mut Batch, rows: &mut [&mut [u8]]) {
+        let lit = &self.transformed.lit[(b.material & !TINTED) as usize];
+        let specular = self.lighting.specular;
+        let (p, n, t) = (|k: usize| lanes(&b.p, k), |k: usize| lanes(&b.n, k), |k: usize| lanes(&b.t, k));
+        // A full batch's four groups at once, whose chains overlap (as `light_batch`'s).
+        let q = if b.len > 24 {
+            illuminate_tinted_groups(
+                [p(0), p(1), p(2), p(3)],
+                [n(0), n(1), n(2), n(3)],
+                &[t(0), t(1), t(2), t(3)],
+                lit,
+                specular,
+            )
+            .map(|c| self.encode_x8(c))
+        } else {
+            let group = |k: usize| {
+                if 8 * k < b.len {
+                    self.encode_x8(illuminate_tinted_x8(p(k), n(k), t(k), lit, specular))
+                } else {
+                    [[0; 8]; 3]
+                }
+            };
+            [group(0), group(1), group(2), group(3)]
+        };
+        Self::write_batch(b, &q, rows);
+    }
+
+    /// Eight colours encoded for the image: sRGB's curve if the frame has it, then
+    /// `round(255 c)`.
+    #[inline]
+    fn encode_x8(&self, c: Vec3x8) -> [[i32; 8]; 3] {
+        let c = if self.encoding == Encoding::Srgb {
+            c.map(|c| f32x8::from(c.to_array().map(srgb_from_linear)))
+        } else {
+            c
+        };
+        to_rgb8_x8(c)
+    }
+
+    /// Writes the batch's first `BATCH` pixels (or as many as it has), lit as `q`; the rest
+    /// moves down.
+    #[inline]
+    fn write_batch(b: &mut Batch, q: &[[[i32; 8]; 3]; 4], rows: &mut [&mut [u8]]) {
         for (i, &pixel) in b.pixel[..b.len.min(BATCH)].iter().enumerate() {
             let (y, x) = ((pixel >> ROW_SHIFT) as usize, (pixel & ((1 << ROW_SHIFT) - 1)) as usize);
             let (g, k) = (&q[i / 8], i % 8);
@@ -608,6 +1050,13 @@ impl Shader<'_> {
             b.len = 0;
         }
     }
+}
+
+/// Lanes `8 k .. 8 k + 8` of a batch's three coordinate arrays.
+#[inline]
+fn lanes(v: &[[f32; BATCH_ROOM]; 3], k: usize) -> Vec3x8 {
+    let lane = |c: &[f32; BATCH_ROOM]| f32x8::from(<[f32; 8]>::try_from(&c[8 * k..8 * k + 8]).unwrap());
+    [lane(&v[0]), lane(&v[1]), lane(&v[2])]
 }
 
 /// What the fragment stage made of one pixel (for `phong probe`): its triangle, its depth,
@@ -631,8 +1080,9 @@ pub(crate) enum ProbedAt {
     /// Gouraud: the weights of the source triangle's three vertices at the pixel, and the
     /// interpolated colour (before encoding).
     Gouraud { weights: [f32; 3], color: glam::Vec3 },
-    /// Phong: the interpolated eye-space point and normal (not renormalised).
-    Phong { p: glam::Vec3, n: glam::Vec3 },
+    /// Phong: the interpolated eye-space point and normal (not renormalised), and the
+    /// interpolated vertex colour where the object has them.
+    Phong { p: glam::Vec3, n: glam::Vec3, tint: Option<glam::Vec3> },
 }
 
 impl Shader<'_> {
@@ -654,15 +1104,22 @@ impl Shader<'_> {
         let t = self.transformed;
         let (rgb, probed) = match self.shading {
             ShadingModel::Flat => {
-                let mut label = [t.flat_label(s.prim, self.lighting.two_sided && back)];
+                let mut label = [self.label()(id, s)];
                 if label[0] & LATE != 0 {
                     let frame = LateLight { objects: self.objects, lighting: self.lighting, encoding: self.encoding };
                     t.light_late(&frame, &mut label);
                 }
                 let (p, n) = t.flat_point_of(self.objects, s.prim);
                 let n = if self.lighting.two_sided && back { -n } else { n };
-                let [r, g, bl, _] = label[0].to_le_bytes();
-                ([r, g, bl], ProbedAt::Flat { p, n })
+                let rgb = if label[0] & (LATE | FLAT_TEXTURED) == FLAT_TEXTURED {
+                    let f = self.flat_texturing(label[0]);
+                    let q = self.encode_x8(self.flat_textured_x8(&f, (x0 + x as i32, y0 + y as i32)));
+                    [q[0][0] as u8, q[1][0] as u8, q[2][0] as u8]
+                } else {
+                    let [r, g, bl, _] = label[0].to_le_bytes();
+                    [r, g, bl]
+                };
+                (rgb, ProbedAt::Flat { p, n })
             }
             ShadingModel::Gouraud => {
                 let tri = self.triangles[s.prim as usize].map(|v| v as usize);
@@ -674,34 +1131,47 @@ impl Shader<'_> {
                 // The source vertices' weights: the same combination of unit vectors.
                 let [w0, e1, e2] = self.setups.corners(id, s, [glam::Vec3::X, glam::Vec3::Y, glam::Vec3::Z]);
                 let w = w0 + e1 * b1 + e2 * b2;
-                let rgb = match self.paint() {
+                let textured = self.gouraud_texturing(id, s, b, (x0, y0, x, y));
+                let rgb = match (textured, self.paint()) {
+                    (Some(g), _) => {
+                        let q = self.encode_x8(self.gouraud_textured_x8(&g, f32x8::splat(g.run.row.fx0)));
+                        [q[0][0] as u8, q[1][0] as u8, q[2][0] as u8]
+                    }
                     // As `PaintRow::color`: (row + dx fx) / den, clamped, truncated.
-                    Some(paint) => {
+                    (None, Some(paint)) => {
                         let planes = paint(id, s, b);
                         let row: [f32; 4] = std::array::from_fn(|k| planes.at[k] + planes.dy[k] * fy);
                         let inv = 1.0 / (row[3] + planes.dx[3] * fx);
                         [0, 1, 2].map(|k| ((row[k] + planes.dx[k] * fx) * inv).clamp(0.5, 255.5) as u8)
                     }
-                    None => self.encoding.encode(color),
+                    (None, None) => self.encoding.encode(color),
                 };
                 (rgb, ProbedAt::Gouraud { weights: w.to_array(), color })
             }
             ShadingModel::Phong => {
                 let PhongPlanes { planes: g, material } = self.phong_planes(vis, slot, id);
+                let tinted = material & TINTED != 0;
                 let row: [f32; 8] = std::array::from_fn(|k| g.at[k] + g.dy[k] * fy);
                 let inv = 1.0 / (row[6] + g.dx[6] * fx);
                 let v = |k: usize| row[k] + g.dx[k] * fx;
                 let (p, n) = (glam::Vec3::new(v(0) * inv, v(1) * inv, v(2) * inv), glam::Vec3::new(v(3), v(4), v(5)));
                 let splat = |v: glam::Vec3| [f32x8::splat(v.x), f32x8::splat(v.y), f32x8::splat(v.z)];
-                let lit = &t.lit[material as usize];
-                let c = illuminate_x8(splat(p), splat(n), lit, self.lighting.specular);
+                let lit = &t.lit[(material & !TINTED) as usize];
+                let tint = tinted.then(|| {
+                    let run = TintRun::new(s, self.setup_of(vis, slot, id).1, x0, y0, x, y);
+                    self.tints(id, s).at(&run, 0)
+                });
+                let c = match tint {
+                    None => illuminate_x8(splat(p), splat(n), lit, self.lighting.specular),
+                    Some(c) => illuminate_tinted_x8(splat(p), splat(n), splat(c), lit, self.lighting.specular),
+                };
                 let c = if self.encoding == Encoding::Srgb {
                     c.map(|c| f32x8::from(c.to_array().map(srgb_from_linear)))
                 } else {
                     c
                 };
                 let q = to_rgb8_x8(c);
-                ([q[0][0] as u8, q[1][0] as u8, q[2][0] as u8], ProbedAt::Phong { p, n })
+                ([q[0][0] as u8, q[1][0] as u8, q[2][0] as u8], ProbedAt::Phong { p, n, tint })
             }
         };
         Some(PixelProbe { prim: s.prim, depth: vis.depth[at], back, rgb, at: probed })

@@ -315,7 +315,7 @@ pub(crate) enum Lit {
 }
 
 impl Lit {
-    /// `m` under `lighting`.
+    /// `m` under `lighting` (tinted or not: [`illuminate_tinted_x8`]).
     pub(crate) fn new(lighting: &Illumination, m: &Material) -> Self {
         if lighting.is_lecture(m) {
             Self::One(LitOne::new(&lighting.lights[0], m))
@@ -333,6 +333,11 @@ pub(crate) struct LitOne {
     ambient: Vec3,
     kd_ld: Vec3,
     ks_ls: Vec3,
+    /// The material's `Ka` and `Kd` and the light's `La` and `Ld`, for tinted reflectances.
+    ka: Vec3,
+    kd: Vec3,
+    la: Vec3,
+    ld: Vec3,
     shininess: f32,
     /// No lane at or below this cosine needs the power: see [`Lit::new`].
     cutoff: f32,
@@ -375,7 +380,18 @@ impl LitOne {
         if f64::from(cutoff) > exact {
             cutoff = f32::from_bits(cutoff.to_bits() - 1); // positive: the next below
         }
-        Self { position: light.vector(), ambient, kd_ld: m.kd * light.ld, ks_ls, shininess: m.shininess, cutoff }
+        Self {
+            position: light.vector(),
+            ambient,
+            kd_ld: m.kd * light.ld,
+            ks_ls,
+            ka: m.ka,
+            kd: m.kd,
+            la: light.la,
+            ld: light.ld,
+            shininess: m.shininess,
+            cutoff,
+        }
     }
 
     /// As [`Lit::new`], with the power computed wherever some lane's cosine is positive.
@@ -412,7 +428,7 @@ pub(crate) fn illuminate_groups<const K: usize>(
     specular: SpecularModel,
 ) -> [Vec3x8; K] {
     match lit {
-        Lit::One(one) => lecture_groups(p, n, one, specular),
+        Lit::One(one) => lecture_groups(p, n, None, one, specular),
         Lit::Many(many) => std::array::from_fn(|k| many_x8(p[k], n[k], many, specular)),
     }
 }
@@ -421,11 +437,15 @@ pub(crate) fn illuminate_groups<const K: usize>(
 /// of them needs the power. Between that test's branches the groups' chains of square roots,
 /// divisions and the power are independent, in straight-line code, so the CPU overlaps
 /// them; each group alone is a chain of about 200 cycles. A lane whose group would have
-/// skipped the power gets the same bits with it (see [`Lit::new`]).
+/// skipped the power gets the same bits with it (see [`Lit::new`]). With a `tint` per lane,
+/// `La (Ka t)` and `(Kd t) Ld` take the material's products, as [`LitOne::new`] forms them
+/// for [`Material::tinted`], and the power is computed wherever it may show (the cutoff's
+/// bound is the untinted ambient's).
 #[inline]
 fn lecture_groups<const K: usize>(
     p: [Vec3x8; K],
     n: [Vec3x8; K],
+    tint: Option<&[Vec3x8; K]>,
     lit: &LitOne,
     specular: SpecularModel,
 ) -> [Vec3x8; K] {
@@ -445,19 +465,25 @@ fn lecture_groups<const K: usize>(
     // The power only where some lit lane's cosine is above the cutoff; otherwise every
     // lane's colour is what it would be with the power (see `Lit::new`), exactly.
     let cutoff = f32x8::splat(lit.cutoff);
-    let needed = geometry
-        .iter()
-        .fold(f32x8::ZERO, |m, &(n_dot_l, cos)| m | (cos.cmp_gt(cutoff) & n_dot_l.cmp_gt(f32x8::ZERO)))
-        .any();
+    let needed = tint.is_some()
+        || geometry
+            .iter()
+            .fold(f32x8::ZERO, |m, &(n_dot_l, cos)| m | (cos.cmp_gt(cutoff) & n_dot_l.cmp_gt(f32x8::ZERO)))
+            .any();
     std::array::from_fn(|k| {
         let (n_dot_l, cos) = geometry[k];
         let highlight = if needed { cos.cmp_gt(f32x8::ZERO).blend(pow_unit(cos, s), zero_pow) } else { zero_pow };
         let highlight = n_dot_l.cmp_gt(f32x8::ZERO).blend(highlight, f32x8::ZERO);
         let diffuse = n_dot_l.fast_max(f32x8::ZERO);
+        let splat = f32x8::splat;
         let channel = |i: usize| {
-            let c = f32x8::splat(lit.ambient[i])
-                + f32x8::splat(lit.kd_ld[i]) * diffuse
-                + f32x8::splat(lit.ks_ls[i]) * highlight;
+            let (ambient, kd_ld) = match tint {
+                None => (splat(lit.ambient[i]), splat(lit.kd_ld[i])),
+                Some(t) => {
+                    (splat(lit.la[i]) * (splat(lit.ka[i]) * t[k][i]), (splat(lit.kd[i]) * t[k][i]) * splat(lit.ld[i]))
+                }
+            };
+            let c = ambient + kd_ld * diffuse + splat(lit.ks_ls[i]) * highlight;
             c.fast_max(f32x8::ZERO).fast_min(f32x8::ONE)
         };
         [channel(0), channel(1), channel(2)]
@@ -470,6 +496,9 @@ struct LitLight {
     /// A point light's position, or a directional light's unit direction.
     vector: Vec3,
     directional: bool,
+    /// The light's own `La` and `Ld`, for tinted reflectances.
+    la: Vec3,
+    ld: Vec3,
     ambient: Vec3,
     kd_ld: Vec3,
     ks_ls: Vec3,
@@ -483,6 +512,11 @@ struct LitLight {
 #[derive(Clone, Debug)]
 pub(crate) struct LitMany {
     base: Vec3,
+    /// The material's `Ka`, `Kd` and `Ke` and the global ambient, for tinted reflectances.
+    ka: Vec3,
+    kd: Vec3,
+    ke: Vec3,
+    global_ambient: Vec3,
     lights: Vec<LitLight>,
     shininess: f32,
     infinite: bool,
@@ -501,6 +535,8 @@ impl LitMany {
                 LitLight {
                     vector,
                     directional,
+                    la: l.la,
+                    ld: l.ld,
                     ambient: l.la * m.ka,
                     kd_ld: m.kd * l.ld,
                     ks_ls: m.ks * l.ls,
@@ -513,6 +549,10 @@ impl LitMany {
             .collect();
         Self {
             base: m.ke + m.ka * lighting.global_ambient,
+            ka: m.ka,
+            kd: m.kd,
+            ke: m.ke,
+            global_ambient: lighting.global_ambient,
             lights,
             shininess: m.shininess,
             infinite: lighting.viewer == Viewer::Infinite,
@@ -525,13 +565,65 @@ impl LitMany {
 /// mostly run.
 #[inline(never)]
 fn many_x8(p: Vec3x8, n: Vec3x8, lit: &LitMany, specular: SpecularModel) -> Vec3x8 {
+    many_lanes(p, n, None, lit, specular)
+}
+
+/// [`illuminate_x8`] of a material tinted per lane by `t` (vertex colours: `Ka` and `Kd`
+/// times `t`, as [`Material::tinted`]). `lit` must be the general kernel's ([`Lit::new`] with
+/// `tinted`).
+pub(crate) fn illuminate_tinted_x8(p: Vec3x8, n: Vec3x8, t: Vec3x8, lit: &Lit, specular: SpecularModel) -> Vec3x8 {
+    match lit {
+        Lit::Many(many) => many_tinted_x8(p, n, t, many, specular),
+        Lit::One(one) => {
+            let [c] = lecture_groups([p], [n], Some(&[t]), one, specular);
+            c
+        }
+    }
+}
+
+/// [`illuminate_tinted_x8`] for `K` groups of eight points at once.
+#[inline]
+pub(crate) fn illuminate_tinted_groups<const K: usize>(
+    p: [Vec3x8; K],
+    n: [Vec3x8; K],
+    t: &[Vec3x8; K],
+    lit: &Lit,
+    specular: SpecularModel,
+) -> [Vec3x8; K] {
+    match lit {
+        Lit::One(one) => lecture_groups(p, n, Some(t), one, specular),
+        Lit::Many(many) => std::array::from_fn(|k| many_tinted_x8(p[k], n[k], t[k], many, specular)),
+    }
+}
+
+#[inline(never)]
+fn many_tinted_x8(p: Vec3x8, n: Vec3x8, t: Vec3x8, lit: &LitMany, specular: SpecularModel) -> Vec3x8 {
+    many_lanes(p, n, Some(t), lit, specular)
+}
+
+/// The body of [`many_x8`] and [`many_tinted_x8`]: with a tint, each lane's `Ka t` and
+/// `Kd t` take the material's place, multiplied in [`Material::tinted`]'s order and then
+/// as [`LitMany::new`] multiplies the material's (`La Ka`, `Kd Ld`, `Ke + Ka Ga`), so the
+/// bits are those of the tinted material.
+#[inline(always)]
+fn many_lanes(p: Vec3x8, n: Vec3x8, tint: Option<Vec3x8>, lit: &LitMany, specular: SpecularModel) -> Vec3x8 {
     let splat = f32x8::splat;
     let splat3 = |v: Vec3| [splat(v.x), splat(v.y), splat(v.z)];
     let n = normalize8(n);
     let v = if lit.infinite { splat3(Vec3::Z) } else { normalize8([-p[0], -p[1], -p[2]]) };
     let s = splat(lit.shininess);
     let zero_pow = if lit.shininess == 0.0 { f32x8::ONE } else { f32x8::ZERO };
-    let mut c = splat3(lit.base);
+    let tinted = tint.map(|t| {
+        let (ka, kd) = (splat3(lit.ka), splat3(lit.kd));
+        ([ka[0] * t[0], ka[1] * t[1], ka[2] * t[2]], [kd[0] * t[0], kd[1] * t[1], kd[2] * t[2]])
+    });
+    let mut c = match tinted {
+        None => splat3(lit.base),
+        Some((ka, _)) => {
+            let (ke, ga) = (splat3(lit.ke), splat3(lit.global_ambient));
+            [ke[0] + ka[0] * ga[0], ke[1] + ka[1] * ga[1], ke[2] + ka[2] * ga[2]]
+        }
+    };
     for light in &lit.lights {
         let lv = splat3(light.vector);
         let (l, distance) = if light.directional {
@@ -560,7 +652,11 @@ fn many_x8(p: Vec3x8, n: Vec3x8, lit: &LitMany, specular: SpecularModel) -> Vec3
         let diffuse = n_dot_l.fast_max(f32x8::ZERO);
         let factor = attenuation * spot;
         for (i, c) in c.iter_mut().enumerate() {
-            let terms = (splat(light.ambient[i]) + splat(light.kd_ld[i]) * diffuse) + splat(light.ks_ls[i]) * highlight;
+            let (ambient, kd_ld) = match tinted {
+                None => (splat(light.ambient[i]), splat(light.kd_ld[i])),
+                Some((ka, kd)) => (splat(light.la[i]) * ka[i], kd[i] * splat(light.ld[i])),
+            };
+            let terms = (ambient + kd_ld * diffuse) + splat(light.ks_ls[i]) * highlight;
             *c += factor * terms;
         }
     }

@@ -3,7 +3,7 @@
 //! flat gets one colour per triangle (lit at its centroid), Gouraud one colour per vertex,
 //! Phong the eye-space position and normal per vertex, to be interpolated and lit per pixel.
 
-use super::illumination::{illuminate, illuminate_x8, Illumination, Lit, Vec3x8};
+use super::illumination::{illuminate, illuminate_tinted_x8, illuminate_x8, Illumination, Lit, Vec3x8};
 use super::ShadingModel;
 use crate::color::{Encoding, Rgb};
 use crate::material::Material;
@@ -33,6 +33,13 @@ pub(crate) struct Transformed {
     /// With two-sided lighting, each vertex's colour lit with its normal reversed, for the
     /// triangles that show their backs (Gouraud).
     pub vertex_back: Vec<Rgb>,
+    /// For textured objects (Gouraud), `vertex_color` and `vertex_back` hold only the
+    /// tintable part (emission and global ambient aside: `Ka Ga` and each light's ambient
+    /// and diffuse) and these the rest, `Ke` and the highlights, so that each pixel forms
+    /// `texel x tintable + rest` (docs/model.md, "Textures"). Filled through the last
+    /// textured object's vertices (zeros for untextured ones before it, which never read it).
+    pub vertex_rest: Vec<Rgb>,
+    pub vertex_back_rest: Vec<Rgb>,
     /// With more than one object, their triangles, indexing the per-vertex arrays (see
     /// [`Transformed::triangles`]).
     triangles: Vec<[u32; 3]>,
@@ -151,7 +158,14 @@ impl Transformed {
         eager: Eager,
     ) {
         let out = self;
-        for v in [&mut out.eye_pos, &mut out.eye_normal, &mut out.vertex_color, &mut out.vertex_back] {
+        for v in [
+            &mut out.eye_pos,
+            &mut out.eye_normal,
+            &mut out.vertex_color,
+            &mut out.vertex_back,
+            &mut out.vertex_rest,
+            &mut out.vertex_back_rest,
+        ] {
             v.clear();
         }
         out.clip.clear();
@@ -190,6 +204,27 @@ impl Transformed {
                     let outputs =
                         out.clip[c0..].par_iter_mut().zip(&mut out.eye_pos[c0..]).zip(&mut out.eye_normal[c0..]);
                     outputs.zip(vertices).for_each(|(((c, p), q), v)| (*c, (*p, *q)) = eye_space(v));
+                }
+                ShadingModel::Gouraud if mesh.textured() => {
+                    // The tintable part, then the rest (into a scratch clip: the positions
+                    // are those of the first pass).
+                    let zero = Vec3::ZERO;
+                    let tintable = Material { ks: zero, ke: zero, ..*m };
+                    let rest = Material { ka: zero, kd: zero, ..*m };
+                    let lit_t = Lit::new(lighting, &tintable);
+                    let lighting_t = Lighting { lighting, material: &tintable, lit: &lit_t, encoding };
+                    let back = two_sided.then_some(&mut out.vertex_back);
+                    light_vertices(mesh, eye_space, &lighting_t, (&mut out.clip, &mut out.vertex_color), back);
+                    let lit_r = Lit::new(lighting, &rest);
+                    let lighting_r = Lighting { lighting, material: &rest, lit: &lit_r, encoding };
+                    let at = base as usize;
+                    out.vertex_rest.resize(at, zero);
+                    let back = two_sided.then(|| {
+                        out.vertex_back_rest.resize(at, zero);
+                        &mut out.vertex_back_rest
+                    });
+                    let mut scratch = Vec::new();
+                    light_vertices(mesh, eye_space, &lighting_r, (&mut scratch, &mut out.vertex_rest), back);
                 }
                 ShadingModel::Gouraud => {
                     let lighting = Lighting { lighting, material: m, lit: &lit, encoding };
@@ -231,6 +266,13 @@ fn flat_point(mesh: &Mesh, t: &[u32; 3], view: &Mat4, nm: &Mat3) -> (Vec3, Vec3)
     let centroid = ((a + b + c) / 3.0).as_vec3();
     let face = (b - a).cross(c - a).normalize_or_zero().as_vec3();
     (view.transform_point3(centroid), *nm * face)
+}
+
+/// A flat face's tint (`mesh` has vertex colours): the mean of its vertices' colours, where
+/// it is lit, the centroid. In f64, rounded once, so a face of one colour has that colour.
+pub(crate) fn flat_tint(mesh: &Mesh, t: &[u32; 3]) -> Vec3 {
+    let c = |k: usize| mesh.colors[t[k] as usize].as_dvec3();
+    ((c(0) + c(1) + c(2)) / 3.0).as_vec3()
 }
 
 /// [`flat_point`] for eight triangles, in lanes: the f64 part four triangles at a time in
@@ -316,9 +358,13 @@ fn light_vertices(
         }
         None => std::iter::repeat_with(|| None).take(n.div_ceil(CHUNK)).collect(),
     };
-    let vertices = mesh.positions.par_chunks(CHUNK).zip(mesh.normals.par_chunks(CHUNK));
+    let vertices = mesh.positions.par_chunks(CHUNK).zip(mesh.normals.par_chunks(CHUNK)).enumerate();
     let outputs = clip[c0..].par_chunks_mut(CHUNK).zip(colors[k0..].par_chunks_mut(CHUNK)).zip(&mut backs);
-    outputs.zip(vertices).for_each(|(((clip, colors), back), (positions, normals))| {
+    outputs.zip(vertices).for_each(|(((clip, colors), back), (chunk, (positions, normals)))| {
+        // The chunk's vertex colours, which tint the material (none: the material itself).
+        let chunk_len = positions.len();
+        let tints = (!mesh.colors.is_empty()).then(|| &mesh.colors[chunk * CHUNK..chunk * CHUNK + chunk_len]);
+        let material_at = |i: usize| tints.map_or(*m, |t| m.tinted(t[i]));
         let (mut clip, mut colors) = (clip.chunks_exact_mut(8), colors.chunks_exact_mut(8));
         let (mut positions, mut normals) = (positions.chunks_exact(8), normals.chunks_exact(8));
         for (g, (((clip, colors), positions), normals)) in
@@ -333,12 +379,17 @@ fn light_vertices(
                 [f32x8::from(v.map(|v| v.x)), f32x8::from(v.map(|v| v.y)), f32x8::from(v.map(|v| v.z))]
             };
             let (p, q) = (lanes(&p), lanes(&q));
-            let c = illuminate_x8(p, q, lit, specular).map(|c| c.to_array());
+            let tint = tints.map(|t| lanes(t[8 * g..8 * g + 8].try_into().expect("eight")));
+            let light = |q: Vec3x8| match tint {
+                None => illuminate_x8(p, q, lit, specular),
+                Some(t) => illuminate_tinted_x8(p, q, t, lit, specular),
+            };
+            let c = light(q).map(|c| c.to_array());
             for (k, color) in colors.iter_mut().enumerate() {
                 *color = Vec3::new(c[0][k], c[1][k], c[2][k]);
             }
             if let Some(back) = back.as_deref_mut() {
-                let c = illuminate_x8(p, q.map(|v| -v), lit, specular).map(|c| c.to_array());
+                let c = light(q.map(|v| -v)).map(|c| c.to_array());
                 for (k, color) in back[8 * g..8 * g + 8].iter_mut().enumerate() {
                     *color = Vec3::new(c[0][k], c[1][k], c[2][k]);
                 }
@@ -346,13 +397,15 @@ fn light_vertices(
         }
         let start = positions.remainder().len();
         let rest = clip.into_remainder().iter_mut().zip(colors.into_remainder());
+        let first = chunk_len - start;
         let (positions, normals) = (positions.remainder(), normals.remainder());
         for (i, ((clip, color), (position, normal))) in rest.zip(positions.iter().zip(normals)).enumerate() {
             let (c, (e, n)) = eye_space((position, normal));
-            (*clip, *color) = (c, illuminate(e, n, lighting, m));
+            let m = material_at(first + i);
+            (*clip, *color) = (c, illuminate(e, n, lighting, &m));
             if let Some(back) = back.as_deref_mut() {
                 let at = back.len() - start + i;
-                back[at] = illuminate(e, -n, lighting, m);
+                back[at] = illuminate(e, -n, lighting, &m);
             }
         }
     });
@@ -479,7 +532,13 @@ fn light_x8(
     let Lighting { lit, lighting, encoding, .. } = *lighting;
     let (p, n) = flat_points_x8(mesh, tris, view, nm);
     let n = if back { n.map(|v| -v) } else { n };
-    let c = illuminate_x8(p, n, lit, lighting.specular);
+    let c = if mesh.colors.is_empty() {
+        illuminate_x8(p, n, lit, lighting.specular)
+    } else {
+        let t: [Vec3; 8] = std::array::from_fn(|k| flat_tint(mesh, &tris[k]));
+        let t = [f32x8::from(t.map(|t| t.x)), f32x8::from(t.map(|t| t.y)), f32x8::from(t.map(|t| t.z))];
+        illuminate_tinted_x8(p, n, t, lit, lighting.specular)
+    };
     let pack = |r: u32, g: u32, b: u32| r | g << 8 | b << 16;
     // Branching once, outside the loop (see `Shader::shade_tile` on speculated powf).
     if encoding == Encoding::Linear {
@@ -537,7 +596,7 @@ mod tests {
             normals: vec![Vec3::Z; positions.len()],
             triangles: (0..256).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect(),
             positions,
-            warnings: Vec::new(),
+            ..Mesh::default()
         };
         let axis = Vec3::new(1.0, 2.0, 3.0).normalize();
         let view = Mat4::from_scale(Vec3::new(-1.5, 0.5, 2.0))
