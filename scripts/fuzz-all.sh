@@ -11,7 +11,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 secs=${1:-600}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(render gltf_structured gltf obj model stl ply off threemf scene)
+[ ${#targets[@]} -gt 0 ] || targets=(render gltf_structured gltf obj model stl ply off threemf scene textured)
 cd "$root/fuzz"
 export RUSTC_BOOTSTRAP=1
 cargo fuzz build -s none -O >/dev/null
@@ -31,6 +31,35 @@ m = ('<?xml version="1.0"?><model unit="millimeter"><resources><object id="1"><m
 with zipfile.ZipFile(sys.argv[1], "w", zipfile.ZIP_DEFLATED) as z:
     z.writestr("_rels/.rels", '<Relationships><Relationship Target="/3D/3dmodel.model" Type="http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel"/></Relationships>')
     z.writestr("3D/3dmodel.model", m)
+PY
+# Textured glTF seeds: a quad with TEXCOORD_0 whose image is a data URI, and one naming the
+# t.png the textured target puts beside it, with a sampler and KHR_texture_transform.
+[ -f "$seeds/quad-textured.gltf" ] || python3 - "$seeds" <<'PY'
+import base64, json, struct, sys, zlib
+d = sys.argv[1]
+def png(w, h):
+    raw = b''.join(b'\0' + bytes((7 * x + 3 * y) % 256 for x in range(3 * w)) for y in range(h))
+    chunk = lambda k, data: struct.pack('>I', len(data)) + k + data + struct.pack('>I', zlib.crc32(k + data))
+    return b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', struct.pack('>IIBBBBB', w, h, 8, 2, 0, 0, 0)) + chunk(b'IDAT', zlib.compress(raw)) + chunk(b'IEND', b'')
+pos = [(-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)]
+uv = [(0, 1), (1, 1), (1, 0), (0, 0)]
+buf = b''.join(struct.pack('<3f', *p) for p in pos) + b''.join(struct.pack('<2f', *t) for t in uv) + struct.pack('<6H', 0, 1, 2, 0, 2, 3)
+def doc(image, extra):
+    info = {'index': 0}; info.update(extra)
+    return {'asset': {'version': '2.0'}, 'extensionsUsed': ['KHR_texture_transform'],
+            'buffers': [{'byteLength': len(buf), 'uri': 'data:application/octet-stream;base64,' + base64.b64encode(buf).decode()}],
+            'bufferViews': [{'buffer': 0, 'byteLength': 48}, {'buffer': 0, 'byteOffset': 48, 'byteLength': 32}, {'buffer': 0, 'byteOffset': 80, 'byteLength': 12}],
+            'accessors': [{'bufferView': 0, 'componentType': 5126, 'count': 4, 'type': 'VEC3'}, {'bufferView': 1, 'componentType': 5126, 'count': 4, 'type': 'VEC2'},
+                          {'bufferView': 2, 'componentType': 5123, 'count': 6, 'type': 'SCALAR'}],
+            'images': [image], 'samplers': [{'magFilter': 9728, 'minFilter': 9985, 'wrapS': 33648, 'wrapT': 33071}],
+            'textures': [{'source': 0, 'sampler': 0}],
+            'materials': [{'pbrMetallicRoughness': {'baseColorTexture': info}}],
+            'meshes': [{'primitives': [{'attributes': {'POSITION': 0, 'TEXCOORD_0': 1}, 'indices': 2, 'material': 0}]}],
+            'nodes': [{'mesh': 0}], 'scenes': [{'nodes': [0]}], 'scene': 0}
+with open(d + '/quad-textured.gltf', 'w') as f:
+    json.dump(doc({'uri': 'data:image/png;base64,' + base64.b64encode(png(5, 3)).decode()}, {}), f)
+with open(d + '/quad-beside.gltf', 'w') as f:
+    json.dump(doc({'uri': 't.png'}, {'extensions': {'KHR_texture_transform': {'offset': [0.5, 0], 'rotation': 0.3, 'scale': [2, 3]}}}), f)
 PY
 run() {
   mkdir -p "corpus/$1"
