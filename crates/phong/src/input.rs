@@ -97,34 +97,112 @@ pub(crate) fn read_prefix(path: &Path, len: u64, max_bytes: u64) -> Result<Vec<u
 }
 
 fn read_bounded(path: &Path, max_bytes: u64, exactly: Option<u64>) -> Result<Vec<u8>> {
-    let fail = |m: String| Error::io(path, std::io::Error::other(m));
-    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
-    if meta.is_dir() {
-        return Err(fail("is a directory, not a file".into()));
+    let input = InputFile::open_checked(path, max_bytes, exactly)?;
+    input.read_all(exactly)
+}
+
+/// An input file opened for reading, after the checks of [`read_file`] (a regular file,
+/// within the budget), for a reader that takes it in pieces rather than whole: a binary STL
+/// is welded a block at a time, so its bytes never need to be in memory together.
+pub(crate) struct InputFile {
+    file: std::fs::File,
+    len: u64,
+    max_bytes: u64,
+    path: PathBuf,
+}
+
+impl InputFile {
+    /// Opens `path` as [`read_file`] would read it.
+    ///
+    /// # Errors
+    /// As [`read_file`].
+    pub(crate) fn open(path: &Path, max_bytes: u64) -> Result<Self> {
+        Self::open_checked(path, max_bytes, None)
     }
-    if !meta.is_file() {
-        return Err(fail("is not a regular file (a device, pipe or socket), so it is not read".into()));
+
+    fn open_checked(path: &Path, max_bytes: u64, exactly: Option<u64>) -> Result<Self> {
+        let fail = |m: String| Error::io(path, std::io::Error::other(m));
+        let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+        if meta.is_dir() {
+            return Err(fail("is a directory, not a file".into()));
+        }
+        if !meta.is_file() {
+            return Err(fail("is not a regular file (a device, pipe or socket), so it is not read".into()));
+        }
+        let file = open_nonblocking(path).map_err(|e| Error::io(path, e))?;
+        // The path may have changed between the two looks: judge the file that was opened.
+        let meta = file.metadata().map_err(|e| Error::io(path, e))?;
+        if !meta.is_file() {
+            return Err(fail("is not a regular file (a device, pipe or socket), so it is not read".into()));
+        }
+        let want = exactly.unwrap_or(meta.len());
+        if want > max_bytes {
+            return Err(fail(format!(
+                "{want} bytes, over the file budget of {max_bytes} (raise it with --max-file-size)"
+            )));
+        }
+        remember(&meta);
+        Ok(Self { file, len: meta.len(), max_bytes, path: path.to_owned() })
     }
-    let file = open_nonblocking(path).map_err(|e| Error::io(path, e))?;
-    // The path may have changed between the two looks: judge the file that was opened.
-    let meta = file.metadata().map_err(|e| Error::io(path, e))?;
-    if !meta.is_file() {
-        return Err(fail("is not a regular file (a device, pipe or socket), so it is not read".into()));
+
+    /// The file's size when it was opened.
+    pub(crate) fn len(&self) -> u64 {
+        self.len
     }
-    let want = exactly.unwrap_or(meta.len());
-    if want > max_bytes {
-        return Err(fail(format!("{want} bytes, over the file budget of {max_bytes} (raise it with --max-file-size)")));
+
+    /// Its first `n` bytes, or all of it when shorter.
+    ///
+    /// # Errors
+    /// [`Error::Io`] naming the file.
+    pub(crate) fn head(&mut self, n: usize) -> Result<Vec<u8>> {
+        let mut head = Vec::with_capacity(n.min(usize::try_from(self.len).unwrap_or(n)));
+        self.seek_to(0)?;
+        (&mut self.file).take(n as u64).read_to_end(&mut head).map_err(|e| Error::io(&self.path, e))?;
+        Ok(head)
     }
-    // One byte past the budget tells a file that grew (or lied about its size) from one that
-    // fits; never more, whatever the file holds.
-    let cap = exactly.unwrap_or(max_bytes.saturating_add(1));
-    let mut bytes = Vec::with_capacity(usize::try_from(want).unwrap_or(0));
-    file.take(cap).read_to_end(&mut bytes).map_err(|e| Error::io(path, e))?;
-    if exactly.is_none() && bytes.len() as u64 > max_bytes {
-        return Err(fail(format!("over the file budget of {max_bytes} bytes (raise it with --max-file-size)")));
+
+    /// Fills `buf` from byte `offset` on; a file that has shrunk since it was opened is an
+    /// error, not a short read.
+    ///
+    /// # Errors
+    /// [`Error::Io`] naming the file.
+    pub(crate) fn read_at(&mut self, offset: u64, buf: &mut [u8]) -> Result<()> {
+        self.seek_to(offset)?;
+        self.file.read_exact(buf).map_err(|e| {
+            let message = if e.kind() == std::io::ErrorKind::UnexpectedEof {
+                format!("ended before byte {}: it changed while it was read", offset + buf.len() as u64)
+            } else {
+                e.to_string()
+            };
+            Error::io(&self.path, std::io::Error::new(e.kind(), message))
+        })
     }
-    remember(&meta);
-    Ok(bytes)
+
+    fn seek_to(&mut self, offset: u64) -> Result<()> {
+        use std::io::Seek;
+        self.file.seek(std::io::SeekFrom::Start(offset)).map(drop).map_err(|e| Error::io(&self.path, e))
+    }
+
+    /// All of it (exactly `exactly` bytes, when given), within the budget.
+    ///
+    /// # Errors
+    /// [`Error::Io`] naming the file; a file grown past the budget since it was opened.
+    pub(crate) fn read_all(mut self, exactly: Option<u64>) -> Result<Vec<u8>> {
+        let path = self.path.clone();
+        let fail = |m: String| Error::io(&path, std::io::Error::other(m));
+        let max_bytes = self.max_bytes;
+        self.seek_to(0)?;
+        // One byte past the budget tells a file that grew (or lied about its size) from one
+        // that fits; never more, whatever the file holds.
+        let cap = exactly.unwrap_or(max_bytes.saturating_add(1));
+        let want = exactly.unwrap_or(self.len);
+        let mut bytes = Vec::with_capacity(usize::try_from(want).unwrap_or(0));
+        self.file.take(cap).read_to_end(&mut bytes).map_err(|e| Error::io(&path, e))?;
+        if exactly.is_none() && bytes.len() as u64 > max_bytes {
+            return Err(fail(format!("over the file budget of {max_bytes} bytes (raise it with --max-file-size)")));
+        }
+        Ok(bytes)
+    }
 }
 
 /// Opens `path` for reading without waiting: a FIFO swapped in after the check would

@@ -55,10 +55,48 @@ struct TextureJson {
     source: Option<usize>,
 }
 
+/// A string borrowed from the file unless it has escapes. (`#[serde(borrow)]` alone does
+/// not reach through the `Option`: every data URI was copied.)
+fn borrowed<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Option<std::borrow::Cow<'de, str>>, D::Error> {
+    #[derive(Deserialize)]
+    struct Borrowed<'a>(#[serde(borrow)] std::borrow::Cow<'a, str>);
+    Ok(Option::<Borrowed<'de>>::deserialize(d)?.map(|b| b.0))
+}
+
+impl Root<'_> {
+    /// The same root, owning what it borrowed from the file, less the buffers' URIs (read
+    /// already).
+    fn into_owned(self) -> Root<'static> {
+        let owned = |u: Option<std::borrow::Cow<'_, str>>| u.map(|u| std::borrow::Cow::Owned(u.into_owned()));
+        Root {
+            asset: self.asset,
+            scene: self.scene,
+            scenes: self.scenes,
+            nodes: self.nodes,
+            meshes: self.meshes,
+            accessors: self.accessors,
+            buffer_views: self.buffer_views,
+            buffers: self.buffers.into_iter().map(|b| Buffer { uri: None, byte_length: b.byte_length }).collect(),
+            extensions_used: self.extensions_used,
+            extensions_required: self.extensions_required,
+            materials: self.materials,
+            textures: self.textures,
+            images: self
+                .images
+                .into_iter()
+                .map(|i| ImageJson { uri: owned(i.uri), buffer_view: i.buffer_view })
+                .collect(),
+            samplers: self.samplers,
+        }
+    }
+}
+
 #[derive(Deserialize)]
 #[serde(rename_all = "camelCase")]
 struct ImageJson<'a> {
-    #[serde(borrow)]
+    #[serde(borrow, default, deserialize_with = "borrowed")]
     uri: Option<std::borrow::Cow<'a, str>>,
     buffer_view: Option<usize>,
 }
@@ -316,7 +354,7 @@ struct BufferView {
 #[serde(rename_all = "camelCase")]
 struct Buffer<'a> {
     /// Borrowed from the file where it can be (a data URI is most of a `.gltf` file).
-    #[serde(borrow)]
+    #[serde(borrow, default, deserialize_with = "borrowed")]
     uri: Option<std::borrow::Cow<'a, str>>,
     byte_length: u64,
 }
@@ -356,6 +394,7 @@ fn split_glb(bytes: &[u8]) -> std::result::Result<(&[u8], Option<&[u8]>), String
 }
 
 /// What a primitive's accessors hold, read once and shared by every node that instances it.
+#[derive(Clone)]
 struct PrimitiveData {
     positions: Vec<Vec3>,
     normals: Option<Vec<Vec3>>,
@@ -677,7 +716,7 @@ fn node_matrix(node: &Node) -> Mat4 {
     Mat4::from_scale_rotation_translation(s, if r.is_finite() { r } else { Quat::IDENTITY }, t)
 }
 
-pub(crate) fn parse_gltf(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Mesh> {
+pub(crate) fn parse_gltf(bytes: std::borrow::Cow<'_, [u8]>, path: &Path, options: &LoadOptions) -> Result<Mesh> {
     parse_gltf_parts(bytes, path, options).map(|(mesh, _)| mesh)
 }
 
@@ -781,13 +820,33 @@ impl File<'_> {
 }
 
 /// [`parse_gltf`], with each triangle's material where the file's primitives have some.
-pub(crate) fn parse_gltf_parts(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<(Mesh, Option<Materials>)> {
+///
+/// Given the file's bytes to own, a `.gltf` file lets them go once its buffers are decoded
+/// (a data URI is most of the file, and the decoded buffer three quarters of it again).
+pub(crate) fn parse_gltf_parts(
+    bytes: std::borrow::Cow<'_, [u8]>,
+    path: &Path,
+    options: &LoadOptions,
+) -> Result<(Mesh, Option<Materials>)> {
     let bad = |message: String| Error::Mesh { path: path.to_owned(), line: None, message };
-    let (json, bin) = if bytes.starts_with(b"glTF") {
-        split_glb(bytes).map_err(|m| bad(format!("not a readable glTF binary (GLB) file: {m}")))?
-    } else {
-        (bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes), None)
-    };
+    if bytes.starts_with(b"glTF") {
+        let (json, bin) = split_glb(&bytes).map_err(|m| bad(format!("not a readable glTF binary (GLB) file: {m}")))?;
+        let root = parse_root(json, path)?;
+        let buffers = read_buffers(&root, bin, path, options)?;
+        return parts_of(root, buffers, path, options);
+    }
+    let root = parse_root(bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(&bytes), path)?;
+    let buffers = read_buffers(&root, None, path, options)?;
+    // (Without a GLB chunk every buffer was decoded or read into its own memory.)
+    let buffers = buffers.into_iter().map(|b| std::borrow::Cow::Owned(b.into_owned())).collect();
+    let root = root.into_owned();
+    drop(bytes);
+    parts_of(root, buffers, path, options)
+}
+
+/// The file's JSON, checked to be glTF 2.0 whose required extensions phong reads.
+fn parse_root<'a>(json: &'a [u8], path: &Path) -> Result<Root<'a>> {
+    let bad = |message: String| Error::Mesh { path: path.to_owned(), line: None, message };
     let root: Root = serde_json::from_slice(json).map_err(|e| bad(format!("not a readable glTF file: {e}")))?;
     let Some(asset) = &root.asset else {
         return Err(bad("JSON without glTF's \"asset\": not a glTF file".into()));
@@ -801,7 +860,17 @@ pub(crate) fn parse_gltf_parts(bytes: &[u8], path: &Path, options: &LoadOptions)
             crate::error::quoted(e)
         )));
     }
-    let quantized = root.extensions_used.iter().any(|e| e == "KHR_mesh_quantization");
+    Ok(root)
+}
+
+/// Every buffer's bytes: the GLB chunk `bin`, decoded data URIs, or files beside the model.
+fn read_buffers<'a>(
+    root: &Root<'_>,
+    bin: Option<&'a [u8]>,
+    path: &Path,
+    options: &LoadOptions,
+) -> Result<Vec<std::borrow::Cow<'a, [u8]>>> {
+    let bad = |message: String| Error::Mesh { path: path.to_owned(), line: None, message };
     // Every buffer's bytes, checked against its declared length; external ones read only
     // inside the model's folder, up to their declared length, and all of them together
     // within the file budget.
@@ -842,6 +911,18 @@ pub(crate) fn parse_gltf_parts(bytes: &[u8], path: &Path, options: &LoadOptions)
         }
         buffers.push(data);
     }
+    Ok(buffers)
+}
+
+/// The file's meshes placed by its nodes, as one mesh, with each triangle's material.
+fn parts_of(
+    root: Root<'_>,
+    buffers: Vec<std::borrow::Cow<'_, [u8]>>,
+    path: &Path,
+    options: &LoadOptions,
+) -> Result<(Mesh, Option<Materials>)> {
+    let bad = |message: String| Error::Mesh { path: path.to_owned(), line: None, message };
+    let quantized = root.extensions_used.iter().any(|e| e == "KHR_mesh_quantization");
     let max_elements = options.max_triangles().saturating_mul(3).saturating_add(2);
     let file = File { root, buffers, quantized, max_elements };
     let root = &file.root;
@@ -868,8 +949,10 @@ pub(crate) fn parse_gltf_parts(bytes: &[u8], path: &Path, options: &LoadOptions)
     let (max_triangles, max_instances) = (options.max_triangles(), options.max_instances());
     let (mut skipped, mut visits, mut triangles) = (0usize, 0u64, 0u64);
     let mut cache: HashMap<(usize, usize), PrimitiveData> = HashMap::new();
+    let uses = placements(nodes, &roots, max_instances);
+    let mut remaining: HashMap<(usize, usize), u64> = HashMap::new();
     let mut per_triangle: Vec<u32> = Vec::new();
-    let mut stack: Vec<(usize, Mat4, usize)> = roots.into_iter().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+    let mut stack: Vec<(usize, Mat4, usize)> = roots.iter().map(|&n| (n, Mat4::IDENTITY, 0)).collect();
     while let Some((n, parent, depth)) = stack.pop() {
         let node = nodes.get(n).ok_or_else(|| bad(format!("node {n} does not exist")))?;
         // A node graph that reuses nodes (40 levels of 2 children is 2^40 visits) is bounded
@@ -897,33 +980,44 @@ pub(crate) fn parse_gltf_parts(bytes: &[u8], path: &Path, options: &LoadOptions)
                 if triangles > max_triangles {
                     return Err(bad(format!("over {max_triangles} triangles after instancing, over the triangle budget (raise it with --max-triangles)")));
                 }
-                let data = match cache.entry((m, p)) {
-                    std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
-                    std::collections::hash_map::Entry::Vacant(e) => {
-                        e.insert(file.primitive(m, p).map_err(|e| bad(format!("glTF {e}")))?)
+                // The last placement of a primitive takes its data from the cache, so that
+                // a file placed once holds its mesh once (a count cut short by the budgets
+                // only keeps data longer).
+                let left = remaining.entry((m, p)).or_insert_with(|| uses.get(&m).copied().unwrap_or(1));
+                *left = left.saturating_sub(1);
+                let data = if *left == 0 {
+                    match cache.remove(&(m, p)) {
+                        Some(d) => d,
+                        None => file.primitive(m, p).map_err(|e| bad(format!("glTF {e}")))?,
                     }
+                } else {
+                    match cache.entry((m, p)) {
+                        std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+                        std::collections::hash_map::Entry::Vacant(e) => {
+                            e.insert(file.primitive(m, p).map_err(|e| bad(format!("glTF {e}")))?)
+                        }
+                    }
+                    .clone()
                 };
-                let positions: Vec<Vec3> = data.positions.iter().map(|&p| world.transform_point3(p)).collect();
-                let colors = data.colors.as_ref().filter(|_| !options.ignore_file_materials);
-                let uvs = data.uvs.as_ref().filter(|_| !options.ignore_file_materials);
-                let (positions, normals, tris, colors, uvs) = match &data.normals {
-                    Some(n) => (
-                        positions,
-                        n.iter().map(|&n| normal_matrix * n).collect(),
-                        data.triangles.clone(),
-                        colors.cloned(),
-                        uvs.cloned(),
-                    ),
+                let PrimitiveData { mut positions, normals, colors, uvs, triangles: tris } = data;
+                positions.iter_mut().for_each(|p| *p = world.transform_point3(*p));
+                let colors = colors.filter(|_| !options.ignore_file_materials);
+                let uvs = uvs.filter(|_| !options.ignore_file_materials);
+                let (positions, normals, tris, colors, uvs) = match normals {
+                    Some(mut n) => {
+                        n.iter_mut().for_each(|n| *n = normal_matrix * *n);
+                        (positions, n, tris, colors, uvs)
+                    }
                     None => {
                         let (p, n, t, sources) = super::normals::crease_normals_from(
                             &positions,
-                            &data.triangles,
+                            &tris,
                             options.crease_deg(),
                             options.weighting,
                             colors.is_some() || uvs.is_some(),
                         );
-                        let follow = |c: &Vec<Vec3>| sources.iter().map(|&v| c[v as usize]).collect();
-                        let follow_uv = |c: &Vec<glam::Vec2>| sources.iter().map(|&v| c[v as usize]).collect();
+                        let follow = |c: Vec<Vec3>| sources.iter().map(|&v| c[v as usize]).collect();
+                        let follow_uv = |c: Vec<glam::Vec2>| sources.iter().map(|&v| c[v as usize]).collect();
                         (p, n, t, colors.map(follow), uvs.map(follow_uv))
                     }
                 };
@@ -933,7 +1027,7 @@ pub(crate) fn parse_gltf_parts(bytes: &[u8], path: &Path, options: &LoadOptions)
                 match colors {
                     Some(c) => {
                         out.colors.resize(out.positions.len(), Vec3::ONE);
-                        out.colors.extend(c);
+                        append(&mut out.colors, c);
                     }
                     None if !out.colors.is_empty() => {
                         out.colors.resize(out.positions.len() + positions.len(), Vec3::ONE)
@@ -945,16 +1039,20 @@ pub(crate) fn parse_gltf_parts(bytes: &[u8], path: &Path, options: &LoadOptions)
                 match uvs {
                     Some(c) => {
                         out.uvs.resize(out.positions.len(), glam::Vec2::ZERO);
-                        out.uvs.extend(c);
+                        append(&mut out.uvs, c);
                     }
                     None if !out.uvs.is_empty() => {
                         out.uvs.resize(out.positions.len() + positions.len(), glam::Vec2::ZERO)
                     }
                     None => {}
                 }
-                out.positions.extend(positions);
-                out.normals.extend(normals);
-                out.triangles.extend(tris.iter().map(|t| t.map(|i| i + base)));
+                append(&mut out.positions, positions);
+                append(&mut out.normals, normals);
+                if base == 0 {
+                    append(&mut out.triangles, tris);
+                } else {
+                    out.triangles.extend(tris.iter().map(|t| t.map(|i| i + base)));
+                }
                 let material = match prim.material {
                     Some(i) if i < root.materials.len() => i as u32,
                     Some(i) => return Err(bad(format!("a primitive uses material {i}, which does not exist"))),
@@ -986,6 +1084,34 @@ pub(crate) fn parse_gltf_parts(bytes: &[u8], path: &Path, options: &LoadOptions)
         Materials { per_triangle, materials, textures }
     });
     Ok((out, materials))
+}
+
+/// `v` after the end of `to` (moved, when `to` is empty).
+fn append<T>(to: &mut Vec<T>, v: Vec<T>) {
+    if to.is_empty() {
+        *to = v;
+    } else {
+        to.extend(v);
+    }
+}
+
+/// How many times the node graph from `roots` places each mesh, up to `max_instances` node
+/// visits (the walk of [`parts_of`], which reports what is wrong with the graph).
+fn placements(nodes: &[Node], roots: &[usize], max_instances: u64) -> HashMap<usize, u64> {
+    let mut uses = HashMap::new();
+    let mut stack: Vec<(usize, usize)> = roots.iter().map(|&n| (n, 0)).collect();
+    let mut visits = 0u64;
+    while let Some((n, depth)) = stack.pop() {
+        visits += 1;
+        let Some(node) = nodes.get(n).filter(|_| visits <= max_instances && depth <= 256) else {
+            break;
+        };
+        if let Some(m) = node.mesh {
+            *uses.entry(m).or_insert(0) += 1;
+        }
+        stack.extend(node.children.iter().map(|&c| (c, depth + 1)));
+    }
+    uses
 }
 
 /// The buffer of `mesh` (positions, normals, u32 indices, little endian) and the glTF JSON
@@ -1131,7 +1257,7 @@ mod tests {
         let m = builtin("teapot:3").unwrap();
         let text = write_gltf(&m);
         assert!(super::super::is_gltf(text.as_bytes()));
-        let back = parse_gltf(text.as_bytes(), Path::new("t.gltf"), &LoadOptions::default()).unwrap();
+        let back = parse_gltf(text.as_bytes().into(), Path::new("t.gltf"), &LoadOptions::default()).unwrap();
         assert_eq!((back.positions, back.normals, back.triangles), (m.positions, m.normals, m.triangles));
     }
 
@@ -1140,7 +1266,7 @@ mod tests {
         let m = builtin("cube").unwrap();
         let glb = write_glb(&m);
         assert!(glb.starts_with(b"glTF") && glb.len() % 4 == 0);
-        let back = parse_gltf(&glb, Path::new("c.glb"), &LoadOptions::default()).unwrap();
+        let back = parse_gltf(glb.as_slice().into(), Path::new("c.glb"), &LoadOptions::default()).unwrap();
         assert_eq!((back.positions, back.normals, back.triangles), (m.positions, m.normals, m.triangles));
     }
 
@@ -1157,7 +1283,7 @@ mod tests {
             r#""scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}]"#,
             r#""scenes":[{"nodes":[0, 1]}],"nodes":[{"mesh":0},{"mesh":0,"translation":[5,0,0],"scale":[2,2,2]}]"#,
         );
-        let back = parse_gltf(text.as_bytes(), Path::new("n.gltf"), &LoadOptions::default()).unwrap();
+        let back = parse_gltf(text.as_bytes().into(), Path::new("n.gltf"), &LoadOptions::default()).unwrap();
         assert_eq!(back.triangles.len(), 2);
         assert!(back.positions.contains(&Vec3::new(7.0, 0.0, 0.0)), "{:?}", back.positions);
         assert!(back.positions.contains(&Vec3::new(5.0, 2.0, 0.0)));
@@ -1169,10 +1295,11 @@ mod tests {
         let text = write_gltf(&m);
         let short = text.replacen(&format!("\"byteLength\":{},", 24 * 24 + 12 * 12), "\"byteLength\":999999,", 1);
         assert_ne!(short, text, "the test edits the buffer's length");
-        let e = parse_gltf(short.as_bytes(), Path::new("s.gltf"), &LoadOptions::default()).unwrap_err().to_string();
+        let e =
+            parse_gltf(short.as_bytes().into(), Path::new("s.gltf"), &LoadOptions::default()).unwrap_err().to_string();
         assert!(e.contains("s.gltf"), "{e}");
         for junk in [&b"glTF\x02\x00\x00\x00\xff\xff\xff\xff"[..], b"{\"asset\": 3}", b"glTF"] {
-            assert!(parse_gltf(junk, Path::new("j.glb"), &LoadOptions::default()).is_err());
+            assert!(parse_gltf(junk.into(), Path::new("j.glb"), &LoadOptions::default()).is_err());
         }
     }
 }

@@ -123,14 +123,36 @@ pub struct Model {
 /// The most MTL files one OBJ file's `mtllib` statements may have read.
 const MAX_MTLLIBS: usize = 64;
 
-/// A mesh file's bytes (within the file budget; formats phong does not read refused by
+/// A mesh file's contents, as [`read_mesh_file`] hands them over.
+enum Contents {
+    /// All of its bytes.
+    Bytes(Vec<u8>),
+    /// A binary STL file of this many triangles (its size checked against the count), left
+    /// open to be welded a block at a time: its bytes are most of the peak memory otherwise.
+    BinaryStl(crate::input::InputFile, u64),
+}
+
+/// How much of a file [`Format::sniff`] and [`unsupported_format`] look at.
+pub(crate) const HEAD_BYTES: usize = 4096;
+
+/// A mesh file's contents (within the file budget; formats phong does not read refused by
 /// name), its format by content, and its up axis by that format's convention.
-fn read_mesh_file(path: &Path, options: &LoadOptions) -> Result<(Vec<u8>, Format, Up)> {
-    let bytes = crate::input::read_file(path, options.max_file_bytes())?;
-    refuse_unsupported(&bytes, path)?;
+fn read_mesh_file(path: &Path, options: &LoadOptions) -> Result<(Contents, Format, Up)> {
+    let mut input = crate::input::InputFile::open(path, options.max_file_bytes())?;
+    let head = input.head(HEAD_BYTES)?;
+    refuse_unsupported(&head, path)?;
+    let len = input.len();
+    // The head decides as the whole file would, unless it is all blank (glTF's `{` may
+    // follow): then the file is read whole.
+    if !head.trim_ascii().is_empty() && Format::sniff_head(&head, len) == Format::Stl {
+        if let Some(triangles) = stl::binary_count(&head, len) {
+            return Ok((Contents::BinaryStl(input, triangles), Format::Stl, Format::Stl.up(&head)));
+        }
+    }
+    let bytes = input.read_all(None)?;
     let format = Format::sniff(&bytes);
     let up = format.up(&bytes);
-    Ok((bytes, format, up))
+    Ok((Contents::Bytes(bytes), format, up))
 }
 
 /// Texturing a part of a file.
@@ -500,6 +522,12 @@ impl Format {
     /// wrong with its header; text is OBJ.
     #[must_use]
     pub fn sniff(bytes: &[u8]) -> Self {
+        Self::sniff_head(bytes, bytes.len() as u64)
+    }
+
+    /// [`Format::sniff`] of a file of `len` bytes from its first [`HEAD_BYTES`] (`head`),
+    /// which is all that it looks at.
+    fn sniff_head(bytes: &[u8], len: u64) -> Self {
         if bytes.starts_with(b"ply\n") || bytes.starts_with(b"ply\r\n") {
             Self::Ply
         } else if cfg!(feature = "format-3mf") && bytes.starts_with(b"PK\x03\x04") {
@@ -508,7 +536,7 @@ impl Format {
             Self::Gltf
         } else if off::is_off(bytes) {
             Self::Off
-        } else if stl::is_binary_stl(bytes) || stl::is_ascii_stl(bytes) || looks_binary(bytes) {
+        } else if stl::binary_count(bytes, len).is_some() || stl::is_ascii_stl(bytes) || looks_binary(bytes) {
             Self::Stl
         } else {
             Self::Obj
@@ -655,10 +683,17 @@ impl Mesh {
     /// # Errors
     /// As [`Mesh::load_file`]; more materials than the instance budget.
     pub fn load_model(path: &Path, options: &LoadOptions) -> Result<Model> {
-        let (bytes, format, up) = read_mesh_file(path, options)?;
+        let bytes = match read_mesh_file(path, options)? {
+            (Contents::Bytes(bytes), format, up) => (bytes, format, up),
+            (streamed, format, up) => {
+                let mesh = Self::parse_contents(format, streamed, path, options)?;
+                return Ok(Model { fit: mesh.unit_sphere_fit(), parts: vec![with_colors_material(mesh, None)], up });
+            }
+        };
+        let (bytes, format, up) = bytes;
         #[cfg(feature = "formats")]
         if format == Format::Gltf && !bytes.is_empty() {
-            let (mesh, materials) = gltf::parse_gltf_parts(&bytes, path, options)?;
+            let (mesh, materials) = gltf::parse_gltf_parts(Cow::Owned(bytes), path, options)?;
             if let Some(m) = &materials {
                 over_material_budget(path, m.materials.len(), options)?;
             }
@@ -744,8 +779,16 @@ impl Mesh {
     /// # Errors
     /// As [`Mesh::load_file`].
     pub fn load_file_with_up(path: &Path, options: &LoadOptions) -> Result<(Self, Up)> {
-        let (bytes, format, up) = read_mesh_file(path, options)?;
-        Ok((Self::parse(format, Cow::Owned(bytes), path, options)?, up))
+        let (contents, format, up) = read_mesh_file(path, options)?;
+        Ok((Self::parse_contents(format, contents, path, options)?, up))
+    }
+
+    /// Parses a file's contents as `format`.
+    fn parse_contents(format: Format, contents: Contents, path: &Path, options: &LoadOptions) -> Result<Self> {
+        match contents {
+            Contents::Bytes(bytes) => Self::parse(format, Cow::Owned(bytes), path, options),
+            Contents::BinaryStl(input, triangles) => stl::read_binary_file(input, triangles, path, options),
+        }
     }
 
     /// Parses a mesh file's contents, the format chosen by [`Format::sniff`]; `path` names it
@@ -778,7 +821,7 @@ impl Mesh {
             #[cfg(feature = "formats")]
             Format::Ply => ply::parse_ply(&bytes, path, options),
             #[cfg(feature = "formats")]
-            Format::Gltf => gltf::parse_gltf(&bytes, path, options),
+            Format::Gltf => gltf::parse_gltf(bytes, path, options),
             #[cfg(not(feature = "formats"))]
             Format::Ply => Err(left_out(path, "a PLY file", "formats")),
             #[cfg(not(feature = "formats"))]

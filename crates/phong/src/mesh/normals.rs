@@ -86,17 +86,10 @@ pub(crate) fn crease_normals_from(
     }
     let mut fill = offset.clone();
     let mut corners = vec![0u32; 3 * triangles.len()];
-    let slot_of: Vec<u32> = triangles
-        .as_flattened()
-        .iter()
-        .enumerate()
-        .map(|(c, &v)| {
-            let s = fill[v as usize];
-            corners[s as usize] = c as u32;
-            fill[v as usize] += 1;
-            s
-        })
-        .collect();
+    for (c, &v) in triangles.as_flattened().iter().enumerate() {
+        corners[fill[v as usize] as usize] = c as u32;
+        fill[v as usize] += 1;
+    }
     drop(fill);
     let cos_crease = f64::from(crease_deg.clamp(0.0, 180.0)).to_radians().cos();
     let smooth = crease_deg >= 180.0;
@@ -136,8 +129,9 @@ pub(crate) fn crease_normals_from(
                         let i = by_corner.binary_search_by_key(c, |&(c, _)| c).expect("every corner answered");
                         by_corner[i].1
                     }));
-                    let made_here: Vec<u32> = made.iter().map(|&n| emit(n)).collect();
-                    slots[range].copy_from_slice(&made_here);
+                    for (slot, &n) in slots[range].iter_mut().zip(&made) {
+                        *slot = emit(n);
+                    }
                     continue;
                 }
                 // Each face's unit normal and weight once, then the pairs.
@@ -159,6 +153,7 @@ pub(crate) fn crease_normals_from(
             (out_pos, out_nrm, out_src)
         })
         .collect();
+    drop(cross);
     // Runs laid end to end: each slot's number becomes global.
     let mut run_base = Vec::with_capacity(made.len());
     let mut total = 0u32;
@@ -170,10 +165,20 @@ pub(crate) fn crease_normals_from(
         .into_par_iter()
         .zip(&run_base)
         .for_each(|((_, run), &b)| run.iter_mut().for_each(|s| *s += b));
-    let out_tri: Vec<[u32; 3]> = slot_of
-        .par_chunks_exact(3)
-        .map(|s| [corners[s[0] as usize], corners[s[1] as usize], corners[s[2] as usize]])
+    // Each corner's slot again, in the order the slots were handed out (the offsets are the
+    // cursors now; a table of every corner's slot would cost as much memory as the triangles).
+    let mut next = offset;
+    let out_tri: Vec<[u32; 3]> = triangles
+        .iter()
+        .map(|t| {
+            t.map(|v| {
+                let slot = &mut next[v as usize];
+                *slot += 1;
+                corners[*slot as usize - 1]
+            })
+        })
         .collect();
+    drop((corners, next));
     let (mut out_pos, mut out_nrm) = (Vec::with_capacity(total as usize), Vec::with_capacity(total as usize));
     let mut out_src = Vec::with_capacity(if sources { total as usize } else { 0 });
     for (pos, nrm, src) in made {
@@ -309,15 +314,52 @@ pub fn weld(positions: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<Vec3>, Vec<[u32;
     (out, triangles.iter().map(|t| t.map(|i| remap[i as usize])).collect())
 }
 
-/// [`weld`] of `count` positions read through `at`, so that a reader can weld straight from
-/// its file's bytes: the distinct positions in order of first occurrence, and each input
-/// position's index among them.
+/// [`weld`] of `count` positions read through `at`: the distinct positions in order of first
+/// occurrence, and each input position's index among them.
+pub fn weld_by(count: usize, at: impl Fn(usize) -> Vec3 + Sync) -> (Vec<Vec3>, Vec<u32>) {
+    struct ByIndex<F>(F);
+    impl<F: Fn(usize) -> Vec3 + Sync> Corners for ByIndex<F> {
+        fn load(&mut self, _: std::ops::Range<usize>) -> crate::error::Result<()> {
+            Ok(())
+        }
+        fn at(&self, i: usize) -> Vec3 {
+            (self.0)(i)
+        }
+    }
+    weld_corners(count, &mut ByIndex(at)).expect("positions in memory are always there to read")
+}
+
+/// Positions a weld reads a block at a time, so that a reader can weld straight from its
+/// file: a binary STL's bytes need never be in memory all together.
+pub(crate) trait Corners: Sync {
+    /// Makes the positions of `range` readable by [`Corners::at`] (others need not stay so).
+    ///
+    /// # Errors
+    /// When they cannot be read: the file's error, or a position that is not finite.
+    fn load(&mut self, range: std::ops::Range<usize>) -> crate::error::Result<()>;
+    /// Position `i`, one of the last range loaded.
+    fn at(&self, i: usize) -> Vec3;
+}
+
+/// [`weld_by`] of positions read a block at a time.
 ///
 /// A memory-bound pass: one hash table for every corner of a 10M-triangle mesh misses the
 /// cache on nearly every lookup (docs/perf-notes.md, "Loading"). So the positions are hashed into
 /// [`WELD_BUCKETS`] buckets, each with its own small table that stays in cache, a block of
 /// corners at a time, and the buckets of a block are welded in parallel.
-pub fn weld_by(count: usize, at: impl Fn(usize) -> Vec3 + Sync) -> (Vec<Vec3>, Vec<u32>) {
+///
+/// # Errors
+/// The errors of [`Corners::load`].
+pub(crate) fn weld_corners(count: usize, corners: &mut impl Corners) -> crate::error::Result<(Vec<Vec3>, Vec<u32>)> {
+    weld_in_blocks(count, corners, WELD_BLOCK)
+}
+
+/// [`weld_corners`] `block` corners at a time.
+fn weld_in_blocks(
+    count: usize,
+    corners: &mut impl Corners,
+    block_len: usize,
+) -> crate::error::Result<(Vec<Vec3>, Vec<u32>)> {
     let seed = seed();
     let hash = |k: &[u32; 3]| {
         let h = (u64::from(k[0]) | u64::from(k[1]) << 32).wrapping_mul(0x9E37_79B9_7F4A_7C15)
@@ -333,8 +375,10 @@ pub fn weld_by(count: usize, at: impl Fn(usize) -> Vec3 + Sync) -> (Vec<Vec3>, V
     let provisional: Vec<AtomicU32> = (0..count).map(|_| AtomicU32::new(0)).collect();
     let parts = rayon::current_num_threads().max(1);
     let mut sorted: Vec<WeldPart> = (0..parts).map(|_| Default::default()).collect();
-    for block in (0..count).step_by(WELD_BLOCK) {
-        let end = (block + WELD_BLOCK).min(count);
+    for block in (0..count).step_by(block_len) {
+        let end = (block + block_len).min(count);
+        corners.load(block..end)?;
+        let loaded = &*corners;
         // The block's corners, grouped by bucket (a counting sort), in one part per thread.
         let step = (end - block).div_ceil(parts);
         // (Each part's buffers live across blocks: fresh pages cost more than the sort.)
@@ -343,8 +387,8 @@ pub fn weld_by(count: usize, at: impl Fn(usize) -> Vec3 + Sync) -> (Vec<Vec3>, V
             let to = (from + step).min(end);
             keys.clear();
             keys.extend((from..to).map(|i| {
-                let k = weld_key(at(i));
-                (k, bucket(&k) as u16)
+                let bits = loaded.at(i).to_array().map(f32::to_bits);
+                (bits, bucket(&weld_key(bits)) as u16)
             }));
             start.clear();
             start.resize(WELD_BUCKETS + 1, 0);
@@ -363,8 +407,9 @@ pub fn weld_by(count: usize, at: impl Fn(usize) -> Vec3 + Sync) -> (Vec<Vec3>, V
         });
         let overflow = tables.par_iter_mut().enumerate().any(|(b, table)| {
             for (entries, start, _) in &sorted {
-                for &(corner, k) in &entries[start[b]..start[b + 1]] {
-                    let id = table.insert(corner, k, hash(&k));
+                for &(corner, bits) in &entries[start[b]..start[b + 1]] {
+                    let k = weld_key(bits);
+                    let id = table.insert(corner, bits, k, hash(&k));
                     provisional[corner as usize].store((b as u32) << local_bits | id, Ordering::Relaxed);
                 }
             }
@@ -373,7 +418,7 @@ pub fn weld_by(count: usize, at: impl Fn(usize) -> Vec3 + Sync) -> (Vec<Vec3>, V
         if overflow {
             // A bucket with more distinct positions than its share of an index: only a file
             // made to collide gets here. One table, in cache or not.
-            return weld_one_table(count, &at, hash);
+            return weld_one_table(count, corners, block_len, hash);
         }
     }
     drop(sorted);
@@ -391,19 +436,30 @@ pub fn weld_by(count: usize, at: impl Fn(usize) -> Vec3 + Sync) -> (Vec<Vec3>, V
             first[c as usize] = true;
         }
     }
-    drop(tables);
     let unpack = |p: u32| base[(p >> local_bits) as usize] + (p & ((1 << local_bits) - 1)) as usize;
     let mut final_id = vec![0u32; base[WELD_BUCKETS]];
-    let mut out = Vec::with_capacity(base[WELD_BUCKETS]);
+    let mut next = 0;
     for (c, &is_first) in first.iter().enumerate() {
         if is_first {
-            final_id[unpack(provisional[c])] = out.len() as u32;
-            out.push(at(c));
+            final_id[unpack(provisional[c])] = next;
+            next += 1;
         }
     }
     drop(first);
+    // Each distinct position as its first corner has it (`-0` stays `-0`), scattered to its
+    // place, not gathered: a store that misses the cache does not stall like a load.
+    let mut out = vec![Vec3::ZERO; base[WELD_BUCKETS]];
+    for (t, &b) in tables.iter().zip(&base) {
+        for (&id, bits) in final_id[b..b + t.keys.len()].iter().zip(&t.keys) {
+            out[id as usize] = Vec3::from_array(bits.map(f32::from_bits));
+        }
+        for &(id, bits) in &t.signed_zeros {
+            out[final_id[b + id as usize] as usize] = Vec3::from_array(bits.map(f32::from_bits));
+        }
+    }
+    drop(tables);
     provisional.par_iter_mut().for_each(|p| *p = final_id[unpack(*p)]);
-    (out, provisional)
+    Ok((out, provisional))
 }
 
 /// One thread's part of a block: its corners (corner, position bits) grouped by bucket,
@@ -418,9 +474,11 @@ const WELD_BLOCK: usize = 1 << 22;
 const WELD_BUCKETS: usize = 1024;
 
 /// The bits of a position that weld: `-0` is `0`.
-fn weld_key(p: Vec3) -> [u32; 3] {
-    p.to_array().map(|c| if c == 0.0 { 0 } else { c.to_bits() })
+fn weld_key(bits: [u32; 3]) -> [u32; 3] {
+    bits.map(|b| if b == NEGATIVE_ZERO { 0 } else { b })
 }
+
+const NEGATIVE_ZERO: u32 = 0x8000_0000;
 
 /// A per-process seed for the weld's hash, so that no file can be made whose positions all
 /// land in one bucket and one probe chain (the time would grow with the square of its size).
@@ -434,17 +492,22 @@ fn seed() -> u64 {
 #[derive(Default)]
 struct WeldTable {
     slots: Vec<u32>,
+    /// Each distinct position's [`weld_key`].
     keys: Vec<[u32; 3]>,
     hashes: Vec<u64>,
     /// Each distinct position's first corner.
     firsts: Vec<u32>,
+    /// The positions whose first corner has a `-0` (their index, its bits): few, and kept
+    /// apart so that a lookup compares plain keys.
+    signed_zeros: Vec<(u32, [u32; 3])>,
 }
 
 impl WeldTable {
     const EMPTY: u32 = u32::MAX;
 
-    /// The index of position `k` (of hash `h`), added with `corner` as its first if new.
-    fn insert(&mut self, corner: u32, k: [u32; 3], h: u64) -> u32 {
+    /// The index of the position of bits `bits` (its [`weld_key`] `k`, of hash `h`), added
+    /// with `corner` as its first if new.
+    fn insert(&mut self, corner: u32, bits: [u32; 3], k: [u32; 3], h: u64) -> u32 {
         if (self.keys.len() + 1) * 2 > self.slots.len() {
             self.grow();
         }
@@ -456,6 +519,9 @@ impl WeldTable {
                     let id = self.keys.len() as u32;
                     self.slots[s] = id;
                     self.keys.push(k);
+                    if bits != k {
+                        self.signed_zeros.push((id, bits));
+                    }
                     self.hashes.push(h);
                     self.firsts.push(corner);
                     return id;
@@ -479,17 +545,30 @@ impl WeldTable {
     }
 }
 
-/// [`weld_by`] with one table for every corner, for the files whose positions crowd one
-/// bucket.
-fn weld_one_table(count: usize, at: &impl Fn(usize) -> Vec3, hash: impl Fn(&[u32; 3]) -> u64) -> (Vec<Vec3>, Vec<u32>) {
+/// [`weld_corners`] with one table for every corner, for the files whose positions crowd
+/// one bucket.
+fn weld_one_table(
+    count: usize,
+    corners: &mut impl Corners,
+    block_len: usize,
+    hash: impl Fn(&[u32; 3]) -> u64,
+) -> crate::error::Result<(Vec<Vec3>, Vec<u32>)> {
     let mut table = WeldTable::default();
-    let remap = (0..count)
-        .map(|i| {
-            let k = weld_key(at(i));
-            table.insert(i as u32, k, hash(&k))
-        })
-        .collect();
-    (table.firsts.iter().map(|&c| at(c as usize)).collect(), remap)
+    let mut remap = Vec::with_capacity(count);
+    for block in (0..count).step_by(block_len) {
+        let end = (block + block_len).min(count);
+        corners.load(block..end)?;
+        remap.extend((block..end).map(|i| {
+            let bits = corners.at(i).to_array().map(f32::to_bits);
+            let k = weld_key(bits);
+            table.insert(i as u32, bits, k, hash(&k))
+        }));
+    }
+    let mut out: Vec<Vec3> = table.keys.iter().map(|k| Vec3::from_array(k.map(f32::from_bits))).collect();
+    for &(id, bits) in &table.signed_zeros {
+        out[id as usize] = Vec3::from_array(bits.map(f32::from_bits));
+    }
+    Ok((out, remap))
 }
 
 /// Drops triangles with a repeated vertex or no area; returns how many were dropped.
@@ -513,6 +592,59 @@ mod tests {
         let p: Vec<Vec3> = m.triangles.iter().flatten().map(|&i| m.positions[i as usize]).collect();
         let t = (0..m.triangles.len() as u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
         (p, t)
+    }
+
+    /// Positions that may be read only in the range last loaded, as a file read in blocks.
+    struct Strict<'a> {
+        all: &'a [Vec3],
+        loaded: std::ops::Range<usize>,
+        loads: usize,
+    }
+
+    impl Corners for Strict<'_> {
+        fn load(&mut self, range: std::ops::Range<usize>) -> crate::error::Result<()> {
+            self.loads += 1;
+            self.loaded = range;
+            Ok(())
+        }
+        fn at(&self, i: usize) -> Vec3 {
+            assert!(self.loaded.contains(&i), "corner {i} read outside the block {:?}", self.loaded);
+            self.all[i]
+        }
+    }
+
+    /// Welded in blocks of 7 corners (so blocks end inside triangles), the weld reads each
+    /// corner only within its block and gives what one block gives: the first occurrence's
+    /// bits (`-0` stays `-0`), `-0` and `0` one position, first-occurrence order.
+    #[test]
+    fn a_weld_in_blocks_reads_each_block_once_and_equals_one_block() {
+        let (mut p, _) = soup("sphere:12x6");
+        p[5].x = -0.0;
+        p.push(Vec3::new(0.0, p[5].y, p[5].z));
+        p.push(Vec3::new(-0.0, 7.0, 0.0));
+        let whole = weld_by(p.len(), |i| p[i]);
+        let mut strict = Strict { all: &p, loaded: 0..0, loads: 0 };
+        let blocks = weld_in_blocks(p.len(), &mut strict, 7).unwrap();
+        assert_eq!(strict.loads, p.len().div_ceil(7));
+        assert_eq!(blocks.1, whole.1);
+        let bits = |v: &[Vec3]| v.iter().map(|q| q.to_array().map(f32::to_bits)).collect::<Vec<_>>();
+        assert_eq!(bits(&blocks.0), bits(&whole.0));
+        let first = blocks.1[5] as usize;
+        assert_eq!(blocks.1[p.len() - 2] as usize, first, "0 and -0 weld");
+        assert_eq!(blocks.0[first].x.to_bits(), (-0.0f32).to_bits(), "the first occurrence's -0 is kept");
+        assert_eq!(blocks.0.last().unwrap().x.to_bits(), (-0.0f32).to_bits());
+        // Order of first occurrence: each new index is one more than the largest before it.
+        let mut next = 0;
+        for &i in &blocks.1 {
+            assert!(i <= next);
+            next = next.max(i + 1);
+        }
+        assert_eq!(next as usize, blocks.0.len());
+        // The one-table fallback reads in blocks too, and agrees.
+        let mut strict = Strict { all: &p, loaded: 0..0, loads: 0 };
+        let one = weld_one_table(p.len(), &mut strict, 7, |k| u64::from(k[0])).unwrap();
+        assert_eq!(one.1, whole.1);
+        assert_eq!(bits(&one.0), bits(&whole.0));
     }
 
     #[test]

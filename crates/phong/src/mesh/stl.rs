@@ -16,10 +16,14 @@ use std::path::Path;
 /// (ASCII files that happen to begin with "solid" fail this; binary files whose 80-byte header
 /// begins with "solid" pass it).
 pub(crate) fn is_binary_stl(bytes: &[u8]) -> bool {
-    bytes.len() >= 84 && {
-        let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as u64;
-        bytes.len() as u64 == 84 + 50 * n
-    }
+    binary_count(bytes, bytes.len() as u64).is_some()
+}
+
+/// The triangle count of a binary STL file of `len` bytes that begins with `head`, when its
+/// size is what the count in its header needs.
+pub(crate) fn binary_count(head: &[u8], len: u64) -> Option<u64> {
+    let n = u64::from(u32::from_le_bytes(head.get(80..84)?.try_into().ok()?));
+    (len == 84 + RECORD as u64 * n).then_some(n)
 }
 
 /// Whether `bytes` look like an ASCII STL file.
@@ -58,34 +62,106 @@ pub(crate) fn parse_stl(bytes: Cow<'_, [u8]>, path: &Path, options: &LoadOptions
         bytes.windows(6).filter(|w| w == b"facet ").count() as u64
     };
     options.check_triangles(path, triangles)?;
-    let not_finite = |i: usize, p: Vec3| bad(format!("vertex {} is {p}, not finite", i + 1));
     if binary {
         // Welded straight from the file's bytes: a soup of every corner would be as big as
         // the file again.
-        let corners = 3 * triangles as usize;
-        let (positions, remap) = super::normals::weld_by(corners, |i| binary_corner(bytes, i));
-        if !super::all_finite(&positions) {
-            let i = (0..corners).find(|&i| !binary_corner(bytes, i).is_finite()).expect("one is not finite");
-            return Err(not_finite(i, binary_corner(bytes, i)));
-        }
+        let mut corners = Records { records: &bytes[84..] };
+        let welded = weld(3 * triangles as usize, &mut corners, path)?;
         drop(owned);
-        let tris = remap.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
-        drop(remap);
-        return Mesh::from_welded(path, positions, tris, options);
+        return from_welded(welded, path, options);
     }
     let positions = ascii_soup(bytes, path)?;
     if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
-        return Err(not_finite(i, positions[i]));
+        return Err(not_finite(path, i, positions[i]));
     }
     let tris: Vec<[u32; 3]> = (0..positions.len() as u32 / 3).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
     Mesh::from_soup(path, positions, tris, options)
 }
 
-/// Corner `i` of a binary file (three per triangle; its size already checked against its
-/// count).
-fn binary_corner(bytes: &[u8], i: usize) -> Vec3 {
-    let at = 84 + 50 * (i / 3) + 12 + 12 * (i % 3);
-    let b: &[u8; 12] = bytes[at..at + 12].try_into().expect("twelve bytes");
+/// Reads a binary STL file `input` of `triangles` triangles (its size checked against the
+/// count), a block of triangles at a time: its bytes are never in memory together.
+pub(crate) fn read_binary_file(
+    input: crate::input::InputFile,
+    triangles: u64,
+    path: &Path,
+    options: &LoadOptions,
+) -> Result<Mesh> {
+    options.check_triangles(path, triangles)?;
+    /// The records of the last block read, from triangle `first` on.
+    struct FromFile {
+        input: crate::input::InputFile,
+        buffer: Vec<u8>,
+        first: usize,
+    }
+    impl super::normals::Corners for FromFile {
+        fn load(&mut self, range: std::ops::Range<usize>) -> Result<()> {
+            let (from, to) = (range.start / 3, range.end.div_ceil(3));
+            self.buffer.resize(RECORD * (to - from), 0);
+            self.input.read_at((84 + RECORD * from) as u64, &mut self.buffer)?;
+            self.first = from;
+            Ok(())
+        }
+        fn at(&self, i: usize) -> Vec3 {
+            corner(&self.buffer, i - 3 * self.first)
+        }
+    }
+    let mut corners = FromFile { input, buffer: Vec::new(), first: 0 };
+    let welded = weld(3 * triangles as usize, &mut corners, path)?;
+    drop(corners);
+    from_welded(welded, path, options)
+}
+
+/// Bytes of a triangle's record in a binary file: normal, three corners, attribute count.
+const RECORD: usize = 50;
+
+/// A welded file as a mesh: its corners' indices three to a triangle.
+fn from_welded((positions, remap): (Vec<Vec3>, Vec<u32>), path: &Path, options: &LoadOptions) -> Result<Mesh> {
+    let tris = remap.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
+    drop(remap);
+    Mesh::from_welded(path, positions, tris, options)
+}
+
+/// A binary file's triangle records, in memory.
+struct Records<'a> {
+    records: &'a [u8],
+}
+
+impl super::normals::Corners for Records<'_> {
+    fn load(&mut self, _: std::ops::Range<usize>) -> Result<()> {
+        Ok(())
+    }
+    fn at(&self, i: usize) -> Vec3 {
+        corner(self.records, i)
+    }
+}
+
+/// A binary file's `count` corners welded; an error for the first that is not finite.
+fn weld(count: usize, corners: &mut impl super::normals::Corners, path: &Path) -> Result<(Vec<Vec3>, Vec<u32>)> {
+    let welded = super::normals::weld_corners(count, corners)?;
+    if super::all_finite(&welded.0) {
+        return Ok(welded);
+    }
+    // Only a bad file gets here: it is read again to name the corner.
+    for block in (0..count).step_by(1 << 20) {
+        let end = (block + (1 << 20)).min(count);
+        corners.load(block..end)?;
+        if let Some(i) = (block..end).find(|&i| !corners.at(i).is_finite()) {
+            return Err(not_finite(path, i, corners.at(i)));
+        }
+    }
+    // (A position that is not finite comes from a corner that is not: a file changed between
+    // the readings.)
+    Err(Error::Mesh { path: path.to_owned(), line: None, message: "a position is not finite".into() })
+}
+
+fn not_finite(path: &Path, i: usize, p: Vec3) -> Error {
+    Error::Mesh { path: path.to_owned(), line: None, message: format!("vertex {} is {p}, not finite", i + 1) }
+}
+
+/// Corner `i` of triangle records (three per triangle; their size already checked).
+fn corner(records: &[u8], i: usize) -> Vec3 {
+    let at = RECORD * (i / 3) + 12 + 12 * (i % 3);
+    let b: &[u8; 12] = records[at..at + 12].try_into().expect("twelve bytes");
     let f = |k: usize| f32::from_le_bytes([b[k], b[k + 1], b[k + 2], b[k + 3]]);
     Vec3::new(f(0), f(4), f(8))
 }
@@ -217,6 +293,44 @@ mod tests {
         bytes[80..84].copy_from_slice(&4_000_000_000u32.to_le_bytes());
         let e = parse_stl(&bytes, Path::new("huge.stl"), &LoadOptions::default()).unwrap_err().to_string();
         assert!(e.contains("4000000000 triangles") && e.contains("huge.stl"), "{e}");
+    }
+
+    /// A file on disk is welded a block at a time ([`read_binary_file`]); it must give what
+    /// its bytes in memory give, errors included.
+    #[test]
+    fn a_file_read_in_blocks_equals_its_bytes_read_whole() {
+        let dir = tempfile::tempdir().unwrap();
+        let sphere = crate::mesh::builtin("sphere:40x20").unwrap();
+        let soup: Vec<[Vec3; 3]> = sphere.triangles.iter().map(|t| t.map(|i| sphere.positions[i as usize])).collect();
+        let mut bad = soup.clone();
+        bad[700][1].y = f32::INFINITY;
+        for (name, tris) in [("s.stl", &soup), ("bad.stl", &bad)] {
+            let bytes = binary(tris);
+            assert!(bytes.len() > crate::mesh::HEAD_BYTES);
+            let path = dir.path().join(name);
+            std::fs::write(&path, &bytes).unwrap();
+            let options = LoadOptions::default();
+            let from_file = Mesh::load_file(&path, &options).map_err(|e| e.to_string());
+            let from_bytes = parse_stl(&bytes, &path, &options).map_err(|e| e.to_string());
+            assert_eq!(from_file, from_bytes);
+        }
+        let e = Mesh::load_file(&dir.path().join("bad.stl"), &LoadOptions::default()).unwrap_err().to_string();
+        assert!(e.contains(&format!("vertex {} is", 3 * 700 + 2)) && e.contains("not finite"), "{e}");
+    }
+
+    /// A file cut short after it was opened (still being downloaded, or replaced) is one
+    /// error naming it, not a crash: it is read, never mapped.
+    #[test]
+    fn a_file_that_shrinks_while_read_is_an_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("cut.stl");
+        let bytes = binary(&vec![tetra()[0]; 5000]);
+        std::fs::write(&path, &bytes).unwrap();
+        let mut input = crate::input::InputFile::open(&path, u64::MAX).unwrap();
+        let count = binary_count(&input.head(4096).unwrap(), input.len()).unwrap();
+        std::fs::OpenOptions::new().write(true).open(&path).unwrap().set_len(1000).unwrap();
+        let e = read_binary_file(input, count, &path, &LoadOptions::default()).unwrap_err().to_string();
+        assert!(e.contains("cut.stl") && e.contains("changed while it was read"), "{e}");
     }
 
     #[test]
