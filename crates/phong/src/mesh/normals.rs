@@ -368,7 +368,6 @@ fn weld_in_blocks(
     };
     let bucket_bits = WELD_BUCKETS.trailing_zeros();
     let local_bits = 32 - bucket_bits;
-    let bucket = |k: &[u32; 3]| (hash(k) >> (64 - bucket_bits)) as usize;
     let mut tables: Vec<WeldTable> = (0..WELD_BUCKETS).map(|_| WeldTable::default()).collect();
     // Each corner's bucket and index in its bucket's table, packed; written by the bucket's
     // task (relaxed stores of disjoint corners: plain stores on the machine).
@@ -382,17 +381,30 @@ fn weld_in_blocks(
         // The block's corners, grouped by bucket (a counting sort), in one part per thread.
         let step = (end - block).div_ceil(parts);
         // (Each part's buffers live across blocks: fresh pages cost more than the sort.)
-        sorted.par_iter_mut().enumerate().for_each(|(p, (entries, start, keys))| {
+        sorted.par_iter_mut().enumerate().for_each(|(p, part)| {
             let from = (block + p * step).min(end);
             let to = (from + step).min(end);
+            let WeldPart { entries, start, keys, recent, repeats } = part;
+            recent.resize(RECENT, (0, [0; 3]));
             keys.clear();
-            keys.extend((from..to).map(|i| {
+            repeats.clear();
+            for i in from..to {
                 let bits = loaded.at(i).to_array().map(f32::to_bits);
-                (bits, bucket(&weld_key(bits)) as u16)
-            }));
+                let k = weld_key(bits);
+                let h = hash(&k);
+                // A position seen lately takes that corner's index after the tables are done,
+                // and skips them.
+                let seen = &mut recent[h as usize & (RECENT - 1)];
+                if seen.0 != 0 && seen.1 == k {
+                    repeats.push((i as u32, seen.0 - 1));
+                    continue;
+                }
+                *seen = (i as u32 + 1, k);
+                keys.push((bits, i as u32, (h >> (64 - bucket_bits)) as u16));
+            }
             start.clear();
             start.resize(WELD_BUCKETS + 1, 0);
-            for &(_, b) in keys.iter() {
+            for &(_, _, b) in keys.iter() {
                 start[b as usize + 1] += 1;
             }
             for b in 0..WELD_BUCKETS {
@@ -400,13 +412,13 @@ fn weld_in_blocks(
             }
             let mut fill = start.clone();
             entries.resize(keys.len(), (0, [0; 3]));
-            for (i, &(k, b)) in keys.iter().enumerate() {
-                entries[fill[b as usize]] = ((from + i) as u32, k);
+            for &(k, i, b) in keys.iter() {
+                entries[fill[b as usize]] = (i, k);
                 fill[b as usize] += 1;
             }
         });
         let overflow = tables.par_iter_mut().enumerate().any(|(b, table)| {
-            for (entries, start, _) in &sorted {
+            for WeldPart { entries, start, .. } in &sorted {
                 for &(corner, bits) in &entries[start[b]..start[b + 1]] {
                     let k = weld_key(bits);
                     let id = table.insert(corner, bits, k, hash(&k));
@@ -420,6 +432,12 @@ fn weld_in_blocks(
             // made to collide gets here. One table, in cache or not.
             return weld_one_table(count, corners, block_len, hash);
         }
+        // (A repeat points at a corner that went to the tables: its index is set.)
+        sorted.par_iter().for_each(|part| {
+            for &(i, j) in &part.repeats {
+                provisional[i as usize].store(provisional[j as usize].load(Ordering::Relaxed), Ordering::Relaxed);
+            }
+        });
     }
     drop(sorted);
     // (Collected in place: the standard library reuses the allocation of a same-sized type.)
@@ -462,9 +480,24 @@ fn weld_in_blocks(
     Ok((out, provisional))
 }
 
-/// One thread's part of a block: its corners (corner, position bits) grouped by bucket,
-/// where each bucket starts, and the keys and buckets it sorted from.
-type WeldPart = (Vec<(u32, [u32; 3])>, Vec<usize>, Vec<([u32; 3], u16)>);
+/// One thread's part of a block.
+#[derive(Default)]
+struct WeldPart {
+    /// Its corners that go to the tables, (corner, position bits), grouped by bucket.
+    entries: Vec<(u32, [u32; 3])>,
+    /// Where each bucket starts in `entries`.
+    start: Vec<usize>,
+    /// The (position bits, corner, bucket) that `entries` was sorted from.
+    keys: Vec<([u32; 3], u32, u16)>,
+    /// The last corners seen, by hash: (corner + 1, or 0 for none; key). Kept across blocks.
+    recent: Vec<(u32, [u32; 3])>,
+    /// Corners whose position an earlier corner of the part had: (corner, that corner).
+    repeats: Vec<(u32, u32)>,
+}
+
+/// Slots of a part's cache of recent positions: 512 kB, in L2. A row-ordered mesh brings a
+/// vertex back some 6k positions later (one row of a 3k-wide grid, twice).
+const RECENT: usize = 1 << 15;
 
 /// Corners hashed together before their buckets are welded: 16 bytes each, 64 MB a block.
 const WELD_BLOCK: usize = 1 << 22;
