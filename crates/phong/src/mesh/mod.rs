@@ -66,6 +66,15 @@ pub(crate) fn all_finite(v: &[Vec3]) -> bool {
     })
 }
 
+/// The first vector of `v` with a component that is not finite, and its index: the fast
+/// [`all_finite`] first, the search only for a bad mesh.
+fn first_not_finite(v: &[Vec3]) -> Option<(usize, Vec3)> {
+    if all_finite(v) {
+        return None;
+    }
+    v.iter().position(|p| !p.is_finite()).map(|i| (i, v[i]))
+}
+
 /// Items per parallel task of the checks every frame runs.
 const CHECK_CHUNK: usize = 1 << 14;
 
@@ -612,7 +621,7 @@ pub fn unsupported_format(bytes: &[u8]) -> Option<&'static str> {
     if let Some((_, what)) = magic.iter().find(|(m, _)| bytes.starts_with(m)) {
         return Some(what);
     }
-    let head = String::from_utf8_lossy(&bytes[..bytes.len().min(4096)]);
+    let head = String::from_utf8_lossy(&bytes[..bytes.len().min(HEAD_BYTES)]);
     let text = head.trim_start_matches('\u{feff}').trim_start();
     if text.starts_with('<') {
         return Some(if head.contains("<COLLADA") {
@@ -923,13 +932,11 @@ impl Mesh {
             let t = self.triangles.iter().find(|t| t.iter().any(|&i| i as usize >= n)).expect("one is past the end");
             return Err(Error::invalid(&self.name, format!("triangle {t:?} indexes past the {n} vertices")));
         }
-        if !all_finite(&self.positions) {
-            let i = self.positions.iter().position(|p| !p.is_finite()).expect("one is not finite");
-            return Err(Error::invalid(&self.name, format!("vertex {} is {}, not finite", i + 1, self.positions[i])));
+        if let Some((i, p)) = first_not_finite(&self.positions) {
+            return Err(Error::invalid(&self.name, format!("vertex {} is {p}, not finite", i + 1)));
         }
-        if !all_finite(&self.normals) {
-            let i = self.normals.iter().position(|p| !p.is_finite()).expect("one is not finite");
-            return Err(Error::invalid(&self.name, format!("normal {} is {}, not finite", i + 1, self.normals[i])));
+        if let Some((i, n)) = first_not_finite(&self.normals) {
+            return Err(Error::invalid(&self.name, format!("normal {} is {n}, not finite", i + 1)));
         }
         if !self.colors.is_empty() && self.colors.len() != self.positions.len() {
             return Err(Error::invalid(
@@ -937,9 +944,8 @@ impl Mesh {
                 format!("{} colours for {} vertices", self.colors.len(), self.positions.len()),
             ));
         }
-        if !all_finite(&self.colors) {
-            let i = self.colors.iter().position(|c| !c.is_finite()).expect("one is not finite");
-            return Err(Error::invalid(&self.name, format!("colour {} is {}, not finite", i + 1, self.colors[i])));
+        if let Some((i, c)) = first_not_finite(&self.colors) {
+            return Err(Error::invalid(&self.name, format!("colour {} is {c}, not finite", i + 1)));
         }
         if !self.uvs.is_empty() && self.uvs.len() != self.positions.len() {
             return Err(Error::invalid(
