@@ -11,16 +11,20 @@
 pub mod camera;
 pub mod color;
 pub mod error;
+mod frame;
 #[cfg(feature = "figures")]
 pub mod figure;
 pub mod input;
 pub mod light;
 pub mod material;
 pub mod mesh;
+mod options;
 mod output;
+mod pool;
 pub mod probe;
 mod raster;
 mod render;
+mod resolve;
 pub mod scene;
 #[cfg(feature = "scene-files")]
 mod scene_file;
@@ -37,10 +41,8 @@ pub use material::Material;
 pub use mesh::Mesh;
 pub use output::{remove_unfinished_files, write_atomically, Image, Sequence};
 pub use raster::Cull;
-pub use render::{
-    render, FrameStats, RenderOptions, Renderer, DEFAULT_MAX_BIN_ENTRIES, DEFAULT_MAX_FILL, DEFAULT_MAX_IMAGE_BYTES,
-    MAX_AA, MAX_SIZE,
-};
+pub use options::{RenderOptions, DEFAULT_MAX_BIN_ENTRIES, DEFAULT_MAX_FILL, DEFAULT_MAX_IMAGE_BYTES, MAX_AA, MAX_SIZE};
+pub use render::{render, FrameStats, Renderer};
 pub use scene::{Object, Scene};
 pub use shading::{ShadingModel, SpecularModel};
 pub use texture::Texture;

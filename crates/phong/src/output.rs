@@ -252,3 +252,10 @@ pub fn remove_unfinished_files() {
     // was cut short finishes.
     std::mem::forget(unfinished);
 }
+/// `image`'s buffer resized to `len` bytes, its old contents kept: for a caller that writes
+/// every byte, so a frame of the same size needs no fresh (or zeroed) memory.
+pub(crate) fn reuse_buffer(image: &mut Image, len: usize) -> Vec<u8> {
+    let mut data = std::mem::take(&mut image.data);
+    data.resize(len, 0);
+    data
+}

@@ -4,8 +4,9 @@
 
 use crate::error::{Error, Result};
 use crate::material::Material;
-use crate::raster::{rasterize_tile, setup_triangles, Bins, Setups, Visibility, NO_PAINT, TILE};
-use crate::render::{eager, shader, target, FrameInputs, RenderOptions};
+use crate::frame::Frame;
+use crate::options::RenderOptions;
+use crate::raster::{rasterize_tile, Bins, Setups, Visibility, NO_PAINT, TILE};
 use crate::scene::Scene;
 use crate::shading::fragment::ProbedAt;
 use crate::shading::vertex::Transformed;
@@ -88,9 +89,8 @@ pub fn probe(scene: &Scene, options: &RenderOptions, x: u32, y: u32) -> Result<P
 
 /// A frame set up once, to explain many of its pixels.
 pub struct Prober<'a> {
-    scene: &'a Scene,
     options: RenderOptions,
-    inputs: FrameInputs<'a>,
+    frame: Frame<'a>,
     transformed: Transformed,
     setups: Setups,
     bins: Bins,
@@ -110,16 +110,14 @@ impl<'a> Prober<'a> {
         if options.aa != 1 {
             return Err(Error::invalid("aa", "a probe explains one sample per pixel: leave anti-aliasing off"));
         }
-        let inputs = FrameInputs::new(scene, options);
-        let target = target(options, false);
+        let frame = Frame::new(scene, options, false)?;
         let mut transformed = Transformed::default();
-        let frame = (options.shading, options.encoding);
-        transformed.fill(&inputs.objects, &inputs.clip_from_view, &inputs.lighting, frame, eager(&target));
+        frame.vertex(&mut transformed);
         let mut setups = Setups::default();
-        setup_triangles(&transformed.clip, transformed.triangles(&inputs.objects), target, &mut setups);
+        frame.setup(&transformed, &mut setups);
         let mut bins = Bins::default();
         bins.fill(&setups, options.width, options.height);
-        Ok(Self { scene, options: *options, inputs, transformed, setups, bins, tile: std::cell::RefCell::new(None) })
+        Ok(Self { options: *options, frame, transformed, setups, bins, tile: std::cell::RefCell::new(None) })
     }
 
     /// Explains pixel `(x, y)`.
@@ -134,8 +132,8 @@ impl<'a> Prober<'a> {
                 format!("pixel {x},{y} is outside the {}x{} image", options.width, options.height),
             ));
         }
-        let (inputs, transformed) = (&self.inputs, &self.transformed);
-        let triangles = transformed.triangles(&inputs.objects);
+        let (frame, transformed) = (&self.frame, &self.transformed);
+        let triangles = transformed.triangles(&frame.objects);
         // The pixel's tile, rasterised with setup ids as labels: which triangle wins a pixel
         // does not depend on the labels.
         let (tx, ty) = (x as usize / TILE, y as usize / TILE);
@@ -150,15 +148,15 @@ impl<'a> Prober<'a> {
             *tile = Some((t, vis));
         }
         let vis = &tile.as_ref().expect("just rasterised").1;
-        let background = options.encoding.encode(self.scene.background);
-        let sh = shader(transformed, (&inputs.objects, &inputs.lighting), triangles, &self.setups, options, background);
+        let background = frame.background;
+        let sh = frame.shader(transformed, &self.setups);
         let (px, py) = (x as usize - tx * TILE, y as usize - ty * TILE);
-        let lighting = inputs.lighting.clone();
+        let lighting = frame.lighting.clone();
         let Some(found) = sh.probe(vis, x0, y0, px, py) else {
             return Ok(Probe { x, y, rgb: background, hit: None, lighting, shading: options.shading });
         };
         let object = transformed.object_of(found.prim);
-        let o = &inputs.objects[object];
+        let o = &frame.objects[object];
         let triangle = (found.prim - transformed.first_triangle[object]) as usize;
         let vertices = o.mesh.triangles[triangle];
         let tinted = !o.mesh.colors.is_empty();

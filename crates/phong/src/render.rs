@@ -1,143 +1,21 @@
-//! The one place that strings the stages together:
-//! vertex stage -> clip and setup -> bin -> per tile (rasterise, then shade) -> image.
+//! Drawing frames: [`render`] and the [`Renderer`] that keeps a frame's buffers for the next.
+//! A frame runs [`Frame`]'s stages (see `frame.rs`) and draws its tiles in parallel bands of
+//! the image, straight into it; with anti-aliasing, [`crate::resolve`] makes the pixels.
 
 use crate::color::Encoding;
 use crate::error::{Error, Result};
-use crate::output::Image;
-use crate::raster::Setups;
-use crate::raster::{rasterize_tile, setup_triangles, Bins, Cull, Target, Visibility, MAX_TRIANGLES, TILE};
+use crate::frame::Frame;
+use crate::options::RenderOptions;
+use crate::output::{reuse_buffer, Image};
+use crate::pool::keep_awake;
+use crate::raster::{Bins, Cull, Setups, Visibility, TILE};
+use crate::resolve::downsample;
 use crate::scene::Scene;
-use crate::shading::fragment::{Batch, Shader};
-use crate::shading::vertex::{DrawObject, Eager, Transformed};
-use crate::shading::{Illumination, ShadingModel, SpecularModel};
+use crate::shading::fragment::Batch;
+use crate::shading::vertex::Transformed;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::time::{Duration, Instant};
-
-/// The largest width or height accepted.
-pub const MAX_SIZE: u32 = 16384;
-
-/// How to draw a scene: image size and the choices of the lecture.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct RenderOptions {
-    /// Width in pixels, 1 to [`MAX_SIZE`].
-    pub width: u32,
-    /// Height in pixels, 1 to [`MAX_SIZE`].
-    pub height: u32,
-    /// Where the illumination is evaluated.
-    pub shading: ShadingModel,
-    /// Which specular term.
-    pub specular: SpecularModel,
-    /// Which faces to skip.
-    pub cull: Cull,
-    /// Anti-aliasing: samples per pixel, on a square grid (1, 4, 9, ... 64; 1 is off, as
-    /// docs/model.md). Supersampling: the scene is rendered `sqrt(aa)` times wider and higher, and
-    /// each pixel is the mean of its block of samples, so edges, highlights and small
-    /// triangles are all smoothed, at `aa` times the cost.
-    pub aa: u32,
-    /// How colours become 8 bits: linear as docs/model.md says, or sRGB for display.
-    pub encoding: Encoding,
-    /// The most bytes the frame's pictures may take (the image, and with anti-aliasing the
-    /// supersampled one): checked before they are allocated.
-    pub max_image_bytes: u64,
-    /// The most tile-bin entries (one per triangle per 64 x 64 tile its bounds touch) a
-    /// frame may have: the time a frame can take grows with them (20k triangles that each
-    /// cover a 2048 x 2048 image are 20M entries and 11 s). Binning memory does not: a frame
-    /// of many entries is binned and drawn in passes.
-    pub max_bin_entries: u64,
-    /// The most pixels the triangles' bounds may cover, summed over the frame's triangles:
-    /// what bounds the time of overdraw (100k copies of one triangle, 8 s at 512 x 512 on
-    /// this project's 2-core machine, were 10^10 pixels). A mesh of any size seen whole
-    /// covers the image a few times over.
-    pub max_fill: u64,
-}
-
-/// [`RenderOptions::max_fill`] by default: 16384 x 16384 sixteen times over, some seconds
-/// of drawing at worst.
-pub const DEFAULT_MAX_FILL: u64 = 1 << 32;
-
-/// [`RenderOptions::max_image_bytes`] by default: every size up to [`MAX_SIZE`] square, and
-/// anti-aliasing up to 8192 x 8192 with 4 samples.
-pub const DEFAULT_MAX_IMAGE_BYTES: u64 = 1 << 30;
-
-/// [`RenderOptions::max_bin_entries`] by default: half a minute of drawing at worst on this
-/// project's 2-core machine (20M entries of full-tile triangles took 11 s), and 5 times what
-/// a 10M-triangle mesh at 1080p needs.
-pub const DEFAULT_MAX_BIN_ENTRIES: u64 = 1 << 26;
-
-impl Default for RenderOptions {
-    /// 512 x 512, Phong shading, Phong specular, no culling, no anti-aliasing, linear output.
-    fn default() -> Self {
-        Self {
-            width: 512,
-            height: 512,
-            shading: ShadingModel::Phong,
-            specular: SpecularModel::Phong,
-            cull: Cull::None,
-            aa: 1,
-            encoding: Encoding::Linear,
-            max_image_bytes: DEFAULT_MAX_IMAGE_BYTES,
-            max_bin_entries: DEFAULT_MAX_BIN_ENTRIES,
-            max_fill: DEFAULT_MAX_FILL,
-        }
-    }
-}
-
-/// The most samples per pixel [`RenderOptions::aa`] takes (an 8 x 8 grid).
-pub const MAX_AA: u32 = 64;
-
-impl RenderOptions {
-    /// Checks the size and the anti-aliasing.
-    ///
-    /// # Errors
-    /// [`Error::Invalid`] when a side is 0 or over [`MAX_SIZE`], when `aa` is not a square
-    /// from 1 to [`MAX_AA`], or when the supersampled image would be over [`MAX_SIZE`].
-    pub fn validate(&self) -> Result<()> {
-        for (what, v) in [("width", self.width), ("height", self.height)] {
-            if v == 0 || v > MAX_SIZE {
-                return Err(Error::invalid("size", format!("{what} {v} is not from 1 to {MAX_SIZE}")));
-            }
-        }
-        let k = self.aa_grid();
-        if self.aa == 0 || self.aa > MAX_AA || k * k != self.aa {
-            return Err(Error::invalid(
-                "aa",
-                format!("{} samples per pixel: use a square grid, 1 (off), 4, 9, 16, 25, 36, 49 or 64", self.aa),
-            ));
-        }
-        if self.width.max(self.height) * k > MAX_SIZE {
-            return Err(Error::invalid(
-                "aa",
-                format!(
-                    "{}x{} with {} samples per pixel renders {}x{}, over {MAX_SIZE}; use fewer samples or a smaller size",
-                    self.width,
-                    self.height,
-                    self.aa,
-                    self.width * k,
-                    self.height * k
-                ),
-            ));
-        }
-        let pixels = u64::from(self.width) * u64::from(self.height);
-        let bytes = 3 * pixels * if k > 1 { 1 + u64::from(self.aa) } else { 1 };
-        if bytes > self.max_image_bytes {
-            return Err(Error::invalid(
-                "size",
-                format!(
-                    "{}x{} with {} samples per pixel takes {bytes} bytes of image, over the image budget of {} (raise it with --max-image-size)",
-                    self.width, self.height, self.aa, self.max_image_bytes
-                ),
-            ));
-        }
-        Ok(())
-    }
-
-    /// Samples per side of a pixel: `sqrt(aa)`, rounded down.
-    #[must_use]
-    pub fn aa_grid(&self) -> u32 {
-        self.aa.isqrt()
-    }
-}
+use std::time::Instant;
 
 /// Renders `scene` on the current rayon thread pool. The image is the same whatever the
 /// number of threads. (To render many frames, a [`Renderer`] keeps its memory between them.)
@@ -257,132 +135,17 @@ impl Renderer {
     }
 }
 
-/// Keeps the pool's other threads awake and looking for the frame's work until `done`.
-///
-/// A rayon thread with nothing to do sleeps after some 30 rounds of looking (tens of us),
-/// and a frame has gaps that long: between its stages, and where one thread finishes its
-/// share before the other. Each sleep costs a wake-up when work comes (a system call and
-/// the wake-up's delay, in these VMs tens of us): `perf stat` counted 12 context switches a
-/// frame on the 512x512 sphere, 2 threads, and 11% of the time in the kernel. Here each
-/// other thread runs one job that takes the frame's work as it comes (`rayon::yield_now`)
-/// and otherwise spins. Frames alternating in one process, 2 threads, 150 pairs: the
-/// 512x512 sphere 0.92-0.97 of the time, the torus 0.94-1.00, the 1080p ones 0.94-1.00.
-///
-/// When frames are drawn in parallel (a batch of files, a contact sheet's cells), the
-/// keepers take the other frames' work too. A keeper gives up after 1 ms with nothing to
-/// take, so that no nesting of frames can hold a thread in it for long.
-fn keep_awake<'s>(s: &rayon::Scope<'s>, done: &'s AtomicBool) {
-    let here = rayon::current_thread_index();
-    s.spawn_broadcast(move |_, thread| {
-        if Some(thread.index()) == here {
-            return;
-        }
-        let mut idle_since: Option<Instant> = None;
-        while !done.load(Ordering::Acquire) {
-            if rayon::yield_now() == Some(rayon::Yield::Executed) {
-                idle_since = None;
-            } else if idle_since.get_or_insert_with(Instant::now).elapsed() > KEEP_AWAKE_IDLE {
-                return;
-            } else {
-                std::hint::spin_loop();
-            }
-        }
-    });
-}
-
-/// How long [`keep_awake`]'s threads wait with nothing to take before they give up.
-const KEEP_AWAKE_IDLE: Duration = Duration::from_millis(1);
-
-/// What the vertex stage takes from the scene: the objects in eye space, the projection and
-/// the lighting in eye space.
-pub(crate) struct FrameInputs<'a> {
-    pub objects: Vec<DrawObject<'a>>,
-    pub clip_from_view: glam::DMat4,
-    pub lighting: Illumination,
-}
-
-impl<'a> FrameInputs<'a> {
-    pub(crate) fn new(scene: &'a Scene, options: &RenderOptions) -> Self {
-        let view_from_world = scene.camera.view_from_world();
-        let clip_from_view = scene.camera.clip_from_view(f64::from(options.width) / f64::from(options.height));
-        let lighting = Illumination::new(scene, options.specular);
-        let objects = scene
-            .objects
-            .iter()
-            .map(|o| DrawObject {
-                mesh: &o.mesh,
-                view_from_object: view_from_world * o.world_from_object,
-                material: o.material,
-            })
-            .collect();
-        Self { objects, clip_from_view, lighting }
-    }
-}
-
-/// What setup needs of the options: the image size, the culling, whether the fragment
-/// stage will want perspective-correct barycentrics (Gouraud and Phong do, flat does not),
-/// and which side leads (clockwise faces only if asked and nothing is culled: with culling,
-/// the side left is drawn anyway).
-pub(crate) fn target(options: &RenderOptions, clockwise_first: bool) -> Target {
-    Target {
-        width: options.width,
-        height: options.height,
-        cull: options.cull,
-        barycentrics: options.shading != ShadingModel::Flat,
-        clockwise_first: clockwise_first && options.cull == Cull::None,
-    }
-}
-
-/// Which faces flat shading lights in the vertex stage: those of the side that leads, or
-/// with front faces culled, all.
-pub(crate) fn eager(target: &Target) -> Eager {
-    match target.cull {
-        Cull::Front => Eager::Every,
-        _ if target.clockwise_first => Eager::Clockwise,
-        _ => Eager::CounterClockwise,
-    }
-}
-
-/// The fragment stage for a frame's set-up triangles.
-pub(crate) fn shader<'a>(
-    transformed: &'a Transformed,
-    (objects, lighting): (&'a [DrawObject<'a>], &'a Illumination),
-    triangles: &'a [[u32; 3]],
-    setups: &'a Setups,
-    options: &RenderOptions,
-    background: [u8; 3],
-) -> Shader<'a> {
-    Shader {
-        transformed,
-        objects,
-        lighting,
-        triangles,
-        setups,
-        shading: options.shading,
-        background,
-        encoding: options.encoding,
-        textured: options.shading != crate::ShadingModel::Phong && objects.iter().any(|o| o.mesh.textured()),
-    }
-}
-
+/// One frame at `options`' size into `image`: the stages of [`Frame`], with the tiles drawn in
+/// parallel bands, in passes of tile rows when the bins would hold too many entries.
 fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, image: &mut Image) -> Result<()> {
     let start = std::time::Instant::now();
-    options.validate()?;
-    scene.validate()?;
-    let triangles: usize = scene.objects.iter().map(|o| o.mesh.triangles.len()).sum();
-    if triangles > MAX_TRIANGLES {
-        return Err(Error::invalid("scene", format!("{triangles} triangles; one frame takes at most {MAX_TRIANGLES}")));
-    }
-    let (width, height) = (options.width, options.height);
-    let FrameInputs { objects, clip_from_view, lighting } = FrameInputs::new(scene, options);
-
     let Renderer { transformed, setups, bins, stats, clockwise_first, pass_entries, .. } = renderer;
-    let target = target(options, *clockwise_first);
-    transformed.fill(&objects, &clip_from_view, &lighting, (options.shading, options.encoding), eager(&target));
+    let frame = Frame::new(scene, options, *clockwise_first)?;
+    let (width, height) = (options.width, options.height);
+    frame.vertex(transformed);
     let vertex_done = std::time::Instant::now();
     let (transformed, setups_out, bins_out) = (&*transformed, setups, bins);
-    let triangles = transformed.triangles(&objects);
-    setup_triangles(&transformed.clip, triangles, target, setups_out);
+    frame.setup(transformed, setups_out);
     let setup_done = std::time::Instant::now();
     let too_many = |entries: u64| {
         Error::invalid(
@@ -419,7 +182,6 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     let (w, h) = (width as usize, height as usize);
     // Each tile shades or fills all its pixels.
     let mut data = reuse_buffer(image, w * h * 3);
-    let background = options.encoding.encode(scene.background);
     let drawn = [AtomicUsize::new(0), AtomicUsize::new(0)];
     for rows in passes {
         if !whole {
@@ -428,8 +190,7 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
             bin_time += bin_start.elapsed();
         }
         let (setups, bins) = (&*setups_out, &*bins_out);
-        let shader = shader(transformed, (&objects, &lighting), triangles, setups, options, background);
-        let (label, paint) = (shader.label(), shader.paint());
+        let shader = frame.shader(transformed, setups);
         // One band of tiles per task, a contiguous slice of the image; within a band each
         // tile is a task too (rayon steals), so a few heavy tiles do not hold a whole band
         // back. Tiles shade straight into the image, through their rows' slices of the band
@@ -452,21 +213,8 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
                 if empty[tx] {
                     return;
                 }
-                let t = first + tx;
                 TILE_BUFFERS.with_borrow_mut(|(vis, batch)| {
-                    let (x0, tw, th) = ((tx * TILE) as i32, rows[0].len() as i32 / 3, rows.len() as i32);
-                    rasterize_tile(
-                        vis,
-                        (setups, triangles),
-                        bins.lists(t),
-                        x0,
-                        y0 as i32,
-                        tw,
-                        th,
-                        &label,
-                        paint.as_ref(),
-                    );
-                    shader.shade_tile(vis, batch, x0, y0 as i32, rows);
+                    shader.draw_tile((vis, batch), bins.lists(first + tx), ((tx * TILE) as i32, y0 as i32), rows);
                     for (all, tile) in drawn.iter().zip(vis.drawn) {
                         all.fetch_add(tile as usize, Ordering::Relaxed);
                     }
@@ -553,48 +301,6 @@ fn tile_rows(band: &mut [u8], w: usize, tiles_x: usize) -> Vec<&mut [u8]> {
         }
     }
     tiles
-}
-
-/// `image`'s buffer resized to `len` bytes, its old contents kept: for a caller that writes
-/// every byte, so a frame of the same size needs no fresh (or zeroed) memory.
-fn reuse_buffer(image: &mut Image, len: usize) -> Vec<u8> {
-    let mut data = std::mem::take(&mut image.data);
-    data.resize(len, 0);
-    data
-}
-
-/// Each `k x k` block of `samples` to one pixel of `out`: the mean of its linear 8-bit
-/// values, rounded (or, for sRGB, the mean encoded), rows in parallel.
-fn downsample(samples: &Image, k: u32, encoding: Encoding, out: &mut Image) {
-    let (k, sw) = (k as usize, samples.width as usize);
-    let (width, height) = (samples.width / k as u32, samples.height / k as u32);
-    let w = width as usize;
-    let n = (k * k) as u32;
-    let mut data = reuse_buffer(out, w * height as usize * 3);
-    data.par_chunks_mut(w * 3).enumerate().for_each(|(y, row)| {
-        let mut sums = vec![0u32; w * 3];
-        for sy in y * k..(y + 1) * k {
-            let src = &samples.data[sy * sw * 3..(sy + 1) * sw * 3];
-            for (x, sum) in sums.chunks_exact_mut(3).enumerate() {
-                for px in src[x * k * 3..(x + 1) * k * 3].chunks_exact(3) {
-                    sum[0] += u32::from(px[0]);
-                    sum[1] += u32::from(px[1]);
-                    sum[2] += u32::from(px[2]);
-                }
-            }
-        }
-        for (out, sum) in row.chunks_exact_mut(3).zip(sums.chunks_exact(3)) {
-            let rgb = match encoding {
-                Encoding::Linear => [0, 1, 2].map(|i| ((sum[i] + n / 2) / n) as u8),
-                Encoding::Srgb => {
-                    let mean = |i: usize| sum[i] as f32 / (255 * n) as f32;
-                    encoding.encode(glam::Vec3::new(mean(0), mean(1), mean(2)))
-                }
-            };
-            out.copy_from_slice(&rgb);
-        }
-    });
-    *out = Image { width, height, data };
 }
 
 #[cfg(test)]

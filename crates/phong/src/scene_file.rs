@@ -46,7 +46,7 @@ use crate::light::{Light, LightKind, LightSpace, Spot, Viewer};
 use crate::material::Material;
 use crate::mesh::Mesh;
 use crate::raster::Cull;
-use crate::render::RenderOptions;
+use crate::options::RenderOptions;
 use crate::scene::{Object, Scene};
 use crate::shading::{ShadingModel, SpecularModel};
 use glam::{DMat4, DVec3, Vec3};

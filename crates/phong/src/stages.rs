@@ -3,18 +3,17 @@
 //! the stage before it left. Not part of the library's API.
 
 use crate::error::Result;
-use crate::raster::{rasterize_tile, setup_triangles, Bins, Setups, Visibility, TILE};
-use crate::render::{eager, shader, target, FrameInputs, RenderOptions};
+use crate::frame::Frame;
+use crate::options::RenderOptions;
+use crate::raster::{Bins, Setups, Visibility, TILE};
 use crate::scene::Scene;
-use crate::shading::fragment::{Batch, Shader};
+use crate::shading::fragment::Batch;
 use crate::shading::vertex::Transformed;
 use rayon::prelude::*;
 
 /// A frame held between its stages.
 pub struct Stages<'a> {
-    options: RenderOptions,
-    background: [u8; 3],
-    inputs: FrameInputs<'a>,
+    frame: Frame<'a>,
     transformed: Transformed,
     setups: Setups,
     bins: Bins,
@@ -28,12 +27,8 @@ impl<'a> Stages<'a> {
     /// # Errors
     /// As [`crate::render`].
     pub fn new(scene: &'a Scene, options: &RenderOptions) -> Result<Self> {
-        options.validate()?;
-        scene.validate()?;
         let mut s = Self {
-            options: *options,
-            background: options.encoding.encode(scene.background),
-            inputs: FrameInputs::new(scene, options),
+            frame: Frame::new(scene, options, false)?,
             transformed: Transformed::default(),
             setups: Setups::default(),
             bins: Bins::default(),
@@ -49,34 +44,24 @@ impl<'a> Stages<'a> {
 
     /// Transforms and (flat, Gouraud) lights the vertices.
     pub fn vertex(&mut self) {
-        let (o, i) = (&self.options, &self.inputs);
-        let eager = eager(&target(o, false));
-        self.transformed.fill(&i.objects, &i.clip_from_view, &i.lighting, (o.shading, o.encoding), eager);
+        self.frame.vertex(&mut self.transformed);
     }
 
     /// Clips and sets up the triangles; returns how many reached the rasteriser.
     pub fn setup(&mut self) -> usize {
-        let triangles = self.transformed.triangles(&self.inputs.objects);
-        setup_triangles(&self.transformed.clip, triangles, target(&self.options, false), &mut self.setups);
+        self.frame.setup(&self.transformed, &mut self.setups);
         self.setups.len()
     }
 
     /// Bins the set-up triangles into tiles.
     pub fn bin(&mut self) {
-        self.bins.fill(&self.setups, self.options.width, self.options.height);
+        self.bins.fill(&self.setups, self.frame.viewport.width, self.frame.viewport.height);
     }
 
     fn tile(&self, t: usize) -> (i32, i32, i32, i32) {
-        let (w, h) = (self.options.width as usize, self.options.height as usize);
+        let (w, h) = (self.frame.viewport.width as usize, self.frame.viewport.height as usize);
         let (x0, y0) = ((t % self.bins.tiles_x) * TILE, (t / self.bins.tiles_x) * TILE);
         (x0 as i32, y0 as i32, TILE.min(w - x0) as i32, TILE.min(h - y0) as i32)
-    }
-
-    /// The fragment stage for this frame.
-    fn shader(&self) -> Shader<'_> {
-        let triangles = self.transformed.triangles(&self.inputs.objects);
-        let i = &self.inputs;
-        shader(&self.transformed, (&i.objects, &i.lighting), triangles, &self.setups, &self.options, self.background)
     }
 
     /// Rasterises every tile (coverage and depth), in parallel, keeping each visibility buffer.
@@ -86,32 +71,18 @@ impl<'a> Stages<'a> {
             self.tiles = (0..n).map(|_| Visibility::new()).collect();
         }
         let mut tiles = std::mem::take(&mut self.tiles);
-        {
-            let shader = self.shader();
-            let (label, paint) = (shader.label(), shader.paint());
-            tiles.par_iter_mut().enumerate().for_each(|(t, vis)| {
-                let (x0, y0, w, h) = self.tile(t);
-                let triangles = self.transformed.triangles(&self.inputs.objects);
-                rasterize_tile(
-                    vis,
-                    (&self.setups, triangles),
-                    self.bins.lists(t),
-                    x0,
-                    y0,
-                    w,
-                    h,
-                    &label,
-                    paint.as_ref(),
-                );
-            });
-        }
+        let shader = self.frame.shader(&self.transformed, &self.setups);
+        tiles.par_iter_mut().enumerate().for_each(|(t, vis)| {
+            let (x0, y0, w, h) = self.tile(t);
+            shader.rasterize(vis, self.bins.lists(t), (x0, y0), (w, h));
+        });
         self.tiles = tiles;
     }
 
     /// Shades every tile from its visibility, in parallel; returns a byte of the result so
     /// the work cannot be optimised away.
     pub fn shade(&mut self) -> u8 {
-        let shader = self.shader();
+        let shader = self.frame.shader(&self.transformed, &self.setups);
         self.tiles
             .par_iter()
             .enumerate()

@@ -20,7 +20,7 @@ pub(crate) use bin::{Bins, PASS_ENTRIES};
 #[cfg(test)]
 pub(crate) use rasterize::by_id;
 pub(crate) use rasterize::{rasterize_tile, ColorPlanes, Visibility, EMPTY, LANE, NO_PAINT};
-pub(crate) use setup::{setup_triangles, Barycentrics, Plane, Planes, Setup, Setups, Target, MAX_TRIANGLES, NO_WALK};
+pub(crate) use setup::{setup_triangles, Barycentrics, Plane, Planes, Setup, Setups, Viewport, MAX_TRIANGLES, NO_WALK};
 
 /// Which faces to skip. A front face is counter-clockwise in normalised device coordinates.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]

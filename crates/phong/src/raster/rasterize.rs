@@ -48,7 +48,7 @@ pub(crate) struct Visibility {
     /// the shading.
     resolved: Vec<(u32, Setup, Barycentrics)>,
     /// How many front faces this tile drew, and how many back faces wrote a pixel (see
-    /// [`Setup::front`]: many of the second, and the other side should lead).
+    /// [`Setup::leads`]: many of the second, and the other side should lead).
     pub drawn: [u32; 2],
 }
 
@@ -474,7 +474,7 @@ fn rasterize<'a, const PAINT: bool>(
         }
         let s = setups.get(id);
         let Some(block) = candidates(s.bounds, tile) else { continue };
-        if !s.front {
+        if !s.leads {
             vis.labels.push(0);
             vis.backs.push((slot, id, block));
         } else {

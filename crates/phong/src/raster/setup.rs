@@ -48,10 +48,10 @@ pub(crate) struct Setup {
     pub long: u8,
     pub short: [u8; 2],
     pub long_left: bool,
-    /// On the frame's leading side ([`Target::clockwise_first`]): counter-clockwise in NDC (a
+    /// On the frame's leading side ([`Viewport::clockwise_first`]): counter-clockwise in NDC (a
     /// front face), or clockwise when the frame leads with those. The rasteriser draws the
     /// leading side first, and the other after it, judged against what the first drew.
-    pub front: bool,
+    pub leads: bool,
     pub split: i32,
     /// Index of the source triangle.
     pub prim: u32,
@@ -65,7 +65,7 @@ pub(crate) const NOT_CLIPPED: u32 = u32::MAX;
 
 /// A back face set up only in part, until a tile needs it whole ([`Setups::resolve`]): its
 /// pixel bounds, a lower bound of the depths it would write, and its source triangle.
-/// ("Back" is the side that does not lead, [`Setup::front`]: clockwise faces unless the
+/// ("Back" is the side that does not lead, [`Setup::leads`]: clockwise faces unless the
 /// frame leads with them.)
 ///
 /// Half of a closed mesh's faces or more face away, and behind the front faces a tile
@@ -135,7 +135,7 @@ pub(crate) struct Setups {
     codes: Vec<u8>,
     screen: Vec<Screen>,
     /// What the frame was set up for (for [`Setups::resolve`]).
-    target: Target,
+    viewport: Viewport,
 }
 
 /// One chunk's setups, and the barycentrics (in their source triangle) of the vertices of its
@@ -146,7 +146,7 @@ pub(crate) struct Part {
     /// The back faces set up in part, in draw order.
     pub backs: Vec<Back>,
     pub clipped: Vec<[Vec3; 3]>,
-    /// Each setup's barycentrics, where the target wants them.
+    /// Each setup's barycentrics, where the viewport wants them.
     pub bary: Vec<Barycentrics>,
 }
 
@@ -167,15 +167,15 @@ pub(crate) const MAX_TRIANGLES: usize = CHUNK * ((1 << (32 - ID_SHIFT)) - 1);
 impl Setups {
     /// The image the setups are for.
     #[inline]
-    pub(crate) fn target(&self) -> &Target {
-        &self.target
+    pub(crate) fn viewport(&self) -> &Viewport {
+        &self.viewport
     }
 
-    /// Whether the frame leads with clockwise faces ([`Target::clockwise_first`]): a setup
-    /// is counter-clockwise in NDC where [`Setup::front`] differs from it.
+    /// Whether the frame leads with clockwise faces ([`Viewport::clockwise_first`]): a setup
+    /// is counter-clockwise in NDC where [`Setup::leads`] differs from it.
     #[inline]
     pub fn clockwise_first(&self) -> bool {
-        self.target.clockwise_first
+        self.viewport.clockwise_first
     }
 
     /// The setup with id `id` (a whole one: see [`Setups::back`]).
@@ -197,7 +197,7 @@ impl Setups {
         Some(&self.parts[(id >> ID_SHIFT) as usize].backs[index as usize])
     }
 
-    /// The barycentrics of the setup `id` (set up for a target that wanted them).
+    /// The barycentrics of the setup `id` (set up for a viewport that wanted them).
     #[inline]
     pub fn bary(&self, id: u32) -> &Barycentrics {
         &self.parts[(id >> ID_SHIFT) as usize].bary[(id & ((1 << ID_SHIFT) - 1)) as usize]
@@ -222,8 +222,8 @@ impl Setups {
     pub fn resolve(&self, b: &Back, triangles: &[[u32; 3]], barycentrics: bool) -> Option<(Setup, Barycentrics)> {
         let [i0, i1, i2] = triangles[b.prim as usize].map(|i| i as usize);
         let v = [self.screen[i0], self.screen[i1], self.screen[i2]];
-        let target = Target { barycentrics: barycentrics && self.target.barycentrics, ..self.target };
-        match setup_one(v, b.prim, NOT_CLIPPED, &target, false)? {
+        let viewport = Viewport { barycentrics: barycentrics && self.viewport.barycentrics, ..self.viewport };
+        match setup_one(v, b.prim, NOT_CLIPPED, &viewport, false)? {
             Made::Whole(s, bary) => Some((s, bary)),
             Made::Back(_) => None,
         }
@@ -251,13 +251,13 @@ impl Setups {
 /// What setup is for: the image size, which faces to skip, whether the fragment stage will
 /// need perspective-correct barycentrics (Gouraud and Phong do, flat does not).
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct Target {
+pub(crate) struct Viewport {
     pub width: u32,
     pub height: u32,
     pub cull: Cull,
     pub barycentrics: bool,
-    /// Whether clockwise faces lead ([`Setup::front`]; set only without culling, see
-    /// `render::target`). The image is
+    /// Whether clockwise faces lead ([`Setup::leads`]; set only without culling, see
+    /// `Frame::new`). The image is
     /// the same either way; the frame is faster when the leading side is the one that shows
     /// (see `Renderer`), which for a mesh wound inside out, or seen from inside, is the
     /// clockwise one.
@@ -266,12 +266,12 @@ pub(crate) struct Target {
 
 /// Sets up every triangle of `clip` (clip-space positions) indexed by `triangles`, in order
 /// (a clipped triangle gives its fan in order), dropping culled, empty and off-screen ones.
-pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Target, setups: &mut Setups) {
+pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], viewport: Viewport, setups: &mut Setups) {
     // Chunks keep the output order independent of the thread count.
     // Outcodes once per vertex rather than once per corner (a third of the work on a mesh
     // where each vertex has six triangles).
-    codes_and_screen(clip, &target, &mut setups.codes, &mut setups.screen);
-    setups.target = target;
+    codes_and_screen(clip, &viewport, &mut setups.codes, &mut setups.screen);
+    setups.viewport = viewport;
     let (codes, screen) = (&setups.codes, &setups.screen);
     let chunks = triangles.len().div_ceil(CHUNK);
     assert!(triangles.len() <= MAX_TRIANGLES, "render checks the triangle count");
@@ -280,7 +280,7 @@ pub(crate) fn setup_triangles(clip: &[Vec4], triangles: &[[u32; 3]], target: Tar
     }
     setups.used = chunks;
     setups.parts[..chunks].par_iter_mut().zip(triangles.par_chunks(CHUNK)).enumerate().for_each(
-        |(chunk, (part, tris))| setup_chunk(part, (chunk * CHUNK) as u32, tris, clip, codes, screen, &target),
+        |(chunk, (part, tris))| setup_chunk(part, (chunk * CHUNK) as u32, tris, clip, codes, screen, &viewport),
     );
 }
 
@@ -294,7 +294,7 @@ fn setup_chunk(
     clip: &[Vec4],
     codes: &[u8],
     screen: &[Screen],
-    target: &Target,
+    viewport: &Viewport,
 ) {
     let Part { tris: out, clipped, bary, backs } = part;
     out.clear();
@@ -304,7 +304,7 @@ fn setup_chunk(
     bary.clear();
     // Back faces of whole triangles are set up in part (unless culling picks a side: then
     // what is left is drawn anyway).
-    let defer = target.cull == Cull::None;
+    let defer = viewport.cull == Cull::None;
     for (i, &[i0, i1, i2]) in tris.iter().enumerate() {
         let prim = first + i as u32;
         let (i0, i1, i2) = (i0 as usize, i1 as usize, i2 as usize);
@@ -314,10 +314,10 @@ fn setup_chunk(
         }
         // Inside every plane (nearly all triangles): no clip-space positions needed.
         if c[0] | c[1] | c[2] == 0 {
-            match setup_one([screen[i0], screen[i1], screen[i2]], prim, NOT_CLIPPED, target, defer) {
+            match setup_one([screen[i0], screen[i1], screen[i2]], prim, NOT_CLIPPED, viewport, defer) {
                 Some(Made::Whole(s, b)) => {
                     out.push(s);
-                    if target.barycentrics {
+                    if viewport.barycentrics {
                         bary.push(b);
                     }
                 }
@@ -331,11 +331,11 @@ fn setup_chunk(
                 let v = [poly[0], poly[k], poly[k + 1]];
                 let index = clipped.len() as u32;
                 if let Some(Made::Whole(s, b)) =
-                    setup_one(v.map(|v| Screen::of(v.pos, target)), prim, index, target, false)
+                    setup_one(v.map(|v| Screen::of(v.pos, viewport)), prim, index, viewport, false)
                 {
                     clipped.push(v.map(|v| v.bary));
                     out.push(s);
-                    if target.barycentrics {
+                    if viewport.barycentrics {
                         bary.push(b);
                     }
                 }
@@ -362,8 +362,8 @@ impl Screen {
     /// The divide by `w`, the viewport transform (x right, y down: row 0 at the top) and the
     /// snap to 1/256 pixel.
     #[inline]
-    fn of(v: Vec4, target: &Target) -> Self {
-        let (w2, h2) = (target.width as f32 * 0.5, target.height as f32 * 0.5);
+    fn of(v: Vec4, viewport: &Viewport) -> Self {
+        let (w2, h2) = (viewport.width as f32 * 0.5, viewport.height as f32 * 0.5);
         let inv_w = 1.0 / v.w;
         let (x, y) = (v.x * inv_w, v.y * inv_w);
         let (xw, yw) = (x * w2 + w2, h2 - y * h2);
@@ -379,10 +379,10 @@ impl Screen {
     /// values (rounding half away from zero; truncation to `i32` is the `i64` one's for every
     /// vertex inside the guard band, the only ones whose window position is used).
     #[inline]
-    fn of_x8(v: &[Vec4; 8], target: &Target) -> [Self; 8] {
+    fn of_x8(v: &[Vec4; 8], viewport: &Viewport) -> [Self; 8] {
         let lane = |f: fn(&Vec4) -> f32| f32x8::from(std::array::from_fn::<f32, 8, _>(|k| f(&v[k])));
         let (x, y, z, w) = (lane(|v| v.x), lane(|v| v.y), lane(|v| v.z), lane(|v| v.w));
-        let (w2, h2) = (f32x8::splat(target.width as f32 * 0.5), f32x8::splat(target.height as f32 * 0.5));
+        let (w2, h2) = (f32x8::splat(viewport.width as f32 * 0.5), f32x8::splat(viewport.height as f32 * 0.5));
         let inv_w = f32x8::ONE / w;
         let (x, y) = (x * inv_w, y * inv_w);
         let (xw, yw) = (x * w2 + w2, h2 - y * h2);
@@ -401,7 +401,7 @@ impl Screen {
 /// Each vertex's outcode and window position ([`Screen::of`]), into `codes` and `screen`:
 /// in parallel, eight window positions at a time. (Through `par_extend(map)`, a call and a
 /// division per vertex: 0.40 ms of the 100k torus's setup at 512x512, 2 threads.)
-fn codes_and_screen(clip: &[Vec4], target: &Target, codes: &mut Vec<u8>, screen: &mut Vec<Screen>) {
+fn codes_and_screen(clip: &[Vec4], viewport: &Viewport, codes: &mut Vec<u8>, screen: &mut Vec<Screen>) {
     const CHUNK: usize = 4096;
     // Same sizes from frame to frame keep the old contents: no clearing.
     codes.resize(clip.len(), 0);
@@ -413,11 +413,11 @@ fn codes_and_screen(clip: &[Vec4], target: &Target, codes: &mut Vec<u8>, screen:
         }
         let mut groups = screen.chunks_exact_mut(8).zip(clip.chunks_exact(8));
         for (s, p) in &mut groups {
-            s.copy_from_slice(&Screen::of_x8(p.try_into().expect("eight"), target));
+            s.copy_from_slice(&Screen::of_x8(p.try_into().expect("eight"), viewport));
         }
         let rest = screen.len() / 8 * 8;
         for (s, &p) in screen[rest..].iter_mut().zip(&clip[rest..]) {
-            *s = Screen::of(p, target);
+            *s = Screen::of(p, viewport);
         }
     });
 }
@@ -468,11 +468,11 @@ fn depth_floor(z: [f32; 3], x: i64, y: i64, area2: i64) -> f32 {
 /// the 100k torus; 20.1 -> 19.2 ms per frame at 512x512 on one thread). With `defer`, a back
 /// face is set up only in part, as a [`Back`].
 #[inline(always)]
-fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target, defer: bool) -> Option<Made> {
+fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, viewport: &Viewport, defer: bool) -> Option<Made> {
     // Written out index by index: with `[_; 3].map` and loops over k, LLVM called
     // `array::map` out of line through the stack and spilled most of the rest (the 100k
     // torus at 512x512, one thread: setup 8.2 -> 5.5 ms, best of 200).
-    let Target { width, height, cull, barycentrics, clockwise_first } = *target;
+    let Viewport { width, height, cull, barycentrics, clockwise_first } = *viewport;
     let (x0v, x1v, x2v) = (i64::from(v[0].x), i64::from(v[1].x), i64::from(v[2].x));
     let (y0v, y1v, y2v) = (i64::from(v[0].y), i64::from(v[1].y), i64::from(v[2].y));
     // Bounds first: most triangles of a dense mesh cover no pixel centre at all and stop here.
@@ -506,8 +506,8 @@ fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target, defer: bo
         Cull::Front if ccw => return None,
         _ => {}
     }
-    let front = ccw != clockwise_first;
-    if defer && !front {
+    let leads = ccw != clockwise_first;
+    if defer && !leads {
         let bounds = [x0 as i32, y0 as i32, x1 as i32, y1 as i32];
         let x = x0v.max(x1v).max(x2v) - x0v.min(x1v).min(x2v);
         let y = y0v.max(y1v).max(y2v) - y0v.min(y1v).min(y2v);
@@ -586,7 +586,7 @@ fn setup_one(v: [Screen; 3], prim: u32, clipped: u32, target: &Target, defer: bo
         long,
         short,
         long_left,
-        front,
+        leads,
         split,
         a: [a[0] as i32, a[1] as i32, a[2] as i32],
         b: [b[0] as i32, b[1] as i32, b[2] as i32],
@@ -607,7 +607,7 @@ enum Made {
 
 #[cfg(test)]
 mod tests {
-    use super::{Screen, Target, Vec4};
+    use super::{Screen, Viewport, Vec4};
 
     /// Eight window positions at a time are the scalar ones, bit for bit: random vertices over
     /// the guard band at several image sizes, and vertices whose snapped coordinates fall on
@@ -622,7 +622,7 @@ mod tests {
             (seed >> 40) as f32 / (1u64 << 24) as f32
         };
         for (width, height) in [(512, 512), (1920, 1080), (7, 3), (16384, 16384)] {
-            let target = Target { width, height, ..Target::default() };
+            let viewport = Viewport { width, height, ..Viewport::default() };
             for round in 0..200 {
                 let v: [Vec4; 8] = std::array::from_fn(|k| {
                     let w = 0.1 + 10.0 * rnd();
@@ -635,9 +635,9 @@ mod tests {
                         Vec4::new((4.0 * rnd() - 2.0) * w, (4.0 * rnd() - 2.0) * w, (2.0 * rnd() - 1.0) * w, w)
                     }
                 });
-                let lanes = Screen::of_x8(&v, &target);
+                let lanes = Screen::of_x8(&v, &viewport);
                 for (k, v) in v.iter().enumerate() {
-                    let (a, b) = (Screen::of(*v, &target), lanes[k]);
+                    let (a, b) = (Screen::of(*v, &viewport), lanes[k]);
                     assert_eq!((a.x, a.y), (b.x, b.y), "{v} at {width}x{height}");
                     assert_eq!((a.z.to_bits(), a.inv_w.to_bits()), (b.z.to_bits(), b.inv_w.to_bits()), "{v}");
                 }

@@ -3,18 +3,18 @@
 
 use super::setup::Back;
 use super::{
-    by_id, rasterize_tile, setup_triangles, Barycentrics, Bins, Cull, Planes, Setup, Setups, Target, Visibility, EMPTY,
+    by_id, rasterize_tile, setup_triangles, Barycentrics, Bins, Cull, Planes, Setup, Setups, Viewport, Visibility, EMPTY,
     NO_PAINT, TILE,
 };
 
-fn setups_of(clip: &[Vec4], triangles: &[[u32; 3]], t: Target) -> Setups {
+fn setups_of(clip: &[Vec4], triangles: &[[u32; 3]], t: Viewport) -> Setups {
     let mut s = Setups::default();
     setup_triangles(clip, triangles, t, &mut s);
     s
 }
 
-fn target(width: u32, height: u32, cull: Cull) -> Target {
-    Target { width, height, cull, barycentrics: true, clockwise_first: false }
+fn viewport(width: u32, height: u32, cull: Cull) -> Viewport {
+    Viewport { width, height, cull, barycentrics: true, clockwise_first: false }
 }
 
 /// Every setup's id of an image of at most one tile, in draw order (as binning lists them).
@@ -40,7 +40,7 @@ impl Rng {
 
 /// How many triangles cover each pixel, each triangle rasterised alone through the real path.
 fn coverage(clip: &[Vec4], triangles: &[[u32; 3]], w: u32, h: u32) -> Vec<u32> {
-    let setups = setups_of(clip, triangles, target(w, h, Cull::None));
+    let setups = setups_of(clip, triangles, viewport(w, h, Cull::None));
     let mut bins = Bins::default();
     bins.fill(&setups, w, h);
     let mut count = vec![0u32; (w * h) as usize];
@@ -186,9 +186,9 @@ fn a_plane_through_the_near_plane_is_clipped_not_dropped_and_stays_watertight() 
 #[test]
 fn culling_keeps_exactly_one_side() {
     let (clip, tris) = jittered_grid(&mut Rng(3), 5, 32, 32);
-    let front = setups_of(&clip, &tris, target(32, 32, Cull::Back)).len();
-    let back = setups_of(&clip, &tris, target(32, 32, Cull::Front)).len();
-    let all = setups_of(&clip, &tris, target(32, 32, Cull::None)).len();
+    let front = setups_of(&clip, &tris, viewport(32, 32, Cull::Back)).len();
+    let back = setups_of(&clip, &tris, viewport(32, 32, Cull::Front)).len();
+    let all = setups_of(&clip, &tris, viewport(32, 32, Cull::None)).len();
     assert_eq!(front + back, all);
     // The grid is counter-clockwise in NDC, so every triangle is a front face.
     assert_eq!(back, 0);
@@ -201,13 +201,13 @@ fn at_equal_depth_the_first_drawn_wins_whichever_way_it_faces() {
     // first in draw order only the tie-break keeps it. Three sizes: a block of 8 columns, 16,
     // and a walked triangle that covers whole 8 x 8 blocks (which the back faces' depth check
     // must not skip at a tie).
-    // Either side may lead (`Target::clockwise_first`).
+    // Either side may lead (`Viewport::clockwise_first`).
     let (w, h) = (64u32, 64u32);
     for (s, clockwise_first) in [0.1f32, 0.4, 1.5].into_iter().flat_map(|s| [(s, false), (s, true)]) {
         let clip = [Vec4::new(-s, -s, 0.2, 1.0), Vec4::new(s, -0.8 * s, 0.2, 1.0), Vec4::new(0.1 * s, s, 0.2, 1.0)];
         let (front, back) = ([0, 1, 2], [0, 2, 1]);
         for order in [[back, front], [front, back]] {
-            let setups = setups_of(&clip, &order, Target { clockwise_first, ..target(w, h, Cull::None) });
+            let setups = setups_of(&clip, &order, Viewport { clockwise_first, ..viewport(w, h, Cull::None) });
             let ids = ids_of(&setups);
             assert_eq!(ids.len(), 2);
             let mut vis = Visibility::new();
@@ -231,7 +231,7 @@ fn a_back_face_level_with_the_front_faces_over_it_is_not_skipped() {
     let cases = [([small_back, [0, 1, 2], [0, 2, 3]], true), ([[0, 1, 2], [0, 2, 3], small_back], false)];
     // Leading with clockwise faces, the quad's are the back faces: the same must hold.
     for ((order, small_wins), clockwise_first) in cases.into_iter().flat_map(|c| [(c, false), (c, true)]) {
-        let setups = setups_of(&clip, &order, Target { clockwise_first, ..target(w, h, Cull::None) });
+        let setups = setups_of(&clip, &order, Viewport { clockwise_first, ..viewport(w, h, Cull::None) });
         let ids = ids_of(&setups);
         let small = ids[if small_wins { 0 } else { 2 }];
         let mut vis = Visibility::new();
@@ -264,7 +264,7 @@ fn painting_leaves_each_pixel_the_colour_of_the_triangle_that_wins_it() {
         }
     }
     let tris: Vec<[u32; 3]> = (0..120).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
-    let setups = setups_of(&clip, &tris, target(w, h, Cull::None));
+    let setups = setups_of(&clip, &tris, viewport(w, h, Cull::None));
     assert!(setups.len() > 100, "{} set up", setups.len());
     let red = |id: u32| (id * 37 + 11) % 250;
     let paint = |id: u32, _: &Setup, _: &Barycentrics| Planes {
@@ -291,7 +291,7 @@ fn painting_leaves_each_pixel_the_colour_of_the_triangle_that_wins_it() {
             let (gx, gy) = ((x0 + x - s.bounds[0]).min(255) as u32, (y0 + y - s.bounds[1]).min(255) as u32);
             let want = red(id) | gx << 8 | gy << 16;
             assert_eq!(vis.color[at], want, "pixel ({}, {}), setup {id}", x0 + x, y0 + y);
-            painted[usize::from(s.front)] += 1;
+            painted[usize::from(s.leads)] += 1;
         }
     }
     assert!(painted.iter().all(|&n| n > 1000), "pixels won by back and front faces: {painted:?}");
@@ -332,7 +332,7 @@ fn a_back_faces_depth_floor_is_below_every_depth_it_writes() {
         }
         let area = (p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[2].x - p[0].x) * (p[1].y - p[0].y);
         let tri = if area < 0.0 { [0u32, 1, 2] } else { [0, 2, 1] }; // clockwise in NDC: a back face
-        let setups = setups_of(&p, &[tri], target(w, h, Cull::None));
+        let setups = setups_of(&p, &[tri], viewport(w, h, Cull::None));
         let mut bins = Bins::default();
         bins.fill(&setups, w, h);
         let Some(&id) = (0..bins.tiles).flat_map(|t| bins.lists(t).flatten()).next() else { continue };
@@ -384,7 +384,7 @@ fn a_back_faces_depth_floor_holds_where_its_plane_rounds_below_its_vertices() {
             .collect();
         let area = (p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[2].x - p[0].x) * (p[1].y - p[0].y);
         let tri = if area < 0.0 { [0u32, 1, 2] } else { [0, 2, 1] }; // clockwise in NDC: a back face
-        let setups = setups_of(&p, &[tri], target(w, h, Cull::None));
+        let setups = setups_of(&p, &[tri], viewport(w, h, Cull::None));
         let ids = ids_of(&setups);
         let Some(&id) = ids.first() else { continue };
         let Some(&Back { z: floor, .. }) = setups.back(id) else { continue };

@@ -7,28 +7,37 @@
 //! interpolated perspective-correct, from the source triangle's three vertices even when it
 //! was clipped.
 
-use super::illumination::Illumination;
 use super::illumination::{illuminate_groups, illuminate_tinted_groups, illuminate_tinted_x8, illuminate_x8, Vec3x8};
-use super::ShadingModel;
 use crate::color::{srgb_from_linear, to_rgb8_x8, Encoding};
+use crate::frame::Frame;
 use crate::raster::{Barycentrics, ColorPlanes, Plane, Planes, Setup, Setups, Visibility, EMPTY, LANE, TILE};
-use crate::shading::vertex::{DrawObject, LateLight, Transformed, LATE};
+use crate::shading::vertex::{EyeSpace, Transformed, Varyings, VertexColors, LATE};
 use wide::{f32x8, i32x8, CmpEq};
 
-/// What shading a tile needs, shared by every tile of a frame.
+/// What shading a tile needs, shared by every tile of a frame: the frame, the vertex stage's
+/// output and the set-up triangles.
 pub(crate) struct Shader<'a> {
+    pub frame: &'a Frame<'a>,
     pub transformed: &'a Transformed,
-    /// The objects and the lighting the vertex stage had, for faces it left unlit.
-    pub objects: &'a [DrawObject<'a>],
-    pub lighting: &'a Illumination,
     pub triangles: &'a [[u32; 3]],
     pub setups: &'a Setups,
-    pub shading: ShadingModel,
-    pub background: [u8; 3],
-    pub encoding: Encoding,
     /// Whether Gouraud or flat shading has textured objects, whose pixels are formed apart
     /// ([`Shader::gouraud_textured_x8`], [`Shader::flat_textured_x8`]).
     pub textured: bool,
+}
+
+impl<'a> Shader<'a> {
+    /// The fragment stage of `frame`, whose vertex stage made `transformed` and setup `setups`.
+    pub(crate) fn new(frame: &'a Frame<'a>, transformed: &'a Transformed, setups: &'a Setups) -> Self {
+        let phong = matches!(transformed.varyings, Varyings::Phong(_));
+        Self {
+            frame,
+            transformed,
+            triangles: transformed.triangles(&frame.objects),
+            setups,
+            textured: !phong && frame.objects.iter().any(|o| o.mesh.textured()),
+        }
+    }
 }
 
 /// Phong pixels waiting to be lit [`BATCH`] at a time: eye-space positions and normals in
@@ -470,18 +479,19 @@ impl Shader<'_> {
     /// were mispredicted branches.) A face the vertex stage left unlit is labelled to be lit
     /// with the tile's others ([`Transformed::flat_label`]).
     pub(crate) fn label(&self) -> impl Fn(u32, &Setup) -> u32 + '_ {
-        let flat = self.shading == ShadingModel::Flat;
-        let two_sided = self.lighting.two_sided;
+        let faces = match &self.transformed.varyings {
+            Varyings::Flat(faces) => Some(faces),
+            _ => None,
+        };
+        let two_sided = self.frame.lighting.two_sided;
         move |id, s| {
-            if !flat {
-                return id;
-            }
+            let Some(faces) = faces else { return id };
             let back = two_sided && self.shows_back(s);
-            if self.textured && self.objects[self.transformed.object_of(s.prim)].mesh.textured() {
+            if self.textured && self.frame.objects[self.transformed.object_of(s.prim)].mesh.textured() {
                 // Textured: formed per pixel after the tile's colours are written.
                 return FLAT_TEXTURED | if back { FLAT_BACK } else { 0 } | s.prim;
             }
-            self.transformed.flat_label(s.prim, back)
+            faces.label(s.prim, back)
         }
     }
 
@@ -489,16 +499,16 @@ impl Shader<'_> {
     /// two-sided lighting lights with the normal reversed.
     #[inline]
     fn shows_back(&self, s: &Setup) -> bool {
-        s.front == self.setups.clockwise_first()
+        s.leads == self.setups.clockwise_first()
     }
 
     /// Shades the tile at `(x0, y0)` whose rows are `rows` (each `w` RGB pixels, straight in
     /// the image), from its visibility `vis`, labelled by [`Shader::label`].
     pub(crate) fn shade_tile(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
-        match self.shading {
-            ShadingModel::Flat => self.shade_flat(vis, batch, x0, y0, rows),
-            ShadingModel::Gouraud => self.shade_gouraud(vis, x0, y0, rows),
-            ShadingModel::Phong => self.shade_phong(vis, batch, x0, y0, rows),
+        match &self.transformed.varyings {
+            Varyings::Flat(_) => self.shade_flat(vis, batch, x0, y0, rows),
+            Varyings::Gouraud(colors) => self.shade_gouraud(colors, vis, x0, y0, rows),
+            Varyings::Phong(eye) => self.shade_phong(eye, vis, batch, x0, y0, rows),
         }
     }
 
@@ -516,8 +526,8 @@ impl Shader<'_> {
     /// Gouraud's tile. In linear encoding the rasteriser painted it ([`Shader::paint`]), and
     /// each pixel is its colour or the background. Otherwise, run by run, each pixel is its
     /// interpolated colour, encoded.
-    fn shade_gouraud(&self, vis: &Visibility, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
-        if self.encoding == Encoding::Linear {
+    fn shade_gouraud(&self, g: &VertexColors, vis: &Visibility, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
+        if self.frame.encoding == Encoding::Linear {
             self.shade_painted(vis, rows);
             if self.textured {
                 // The textured objects' pixels, painted untextured, formed again.
@@ -525,7 +535,7 @@ impl Shader<'_> {
                     let w = row.len() / 3;
                     for (x, end, slot) in runs(vis, y, w) {
                         if let Some(&id) = vis.labels.get(slot as usize) {
-                            self.gouraud_textured_run(vis, (slot, id), (x0, y0, x, y, end), row);
+                            self.gouraud_textured_run(g, vis, (slot, id), (x0, y0, x, y, end), row);
                         }
                     }
                 }
@@ -540,17 +550,17 @@ impl Shader<'_> {
                     row[3 * x..3 * end].copy_from_slice(&background[3 * x..3 * end]);
                     continue;
                 };
-                if self.textured && self.gouraud_textured_run(vis, (slot, id), (x0, y0, x, y, end), row) {
+                if self.textured && self.gouraud_textured_run(g, vis, (slot, id), (x0, y0, x, y, end), row) {
                     continue;
                 }
                 let (s, b) = self.setup_of(vis, slot, id);
                 let tri = self.triangles[s.prim as usize].map(|v| v as usize);
-                let colors = self.vertex_colors(s);
+                let colors = self.vertex_colors(g, s);
                 let [c0, d1, d2] = self.setups.corners(id, s, tri.map(|v| colors[v]));
                 let planes = Self::run_planes(s, b, x0, y0, x, y);
                 for (i, rgb) in row[3 * x..3 * end].chunks_exact_mut(3).enumerate() {
                     let (b1, b2) = planes.at(i);
-                    rgb.copy_from_slice(&self.encoding.encode(c0 + d1 * b1 + d2 * b2));
+                    rgb.copy_from_slice(&self.frame.encoding.encode(c0 + d1 * b1 + d2 * b2));
                 }
             }
         }
@@ -567,10 +577,13 @@ impl Shader<'_> {
     /// sphere, 3 of the 1080p torus); the value depends only on the triangle and the pixel,
     /// never on the tile.
     pub(crate) fn paint(&self) -> Option<impl Fn(u32, &Setup, &Barycentrics) -> ColorPlanes + '_> {
-        let paints = self.shading == ShadingModel::Gouraud && self.encoding == Encoding::Linear;
-        paints.then_some(move |id, s: &Setup, b: &Barycentrics| {
+        let colors = match &self.transformed.varyings {
+            Varyings::Gouraud(g) if self.frame.encoding == Encoding::Linear => Some(g),
+            _ => None,
+        };
+        colors.map(move |g| move |id, s: &Setup, b: &Barycentrics| {
             let tri = self.triangles[s.prim as usize];
-            let colors = self.vertex_colors(s);
+            let colors = self.vertex_colors(g, s);
             let v = |k: usize| colors[tri[k] as usize];
             let [c0, d1, d2] = self.setups.corners(id, s, [v(0), v(1), v(2)]);
             let (e, f, g) = (c0 * 255.0 + glam::Vec3::splat(0.5), d1 * 255.0, d2 * 255.0);
@@ -585,13 +598,14 @@ impl Shader<'_> {
     /// textured, saying whether it was: eight pixels at a time, [`Shader::gouraud_textured_x8`].
     fn gouraud_textured_run(
         &self,
+        g: &VertexColors,
         vis: &Visibility,
         (slot, id): (u32, u32),
         (x0, y0, x, y, end): (i32, i32, usize, usize, usize),
         row: &mut [u8],
     ) -> bool {
         let (s, b) = self.setup_of(vis, slot, id);
-        let Some(g) = self.gouraud_texturing(id, s, b, (x0, y0, x, y)) else { return false };
+        let Some(g) = self.gouraud_texturing(g, id, s, b, (x0, y0, x, y)) else { return false };
         let tx0 = f32x8::splat(g.run.row.fx0) + LANE;
         let mut i = 0;
         while x + i < end {
@@ -611,20 +625,21 @@ impl Shader<'_> {
     #[inline]
     fn gouraud_texturing(
         &self,
+        g: &VertexColors,
         id: u32,
         s: &Setup,
         b: &Barycentrics,
         (x0, y0, x, y): (i32, i32, usize, usize),
     ) -> Option<GouraudTexturing<'_>> {
         let t = self.transformed;
-        let mesh = self.objects[t.object_of(s.prim)].mesh;
+        let mesh = self.frame.objects[t.object_of(s.prim)].mesh;
         if !mesh.textured() {
             return None;
         }
         let tri = self.triangles[s.prim as usize].map(|v| v as usize);
-        let back = self.lighting.two_sided && self.shows_back(s);
-        let rest = if back { &t.vertex_back_rest } else { &t.vertex_rest };
-        let colors = self.vertex_colors(s);
+        let back = self.frame.lighting.two_sided && self.shows_back(s);
+        let rest = g.of_side(back, true);
+        let colors = g.of_side(back, false);
         let tintable = self.setups.corners(id, s, tri.map(|v| colors[v]));
         let rest = self.setups.corners(id, s, tri.map(|v| rest[v]));
         // The vertex colours are in `tintable` already: the texture alone tints.
@@ -650,19 +665,14 @@ impl Shader<'_> {
     /// Gouraud's vertex colours for the setup `s`: those lit with the normals reversed where
     /// two-sided lighting shows its back.
     #[inline]
-    fn vertex_colors(&self, s: &Setup) -> &[glam::Vec3] {
-        let t = self.transformed;
-        if self.lighting.two_sided && self.shows_back(s) {
-            &t.vertex_back
-        } else {
-            &t.vertex_color
-        }
+    fn vertex_colors<'g>(&self, g: &'g VertexColors, s: &Setup) -> &'g [glam::Vec3] {
+        g.of_side(self.frame.lighting.two_sided && self.shows_back(s), false)
     }
 
     /// Phong's tile: runs are interpolated into the batch, which lights them as it fills. A
     /// slot's planes are made on its first run in the tile and kept ([`SlotPlanes`]: the 1080p
     /// sphere's triangles span about seven rows).
-    fn shade_phong(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
+    fn shade_phong(&self, eye: &EyeSpace, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
         let background = self.background_row();
         batch.phong.start(vis.labels.len());
         // No material yet: the tile's first slot sets it, and whether it is tinted.
@@ -674,7 +684,7 @@ impl Shader<'_> {
                     rows[y][3 * x..3 * end].copy_from_slice(&background[3 * x..3 * end]);
                     continue;
                 };
-                let PhongPlanes { planes: g, material } = *batch.phong.get(slot, || self.phong_planes(vis, slot, id));
+                let PhongPlanes { planes: g, material } = *batch.phong.get(slot, || self.phong_planes(eye, vis, slot, id));
                 if material != batch.material {
                     self.light_batch(batch, rows);
                     batch.material = material;
@@ -744,14 +754,14 @@ impl Shader<'_> {
     fn tints(&self, id: u32, s: &Setup) -> Tints<'_> {
         let t = self.transformed;
         let o = t.object_of(s.prim);
-        let mesh = self.objects[o].mesh;
+        let mesh = self.frame.objects[o].mesh;
         let tri = mesh.triangles[(s.prim - t.first_triangle[o]) as usize];
         let color = (!mesh.colors.is_empty()).then(|| self.setups.corners(id, s, tri.map(|v| mesh.colors[v as usize])));
         let uv = mesh
             .texture
             .as_deref()
             .filter(|_| !mesh.uvs.is_empty())
-            .map(|tex| (self.setups.corners(id, s, tri.map(|v| mesh.uvs[v as usize])), tex.sampler(self.encoding)));
+            .map(|tex| (self.setups.corners(id, s, tri.map(|v| mesh.uvs[v as usize])), tex.sampler(self.frame.encoding)));
         Tints { color, uv }
     }
 
@@ -770,22 +780,23 @@ impl Shader<'_> {
     /// by the probe, LLVM kept it out of line, a call per slot, and the 100k torus's Phong
     /// frames at 512x512 took 4-5% longer.
     #[inline(always)]
-    fn phong_planes(&self, vis: &Visibility, slot: u32, id: u32) -> PhongPlanes {
+    fn phong_planes(&self, eye: &EyeSpace, vis: &Visibility, slot: u32, id: u32) -> PhongPlanes {
         let t = self.transformed;
         let (s, b) = self.setup_of(vis, slot, id);
         let prim = s.prim as usize;
         let tri = self.triangles[prim];
         let v = |a: &[glam::Vec3], k: usize| a[tri[k] as usize];
-        let [p0, p1, p2] = self.setups.corners(id, s, [v(&t.eye_pos, 0), v(&t.eye_pos, 1), v(&t.eye_pos, 2)]);
-        let [q0, q1, q2] = self.setups.corners(id, s, [v(&t.eye_normal, 0), v(&t.eye_normal, 1), v(&t.eye_normal, 2)]);
+        let (p, q) = (&eye.position, &eye.normal);
+        let [p0, p1, p2] = self.setups.corners(id, s, [v(p, 0), v(p, 1), v(p, 2)]);
+        let [q0, q1, q2] = self.setups.corners(id, s, [v(q, 0), v(q, 1), v(q, 2)]);
         // Two-sided lighting lights a back with the normal reversed: negated planes.
-        let [q0, q1, q2] = if self.lighting.two_sided && self.shows_back(s) { [-q0, -q1, -q2] } else { [q0, q1, q2] };
+        let [q0, q1, q2] = if self.frame.lighting.two_sided && self.shows_back(s) { [-q0, -q1, -q2] } else { [q0, q1, q2] };
         let planes = Planes::new(s, b, |den, n1, n2| {
             let (p, q) = (p0 * den + p1 * n1 + p2 * n2, q0 * den + q1 * n1 + q2 * n2);
             [p.x, p.y, p.z, q.x, q.y, q.z, den, 0.0]
         });
         let object = t.object_of(s.prim);
-        let tinted = if self.objects[object].mesh.tinted_per_pixel() { TINTED } else { 0 };
+        let tinted = if self.frame.objects[object].mesh.tinted_per_pixel() { TINTED } else { 0 };
         PhongPlanes { planes, material: object as u32 | tinted }
     }
 
@@ -820,7 +831,7 @@ impl Shader<'_> {
     /// it, the background. Eight pixels at a time, stored as 32 bytes (the last 8 written
     /// again by the next group) where the row has room, else pixel by pixel.
     fn shade_painted(&self, vis: &Visibility, rows: &mut [&mut [u8]]) {
-        let background = pack(self.background);
+        let background = pack(self.frame.background);
         let (empty, fill) = (i32x8::splat(EMPTY as i32), i32x8::splat(background as i32));
         for (y, row) in rows.iter_mut().enumerate() {
             let (w, at) = (row.len() / 3, y * TILE);
@@ -844,14 +855,13 @@ impl Shader<'_> {
     /// shows the background.
     fn shade_flat(&self, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
         if !vis.labels.iter().any(|&l| l & LATE != 0) {
-            write_flat(&vis.slot, &vis.labels, self.background, rows);
+            write_flat(&vis.slot, &vis.labels, self.frame.background, rows);
         } else {
             // Faces to light first: in a copy of the labels (the visibility is shared).
             batch.labels.clear();
             batch.labels.extend_from_slice(&vis.labels);
-            let frame = LateLight { objects: self.objects, lighting: self.lighting, encoding: self.encoding };
-            self.transformed.light_late(&frame, &mut batch.labels);
-            write_flat(&vis.slot, &batch.labels, self.background, rows);
+            self.transformed.light_late(self.frame, &mut batch.labels);
+            write_flat(&vis.slot, &batch.labels, self.frame.background, rows);
         }
         if !self.textured {
             return;
@@ -889,20 +899,20 @@ impl Shader<'_> {
         let prim = label & !(FLAT_TEXTURED | FLAT_BACK);
         let t = self.transformed;
         let o = t.object_of(prim);
-        let mesh = self.objects[o].mesh;
+        let mesh = self.frame.objects[o].mesh;
         let local = mesh.triangles[(prim - t.first_triangle[o]) as usize];
-        let (p, n) = t.flat_point_of(self.objects, prim);
+        let (p, n) = t.flat_point_of(&self.frame.objects, prim);
         let n = if label & FLAT_BACK != 0 { -n } else { n };
-        let m = self.objects[o].material;
+        let m = self.frame.objects[o].material;
         let m = if mesh.colors.is_empty() { m } else { m.tinted(super::vertex::flat_tint(mesh, &local)) };
         let zero = glam::Vec3::ZERO;
         let unit = |c: glam::Vec3| c.clamp(zero, glam::Vec3::ONE);
         let tintable =
-            unit(super::illumination::illuminate(p, n, self.lighting, &crate::Material { ks: zero, ke: zero, ..m }));
+            unit(super::illumination::illuminate(p, n, &self.frame.lighting, &crate::Material { ks: zero, ke: zero, ..m }));
         let rest =
-            unit(super::illumination::illuminate(p, n, self.lighting, &crate::Material { ka: zero, kd: zero, ..m }));
+            unit(super::illumination::illuminate(p, n, &self.frame.lighting, &crate::Material { ka: zero, kd: zero, ..m }));
         let uv = local.map(|v| mesh.uvs[v as usize]);
-        let sampler = mesh.texture.as_deref().expect("a textured face's mesh has a texture").sampler(self.encoding);
+        let sampler = mesh.texture.as_deref().expect("a textured face's mesh has a texture").sampler(self.frame.encoding);
         // lambda = M^-1 (x_ndc, y_ndc, 1) for the clip positions' (x, y, w) as M's columns, in
         // f64; barycentrics are lambda over its sum.
         let c = self.triangles[prim as usize].map(|v| t.clip[v as usize].as_dvec4());
@@ -912,8 +922,8 @@ impl Shader<'_> {
             glam::DVec3::new(c[2].x, c[2].y, c[2].w),
         );
         let inv = if m.determinant().abs() > 1e-300 { m.inverse() } else { glam::DMat3::ZERO };
-        let target = self.setups.target();
-        let (w2, h2) = (f64::from(target.width) * 0.5, f64::from(target.height) * 0.5);
+        let viewport = self.setups.viewport();
+        let (w2, h2) = (f64::from(viewport.width) * 0.5, f64::from(viewport.height) * 0.5);
         // lambda_k = a_k X + b_k Y + c_k at pixel centre (X + 1/2, Y + 1/2): x_ndc = (X + 1/2) /
         // w2 - 1, y_ndc = 1 - (Y + 1/2) / h2.
         let row = |k: usize| glam::DVec3::new(inv.x_axis[k], inv.y_axis[k], inv.z_axis[k]);
@@ -951,12 +961,12 @@ impl Shader<'_> {
 
     /// A tile row of background pixels.
     fn background_row(&self) -> [u8; 3 * TILE] {
-        std::array::from_fn(|i| self.background[i % 3])
+        std::array::from_fn(|i| self.frame.background[i % 3])
     }
 
     /// An image row of `w` pixels of the background.
     pub(crate) fn background_image_row(&self, w: usize) -> Vec<u8> {
-        self.background.repeat(w)
+        self.frame.background.repeat(w)
     }
 
     /// Lights the batch's first `BATCH` pixels, or as many as it has, and writes them; the
@@ -978,17 +988,17 @@ impl Shader<'_> {
         const { assert!(BATCH == 32, "four groups of eight") };
         let z = [[0; 8]; 3];
         let q = if b.len > 24 {
-            illuminate_groups([p(0), p(1), p(2), p(3)], [n(0), n(1), n(2), n(3)], lit, self.lighting.specular)
+            illuminate_groups([p(0), p(1), p(2), p(3)], [n(0), n(1), n(2), n(3)], lit, self.frame.lighting.specular)
                 .map(encode)
         } else if b.len > 16 {
             let [a, c, d] =
-                illuminate_groups([p(0), p(1), p(2)], [n(0), n(1), n(2)], lit, self.lighting.specular).map(encode);
+                illuminate_groups([p(0), p(1), p(2)], [n(0), n(1), n(2)], lit, self.frame.lighting.specular).map(encode);
             [a, c, d, z]
         } else if b.len > 8 {
-            let [a, c] = illuminate_groups([p(0), p(1)], [n(0), n(1)], lit, self.lighting.specular).map(encode);
+            let [a, c] = illuminate_groups([p(0), p(1)], [n(0), n(1)], lit, self.frame.lighting.specular).map(encode);
             [a, c, z, z]
         } else {
-            [encode(illuminate_x8(p(0), n(0), lit, self.lighting.specular)), z, z, z]
+            [encode(illuminate_x8(p(0), n(0), lit, self.frame.lighting.specular)), z, z, z]
         };
         Self::write_batch(b, &q, rows);
     }
@@ -998,7 +1008,7 @@ impl Shader<'_> {
     #[inline(never)]
     fn light_tinted_batch(&self, b: &mut Batch, rows: &mut [&mut [u8]]) {
         let lit = &self.transformed.lit[(b.material & !TINTED) as usize];
-        let specular = self.lighting.specular;
+        let specular = self.frame.lighting.specular;
         let (p, n, t) = (|k: usize| lanes(&b.p, k), |k: usize| lanes(&b.n, k), |k: usize| lanes(&b.t, k));
         // A full batch's four groups at once, whose chains overlap (as `light_batch`'s).
         let q = if b.len > 24 {
@@ -1027,7 +1037,7 @@ impl Shader<'_> {
     /// `round(255 c)`.
     #[inline]
     fn encode_x8(&self, c: Vec3x8) -> [[i32; 8]; 3] {
-        let c = if self.encoding == Encoding::Srgb {
+        let c = if self.frame.encoding == Encoding::Srgb {
             c.map(|c| f32x8::from(c.to_array().map(srgb_from_linear)))
         } else {
             c
@@ -1095,22 +1105,22 @@ impl Shader<'_> {
         let slot = vis.slot[at];
         let &id = vis.labels.get(slot as usize)?;
         // Flat shading sets up no barycentrics.
-        let s = match self.shading {
-            ShadingModel::Flat if !Setups::is_back(id) => self.setups.get(id),
+        let varyings = &self.transformed.varyings;
+        let s = match varyings {
+            Varyings::Flat(_) if !Setups::is_back(id) => self.setups.get(id),
             _ => self.setup_of(vis, slot, id).0,
         };
         let back = self.shows_back(s);
         let (fx, fy) = from_origin([s.bounds[0], s.bounds[1]], x0, y0, x, y);
         let t = self.transformed;
-        let (rgb, probed) = match self.shading {
-            ShadingModel::Flat => {
+        let (rgb, probed) = match varyings {
+            Varyings::Flat(_) => {
                 let mut label = [self.label()(id, s)];
                 if label[0] & LATE != 0 {
-                    let frame = LateLight { objects: self.objects, lighting: self.lighting, encoding: self.encoding };
-                    t.light_late(&frame, &mut label);
+                    t.light_late(self.frame, &mut label);
                 }
-                let (p, n) = t.flat_point_of(self.objects, s.prim);
-                let n = if self.lighting.two_sided && back { -n } else { n };
+                let (p, n) = t.flat_point_of(&self.frame.objects, s.prim);
+                let n = if self.frame.lighting.two_sided && back { -n } else { n };
                 let rgb = if label[0] & (LATE | FLAT_TEXTURED) == FLAT_TEXTURED {
                     let f = self.flat_texturing(label[0]);
                     let q = self.encode_x8(self.flat_textured_x8(&f, (x0 + x as i32, y0 + y as i32)));
@@ -1121,9 +1131,9 @@ impl Shader<'_> {
                 };
                 (rgb, ProbedAt::Flat { p, n })
             }
-            ShadingModel::Gouraud => {
+            Varyings::Gouraud(g) => {
                 let tri = self.triangles[s.prim as usize].map(|v| v as usize);
-                let colors = self.vertex_colors(s);
+                let colors = self.vertex_colors(g, s);
                 let [c0, d1, d2] = self.setups.corners(id, s, tri.map(|v| colors[v]));
                 let b = self.setup_of(vis, slot, id).1;
                 let (b1, b2) = Self::run_planes(s, b, x0, y0, x, y).at(0);
@@ -1131,7 +1141,7 @@ impl Shader<'_> {
                 // The source vertices' weights: the same combination of unit vectors.
                 let [w0, e1, e2] = self.setups.corners(id, s, [glam::Vec3::X, glam::Vec3::Y, glam::Vec3::Z]);
                 let w = w0 + e1 * b1 + e2 * b2;
-                let textured = self.gouraud_texturing(id, s, b, (x0, y0, x, y));
+                let textured = self.gouraud_texturing(g, id, s, b, (x0, y0, x, y));
                 let rgb = match (textured, self.paint()) {
                     (Some(g), _) => {
                         let q = self.encode_x8(self.gouraud_textured_x8(&g, f32x8::splat(g.run.row.fx0)));
@@ -1144,12 +1154,12 @@ impl Shader<'_> {
                         let inv = 1.0 / (row[3] + planes.dx[3] * fx);
                         [0, 1, 2].map(|k| ((row[k] + planes.dx[k] * fx) * inv).clamp(0.5, 255.5) as u8)
                     }
-                    (None, None) => self.encoding.encode(color),
+                    (None, None) => self.frame.encoding.encode(color),
                 };
                 (rgb, ProbedAt::Gouraud { weights: w.to_array(), color })
             }
-            ShadingModel::Phong => {
-                let PhongPlanes { planes: g, material } = self.phong_planes(vis, slot, id);
+            Varyings::Phong(eye) => {
+                let PhongPlanes { planes: g, material } = self.phong_planes(eye, vis, slot, id);
                 let tinted = material & TINTED != 0;
                 let row: [f32; 8] = std::array::from_fn(|k| g.at[k] + g.dy[k] * fy);
                 let inv = 1.0 / (row[6] + g.dx[6] * fx);
@@ -1162,10 +1172,10 @@ impl Shader<'_> {
                     self.tints(id, s).at(&run, 0)
                 });
                 let c = match tint {
-                    None => illuminate_x8(splat(p), splat(n), lit, self.lighting.specular),
-                    Some(c) => illuminate_tinted_x8(splat(p), splat(n), splat(c), lit, self.lighting.specular),
+                    None => illuminate_x8(splat(p), splat(n), lit, self.frame.lighting.specular),
+                    Some(c) => illuminate_tinted_x8(splat(p), splat(n), splat(c), lit, self.frame.lighting.specular),
                 };
-                let c = if self.encoding == Encoding::Srgb {
+                let c = if self.frame.encoding == Encoding::Srgb {
                     c.map(|c| f32x8::from(c.to_array().map(srgb_from_linear)))
                 } else {
                     c

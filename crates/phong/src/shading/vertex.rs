@@ -6,6 +6,7 @@
 use super::illumination::{illuminate, illuminate_tinted_x8, illuminate_x8, Illumination, Lit, Vec3x8};
 use super::ShadingModel;
 use crate::color::{Encoding, Rgb};
+use crate::frame::Frame;
 use crate::material::Material;
 use crate::mesh::Mesh;
 use glam::{DMat3, DMat4, Mat3, Mat4, Vec3, Vec4};
@@ -19,36 +20,17 @@ pub(crate) struct DrawObject<'a> {
     pub material: Material,
 }
 
-/// Every vertex and triangle of the scene, transformed and (for flat and Gouraud) lit.
+/// Every vertex and triangle of the scene, transformed and (for flat and Gouraud) lit: the
+/// vertex stage's output.
 #[derive(Default)]
 pub(crate) struct Transformed {
     /// Clip-space position per vertex.
     pub clip: Vec<Vec4>,
-    /// Eye-space position per vertex (Phong).
-    pub eye_pos: Vec<Vec3>,
-    /// Eye-space normal per vertex, `normal_matrix * n`, not renormalised (Phong).
-    pub eye_normal: Vec<Vec3>,
-    /// Lit colour per vertex (Gouraud).
-    pub vertex_color: Vec<Rgb>,
-    /// With two-sided lighting, each vertex's colour lit with its normal reversed, for the
-    /// triangles that show their backs (Gouraud).
-    pub vertex_back: Vec<Rgb>,
-    /// For textured objects (Gouraud), `vertex_color` and `vertex_back` hold only the
-    /// tintable part (emission and global ambient aside: `Ka Ga` and each light's ambient
-    /// and diffuse) and these the rest, `Ke` and the highlights, so that each pixel forms
-    /// `texel x tintable + rest` (docs/model.md, "Textures"). Filled through the last
-    /// textured object's vertices (zeros for untextured ones before it, which never read it).
-    pub vertex_rest: Vec<Rgb>,
-    pub vertex_back_rest: Vec<Rgb>,
+    /// What the fragment stage interpolates or looks up, by shading model.
+    pub varyings: Varyings,
     /// With more than one object, their triangles, indexing the per-vertex arrays (see
     /// [`Transformed::triangles`]).
     triangles: Vec<[u32; 3]>,
-    /// Lit colour per triangle (flat), as written to the image, packed `0x00bbggrr`; or
-    /// [`UNLIT`] for a face the vertex stage took for a back face (see [`light_faces`]).
-    pub face_color: Vec<u32>,
-    /// With two-sided lighting, each face's colour lit with its normal reversed, packed
-    /// (flat).
-    pub face_back: Vec<u32>,
     /// Per object, its view and normal matrices in f32, for faces lit later
     /// ([`Transformed::light_late`]).
     views: Vec<(Mat4, Mat3)>,
@@ -63,6 +45,117 @@ pub(crate) struct Transformed {
 #[must_use]
 pub fn normal_matrix(view_from_object: &DMat4) -> Mat3 {
     DMat3::from_mat4(*view_from_object).inverse().transpose().as_mat3()
+}
+
+/// What the vertex stage hands the fragment stage: the one thing that tells the three
+/// shading models apart (docs/model.md, "Shading models"). The vertex stage chooses it from
+/// the frame's shading model; every stage after it follows the variant it finds.
+pub(crate) enum Varyings {
+    /// A colour per triangle, lit at its centroid.
+    Flat(FaceColors),
+    /// A colour per vertex, interpolated per pixel.
+    Gouraud(VertexColors),
+    /// Eye-space position and normal per vertex, interpolated and lit per pixel.
+    Phong(EyeSpace),
+}
+
+impl Default for Varyings {
+    fn default() -> Self {
+        Self::Phong(EyeSpace::default())
+    }
+}
+
+/// Flat shading's colours, per triangle of the frame.
+#[derive(Default)]
+pub(crate) struct FaceColors {
+    /// Each face's colour as written to the image, packed `0x00bbggrr`; or [`UNLIT`] for a
+    /// face the vertex stage took for a back face (see [`light_faces`]).
+    pub color: Vec<u32>,
+    /// With two-sided lighting, each face's colour lit with its normal reversed, packed.
+    pub back: Vec<u32>,
+}
+
+/// Gouraud shading's colours, per vertex of the frame.
+#[derive(Default)]
+pub(crate) struct VertexColors {
+    /// Each vertex's lit colour.
+    pub color: Vec<Rgb>,
+    /// With two-sided lighting, each vertex's colour lit with its normal reversed, for the
+    /// triangles that show their backs.
+    pub back: Vec<Rgb>,
+    /// For textured objects, `color` and `back` hold only the tintable part (emission and
+    /// global ambient aside: `Ka Ga` and each light's ambient and diffuse) and these the
+    /// rest, `Ke` and the highlights, so that each pixel forms `texel x tintable + rest`
+    /// (docs/model.md, "Textures"). Filled through the last textured object's vertices
+    /// (zeros for untextured ones before it, which never read it).
+    pub rest: Vec<Rgb>,
+    pub back_rest: Vec<Rgb>,
+}
+
+/// Phong shading's eye-space vertices.
+#[derive(Default)]
+pub(crate) struct EyeSpace {
+    pub position: Vec<Vec3>,
+    /// `normal_matrix * n`, not renormalised.
+    pub normal: Vec<Vec3>,
+}
+
+impl Varyings {
+    /// Emptied for a frame of `shading`, keeping the vectors' memory when the last frame's
+    /// model was the same (fresh pages cost a fifth of a 1M-triangle frame in page faults).
+    fn start(&mut self, shading: ShadingModel) {
+        match (shading, &mut *self) {
+            (ShadingModel::Flat, Self::Flat(f)) => {
+                f.color.clear();
+                f.back.clear();
+            }
+            (ShadingModel::Gouraud, Self::Gouraud(g)) => {
+                for v in [&mut g.color, &mut g.back, &mut g.rest, &mut g.back_rest] {
+                    v.clear();
+                }
+            }
+            (ShadingModel::Phong, Self::Phong(e)) => {
+                e.position.clear();
+                e.normal.clear();
+            }
+            (ShadingModel::Flat, _) => *self = Self::Flat(FaceColors::default()),
+            (ShadingModel::Gouraud, _) => *self = Self::Gouraud(VertexColors::default()),
+            (ShadingModel::Phong, _) => *self = Self::Phong(EyeSpace::default()),
+        }
+    }
+}
+
+impl FaceColors {
+    /// Flat shading's label of triangle `prim`: its colour, packed as in
+    /// [`FaceColors::color`], or for an [`UNLIT`] face `LATE | prim`, to be lit by
+    /// [`Transformed::light_late`] once its tile is drawn.
+    /// With two-sided lighting a face that shows its back (`back`) has its reversed colour.
+    #[inline]
+    pub(crate) fn label(&self, prim: u32, back: bool) -> u32 {
+        if back {
+            return self.back[prim as usize];
+        }
+        let stored = self.color[prim as usize];
+        if stored != UNLIT {
+            stored
+        } else {
+            LATE | prim
+        }
+    }
+}
+
+impl VertexColors {
+    /// The vertex colours a triangle's pixels take (`rest`: the textured objects' other
+    /// part): with two-sided lighting, those lit reversed where it shows its back.
+    #[inline]
+    pub(crate) fn of_side(&self, back: bool, rest: bool) -> &[Rgb] {
+        match (back, rest) {
+            (false, false) => &self.color,
+            (true, false) => &self.back,
+            (false, true) => &self.rest,
+            (true, true) => &self.back_rest,
+        }
+    }
 }
 
 impl Transformed {
@@ -95,37 +188,20 @@ impl Transformed {
         self.first_triangle.partition_point(|&first| first <= prim) - 1
     }
 
-    /// Flat shading's label of triangle `prim`: its colour, packed as in
-    /// [`Transformed::face_color`], or for an [`UNLIT`] face `LATE | prim`, to be lit by
-    /// [`Transformed::light_late`] once its tile is drawn.
-    /// With two-sided lighting a face that shows its back (`back`) has its reversed colour.
-    #[inline]
-    pub(crate) fn flat_label(&self, prim: u32, back: bool) -> u32 {
-        if back {
-            return self.face_back[prim as usize];
-        }
-        let stored = self.face_color[prim as usize];
-        if stored != UNLIT {
-            stored
-        } else {
-            LATE | prim
-        }
-    }
-
     /// Replaces each label `LATE | prim` of `labels` by the colour of face `prim`, lit now by
     /// the same eight-wide kernel, eight faces of one object at a time (the last group's
     /// empty lanes repeat its first face), so the same bits as if the vertex stage had lit
     /// it. `frame` must be what this frame was filled with. (Every visible face of a mesh
     /// wound inside out is lit here. One face per kernel call, its 512x512 flat frames took
     /// 1.09 to 1.18 times as long as now, frames alternating: sphere and torus.)
-    pub(crate) fn light_late(&self, &LateLight { objects, lighting, encoding }: &LateLight<'_>, labels: &mut [u32]) {
+    pub(crate) fn light_late(&self, frame: &Frame<'_>, labels: &mut [u32]) {
+        let objects = &frame.objects;
         let mut group = [[0u32; 3]; 8];
         let mut at = [0usize; 8];
         let (mut n, mut object) = (0, 0);
         let flush = |group: &mut [[u32; 3]; 8], at: &[usize; 8], n: usize, o: usize, labels: &mut [u32]| {
-            let lighting = Lighting { lighting, material: &objects[o].material, lit: &self.lit[o], encoding };
             let (view, nm) = &self.views[o];
-            light_group(objects[o].mesh, (group, at, n), (view, nm, false), &lighting, labels);
+            light_group(objects[o].mesh, (group, at, n), (view, nm, false), (frame, &self.lit[o]), labels);
         };
         for i in 0..labels.len() {
             if labels[i] & LATE == 0 {
@@ -146,32 +222,16 @@ impl Transformed {
         }
     }
 
-    /// Fills these buffers with the scene's vertices and triangles (keeping their memory
+    /// Fills these buffers with the frame's vertices and triangles (keeping their memory
     /// from frame to frame: fresh pages cost a fifth of a 1M-triangle frame in page faults).
     /// `eager` says which faces flat shading lights here ([`Eager`]).
-    pub(crate) fn fill(
-        &mut self,
-        objects: &[DrawObject<'_>],
-        clip_from_view: &DMat4,
-        lighting: &Illumination,
-        (shading, encoding): (ShadingModel, Encoding),
-        eager: Eager,
-    ) {
+    pub(crate) fn fill(&mut self, frame: &Frame<'_>, eager: Eager) {
+        let Frame { objects, clip_from_view, lighting, .. } = frame;
         let out = self;
-        for v in [
-            &mut out.eye_pos,
-            &mut out.eye_normal,
-            &mut out.vertex_color,
-            &mut out.vertex_back,
-            &mut out.vertex_rest,
-            &mut out.vertex_back_rest,
-        ] {
-            v.clear();
-        }
+        // The one place the shading model is read: the stages after follow the varyings.
+        out.varyings.start(frame.shading);
         out.clip.clear();
         out.triangles.clear();
-        out.face_color.clear();
-        out.face_back.clear();
         out.views.clear();
         out.first_triangle.clear();
         out.lit.clear();
@@ -195,51 +255,46 @@ impl Transformed {
             };
             let lit = Lit::new(lighting, m);
             let two_sided = lighting.two_sided;
-            match shading {
-                ShadingModel::Phong => {
+            match &mut out.varyings {
+                Varyings::Phong(e) => {
                     let (c0, n) = (out.clip.len(), mesh.positions.len());
                     out.clip.resize(c0 + n, Vec4::ZERO);
-                    out.eye_pos.resize(c0 + n, Vec3::ZERO);
-                    out.eye_normal.resize(c0 + n, Vec3::ZERO);
-                    let outputs =
-                        out.clip[c0..].par_iter_mut().zip(&mut out.eye_pos[c0..]).zip(&mut out.eye_normal[c0..]);
+                    e.position.resize(c0 + n, Vec3::ZERO);
+                    e.normal.resize(c0 + n, Vec3::ZERO);
+                    let outputs = out.clip[c0..].par_iter_mut().zip(&mut e.position[c0..]).zip(&mut e.normal[c0..]);
                     outputs.zip(vertices).for_each(|(((c, p), q), v)| (*c, (*p, *q)) = eye_space(v));
                 }
-                ShadingModel::Gouraud if mesh.textured() => {
+                Varyings::Gouraud(g) if mesh.textured() => {
                     // The tintable part, then the rest (into a scratch clip: the positions
                     // are those of the first pass).
                     let zero = Vec3::ZERO;
                     let tintable = Material { ks: zero, ke: zero, ..*m };
                     let rest = Material { ka: zero, kd: zero, ..*m };
                     let lit_t = Lit::new(lighting, &tintable);
-                    let lighting_t = Lighting { lighting, material: &tintable, lit: &lit_t, encoding };
-                    let back = two_sided.then_some(&mut out.vertex_back);
-                    light_vertices(mesh, eye_space, &lighting_t, (&mut out.clip, &mut out.vertex_color), back);
+                    let back = two_sided.then_some(&mut g.back);
+                    light_vertices(mesh, eye_space, (lighting, &tintable, &lit_t), (&mut out.clip, &mut g.color), back);
                     let lit_r = Lit::new(lighting, &rest);
-                    let lighting_r = Lighting { lighting, material: &rest, lit: &lit_r, encoding };
                     let at = base as usize;
-                    out.vertex_rest.resize(at, zero);
+                    g.rest.resize(at, zero);
                     let back = two_sided.then(|| {
-                        out.vertex_back_rest.resize(at, zero);
-                        &mut out.vertex_back_rest
+                        g.back_rest.resize(at, zero);
+                        &mut g.back_rest
                     });
                     let mut scratch = Vec::new();
-                    light_vertices(mesh, eye_space, &lighting_r, (&mut scratch, &mut out.vertex_rest), back);
+                    light_vertices(mesh, eye_space, (lighting, &rest, &lit_r), (&mut scratch, &mut g.rest), back);
                 }
-                ShadingModel::Gouraud => {
-                    let lighting = Lighting { lighting, material: m, lit: &lit, encoding };
-                    let back = two_sided.then_some(&mut out.vertex_back);
-                    light_vertices(mesh, eye_space, &lighting, (&mut out.clip, &mut out.vertex_color), back);
+                Varyings::Gouraud(g) => {
+                    let back = two_sided.then_some(&mut g.back);
+                    light_vertices(mesh, eye_space, (lighting, m, &lit), (&mut out.clip, &mut g.color), back);
                 }
-                ShadingModel::Flat => {
+                Varyings::Flat(f) => {
                     out.clip.par_extend(mesh.positions.par_iter().map(|p| proj * (view * p.extend(1.0))));
-                    let lighting = Lighting { lighting, material: m, lit: &lit, encoding };
                     let clip = &out.clip[base as usize..];
                     // Two-sided: both colours of every face, the side shown chosen when drawn.
                     let eager = if two_sided { Eager::Every } else { eager };
-                    light_faces(mesh, (clip, eager), (&view, &nm, false), &lighting, &mut out.face_color);
+                    light_faces(mesh, (clip, eager), (&view, &nm, false), (frame, &lit), &mut f.color);
                     if two_sided {
-                        light_faces(mesh, (clip, Eager::Every), (&view, &nm, true), &lighting, &mut out.face_back);
+                        light_faces(mesh, (clip, Eager::Every), (&view, &nm, true), (frame, &lit), &mut f.back);
                     }
                 }
             }
@@ -321,15 +376,6 @@ fn corner(p: &[Vec3], t: &[[u32; 3]], v: usize) -> [f64x4; 3] {
     [lanes(q0.x, q1.x, q2.x, q3.x), lanes(q0.y, q1.y, q2.y, q3.y), lanes(q0.z, q1.z, q2.z, q3.z)]
 }
 
-/// What lights a face or vertex: the frame's lighting, the material, the one under the
-/// other, the output encoding.
-struct Lighting<'a> {
-    lighting: &'a Illumination,
-    material: &'a Material,
-    lit: &'a Lit,
-    encoding: Encoding,
-}
-
 /// Gouraud's vertices of `mesh`: each one's clip-space position and lit colour, appended to
 /// `clip` and `colors`, from `eye_space` (clip, eye-space point and normal of a position and
 /// normal), in one parallel pass that lights groups of eight as they are transformed (a
@@ -340,12 +386,11 @@ struct Lighting<'a> {
 fn light_vertices(
     mesh: &Mesh,
     eye_space: impl Fn((&Vec3, &Vec3)) -> (Vec4, (Vec3, Vec3)) + Sync,
-    lighting: &Lighting<'_>,
+    (lighting, m, lit): (&Illumination, &Material, &Lit),
     (clip, colors): (&mut Vec<Vec4>, &mut Vec<Rgb>),
     back: Option<&mut Vec<Rgb>>,
 ) {
     const CHUNK: usize = 8 * 512;
-    let Lighting { lighting, material: m, lit, .. } = *lighting;
     let specular = lighting.specular;
     let (c0, k0, n) = (clip.len(), colors.len(), mesh.positions.len());
     clip.resize(c0 + n, Vec4::ZERO);
@@ -411,15 +456,7 @@ fn light_vertices(
     });
 }
 
-/// What lighting a face late takes of its frame: the objects and the light the vertex stage
-/// had, and the frame's specular term and encoding.
-pub(crate) struct LateLight<'a> {
-    pub objects: &'a [DrawObject<'a>],
-    pub lighting: &'a Illumination,
-    pub encoding: Encoding,
-}
-
-/// Marks, in [`Transformed::face_color`], a face not lit yet.
+/// Marks, in [`FaceColors::color`], a face not lit yet.
 pub(crate) const UNLIT: u32 = u32::MAX;
 
 /// The bit of a flat label that says its face is still to be lit (a colour has its top byte
@@ -456,7 +493,7 @@ fn light_faces(
     mesh: &Mesh,
     (clip, eager): (&[Vec4], Eager),
     place: (&Mat4, &Mat3, bool),
-    lighting: &Lighting<'_>,
+    lighting: (&Frame<'_>, &Lit),
     into: &mut Vec<u32>,
 ) {
     const CHUNK: usize = 8 * 512;
@@ -497,7 +534,7 @@ fn light_group(
     mesh: &Mesh,
     (group, at, n): (&mut [[u32; 3]; 8], &[usize; 8], usize),
     place: (&Mat4, &Mat3, bool),
-    lighting: &Lighting<'_>,
+    lighting: (&Frame<'_>, &Lit),
     out: &mut [u32],
 ) {
     let first = group[0];
@@ -527,9 +564,9 @@ fn light_x8(
     mesh: &Mesh,
     tris: &[[u32; 3]; 8],
     (view, nm, back): (&Mat4, &Mat3, bool),
-    lighting: &Lighting<'_>,
+    (frame, lit): (&Frame<'_>, &Lit),
 ) -> [u32; 8] {
-    let Lighting { lit, lighting, encoding, .. } = *lighting;
+    let (lighting, encoding) = (&frame.lighting, frame.encoding);
     let (p, n) = flat_points_x8(mesh, tris, view, nm);
     let n = if back { n.map(|v| -v) } else { n };
     let c = if mesh.colors.is_empty() {
@@ -624,18 +661,30 @@ mod tests {
         let light = Illumination::one(crate::Light::default(), crate::SpecularModel::Phong);
         let proj = crate::camera::Camera::default().clip_from_view(1.0);
         for (eye_z, encoding) in [(-3.0, Encoding::Linear), (0.0, Encoding::Srgb), (-3.0, Encoding::Srgb)] {
-            let objects = [DrawObject {
-                mesh: &mesh,
-                view_from_object: DMat4::from_translation(DVec3::new(0.1, -0.2, eye_z)),
-                material: Material::named("jade").unwrap(),
-            }];
+            let frame = Frame {
+                objects: vec![DrawObject {
+                    mesh: &mesh,
+                    view_from_object: DMat4::from_translation(DVec3::new(0.1, -0.2, eye_z)),
+                    material: Material::named("jade").unwrap(),
+                }],
+                clip_from_view: proj,
+                lighting: light.clone(),
+                shading: ShadingModel::Flat,
+                encoding,
+                background: [0; 3],
+                viewport: crate::raster::Viewport::default(),
+            };
             let fill = |eager| {
                 let mut t = Transformed::default();
-                t.fill(&objects, &proj, &light, (ShadingModel::Flat, encoding), eager);
+                t.fill(&frame, eager);
                 t
             };
+            let faces = |t: &Transformed| match &t.varyings {
+                Varyings::Flat(f) => f.color.clone(),
+                _ => unreachable!("flat shading's varyings"),
+            };
             let mut t = fill(Eager::CounterClockwise);
-            let unlit = t.face_color.iter().filter(|&&c| c == UNLIT).count();
+            let unlit = faces(&t).iter().filter(|&&c| c == UNLIT).count();
             let n = mesh.triangles.len();
             // From 3 away a unit sphere shows a third of itself; from inside, the faces
             // ahead (whose backs it sees) face away, those behind the eye are lit anyway.
@@ -643,34 +692,40 @@ mod tests {
             assert!(expected.contains(&unlit), "{unlit} of {n} unlit, from z = {eye_z}");
             // With front faces culled, what shows faces away: every face is lit at once.
             let every = fill(Eager::Every);
-            assert!(every.face_color.iter().all(|&c| c != UNLIT), "culling front faces, a face is unlit");
+            assert!(faces(&every).iter().all(|&c| c != UNLIT), "culling front faces, a face is unlit");
             // Leading with clockwise faces, the other side is left: each face lit by one of
             // the two, the same colour, and from outside most faces by the first.
-            let other = fill(Eager::Clockwise);
-            for (prim, (&a, &b)) in t.face_color.iter().zip(&other.face_color).enumerate() {
+            let other = faces(&fill(Eager::Clockwise));
+            for (prim, (&a, &b)) in faces(&t).iter().zip(&other).enumerate() {
                 assert!((a == UNLIT) != (b == UNLIT) || a == b && a != UNLIT, "face {prim}: {a:x} {b:x}");
             }
-            let other_unlit = other.face_color.iter().filter(|&&c| c == UNLIT).count();
+            let other_unlit = other.iter().filter(|&&c| c == UNLIT).count();
             assert!(eye_z == 0.0 || other_unlit < unlit, "{other_unlit} against {unlit}");
             // Each face alone in its group of eight (lit late), against the frame's colours
             // of the lit faces and against groups of its neighbours.
-            let lit = t.face_color.clone();
+            let lit = faces(&t);
             let (view, nm) = t.views[0];
-            let lighting = Lighting { lighting: &light, material: &objects[0].material, lit: &t.lit[0], encoding };
-            let frame = LateLight { objects: &objects, lighting: &light, encoding };
+            let set = |t: &mut Transformed, prim: usize, color: u32| match &mut t.varyings {
+                Varyings::Flat(f) => f.color[prim] = color,
+                _ => unreachable!("flat shading's varyings"),
+            };
+            let label = |t: &Transformed, prim: u32| match &t.varyings {
+                Varyings::Flat(f) => f.label(prim, false),
+                _ => unreachable!("flat shading's varyings"),
+            };
             for (prim, &color) in lit.iter().enumerate() {
-                t.face_color[prim] = UNLIT;
-                let mut alone = [t.flat_label(prim as u32, false)];
+                set(&mut t, prim, UNLIT);
+                let mut alone = [label(&t, prim as u32)];
                 assert_eq!(alone[0], LATE | prim as u32);
                 t.light_late(&frame, &mut alone);
                 let late = alone[0];
-                t.face_color[prim] = color;
+                set(&mut t, prim, color);
                 if color != UNLIT {
                     assert_eq!(late, color, "face {prim}");
                 }
                 let group: [[u32; 3]; 8] = std::array::from_fn(|k| mesh.triangles[(prim + k * 7) % n]);
                 assert_eq!(
-                    light_x8(&mesh, &group, (&view, &nm, false), &lighting)[0],
+                    light_x8(&mesh, &group, (&view, &nm, false), (&frame, &t.lit[0]))[0],
                     late,
                     "face {prim} among others"
                 );
@@ -678,8 +733,7 @@ mod tests {
             // A tile's labels: colours kept, late faces lit in groups of eight (here 21 of
             // them, with a colour between each), each as it would be alone.
             let unlit: Vec<usize> = (0..n).filter(|&p| lit[p] == UNLIT).take(21).collect();
-            let mut labels: Vec<u32> =
-                unlit.iter().flat_map(|&p| [t.flat_label(p as u32, false), 0x0012_3456]).collect();
+            let mut labels: Vec<u32> = unlit.iter().flat_map(|&p| [label(&t, p as u32), 0x0012_3456]).collect();
             t.light_late(&frame, &mut labels);
             for (k, &p) in unlit.iter().enumerate() {
                 let mut alone = [LATE | p as u32];
