@@ -3,8 +3,11 @@
 #   scripts/speed-check.sh same OLD NEW
 #       renders the benchmark matrix on the gl_ref.py meshes (2 meshes x 2 sizes x 3 shadings
 #       x 2 speculars), plus a teapot, a near-clipped torus, an odd-sized cube and an sRGB
-#       flat teapot and a flat two-object scene, with both binaries, and says which images
-#       differ in any byte, and by how much (peers/imgdiff.py).
+#       flat teapot and a flat two-object scene, and every path of the pipeline in each shading:
+#       a sphere seen from inside, one mirrored (wound inside out), two-sided lighting,
+#       both cullings, anti-aliasing, sRGB, several lights, 1 and 3 threads, and the
+#       textured and vertex-coloured models of docs/textures.png; with both binaries, and
+#       says which images differ in any byte, and by how much (peers/imgdiff.py).
 #   scripts/speed-check.sh count BIN MESH SIZE SHADING
 #       instructions per frame (valgrind's callgrind, one thread): deterministic, so a 2%
 #       change shows where timings on this shared machine drift by 10-30%. The difference
@@ -40,6 +43,26 @@ snap() { # BIN DIR
   "$bin" render cube --shading gouraud --eye 2,2,3 --size 97x61 -o "$out/cube.png" -q
   "$bin" render teapot --shading flat --srgb -o "$out/srgb.png" -q
   "$bin" render "$root/examples/two-teapots.toml" --shading flat -o "$out/two-teapots.png" -q
+  local models=$meshes/models
+  [ -f "$models/planet.gltf" ] || { mkdir -p "$models"; python3 "$root/scripts/textured-models.py" "$models" >/dev/null; }
+  [ -f "$meshes/mirrored.toml" ] || printf '[[object]]\nmesh = "sphere:24x12"\nscale = [-1, 1, 1]\n' >"$meshes/mirrored.toml"
+  for sh in flat gouraud phong; do
+    local o=$out/$sh
+    "$bin" render sphere:24x12 --shading "$sh" --eye 0.1,0.05,0.2 --size 160x120 -o "$o-inside.png" -q
+    "$bin" render "$meshes/mirrored.toml" --shading "$sh" --size 160x120 -o "$o-mirrored.png" -q
+    "$bin" render plane --shading "$sh" --two-sided --eye 0.2,-1.5,1 --size 160x120 -o "$o-two-sided.png" -q
+    "$bin" render torus --shading "$sh" --cull back --eye 0.3,0.5,0.9 --size 160x120 -o "$o-cull-back.png" -q
+    "$bin" render torus --shading "$sh" --cull front --size 160x120 -o "$o-cull-front.png" -q
+    "$bin" render teapot --shading "$sh" --aa 4 --srgb --size 160x120 -o "$o-aa-srgb.png" -q
+    "$bin" render teapot --shading "$sh" --srgb --specular blinn --size 160x120 -o "$o-srgb.png" -q
+    "$bin" render "$root/examples/lights.toml" --shading "$sh" --size 200x150 -o "$o-lights.png" -q
+    "$bin" render torus:64x32 --shading "$sh" -j 1 --size 150x150 -o "$o-j1.png" -q
+    "$bin" render torus:64x32 --shading "$sh" -j 3 --size 150x150 -o "$o-j3.png" -q
+    for m in planet.gltf crate.obj tiles.gltf rainbow.ply; do
+      "$bin" render "$models/$m" --shading "$sh" --view iso --size 160x120 -o "$o-${m%.*}.png" -q
+      "$bin" render "$models/$m" --shading "$sh" --two-sided --srgb --size 160x120 -o "$o-${m%.*}-srgb.png" -q
+    done
+  done
 }
 
 case "${1:-}" in
