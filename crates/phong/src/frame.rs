@@ -45,13 +45,16 @@ impl<'a> Frame<'a> {
     /// the frame leads with clockwise faces (see `Renderer`; the image is the same either way).
     ///
     /// # Errors
-    /// As [`crate::render`].
+    /// As [`crate::render()`].
     pub(crate) fn new(scene: &'a Scene, options: &RenderOptions, clockwise_first: bool) -> Result<Self> {
         options.validate()?;
         scene.validate()?;
         let triangles: usize = scene.objects.iter().map(|o| o.mesh.triangles.len()).sum();
         if triangles > MAX_TRIANGLES {
-            return Err(Error::invalid("scene", format!("{triangles} triangles; one frame takes at most {MAX_TRIANGLES}")));
+            return Err(Error::invalid(
+                "scene",
+                format!("{triangles} triangles; one frame takes at most {MAX_TRIANGLES}"),
+            ));
         }
         let view_from_world = scene.camera.view_from_world();
         let clip_from_view = scene.camera.clip_from_view(f64::from(options.width) / f64::from(options.height));

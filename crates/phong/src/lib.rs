@@ -11,9 +11,9 @@
 pub mod camera;
 pub mod color;
 pub mod error;
-mod frame;
 #[cfg(feature = "figures")]
 pub mod figure;
+mod frame;
 pub mod input;
 pub mod light;
 pub mod material;
@@ -39,9 +39,11 @@ pub use error::{Error, Result};
 pub use light::{Light, LightKind, LightSpace, Spot, Terms, Viewer};
 pub use material::Material;
 pub use mesh::Mesh;
+pub use options::{
+    RenderOptions, DEFAULT_MAX_BIN_ENTRIES, DEFAULT_MAX_FILL, DEFAULT_MAX_IMAGE_BYTES, MAX_AA, MAX_SIZE,
+};
 pub use output::{remove_unfinished_files, write_atomically, Image, Sequence};
 pub use raster::Cull;
-pub use options::{RenderOptions, DEFAULT_MAX_BIN_ENTRIES, DEFAULT_MAX_FILL, DEFAULT_MAX_IMAGE_BYTES, MAX_AA, MAX_SIZE};
 pub use render::{render, FrameStats, Renderer};
 pub use scene::{Object, Scene};
 pub use shading::{ShadingModel, SpecularModel};

@@ -3,8 +3,8 @@
 //! computed by the same code as the image's, so the two are equal.
 
 use crate::error::{Error, Result};
-use crate::material::Material;
 use crate::frame::Frame;
+use crate::material::Material;
 use crate::options::RenderOptions;
 use crate::raster::{rasterize_tile, Bins, Setups, Visibility, NO_PAINT, TILE};
 use crate::scene::Scene;
@@ -166,7 +166,7 @@ impl<'a> Prober<'a> {
         let how = match found.at {
             ProbedAt::Flat { p, n } => {
                 if tinted {
-                    material = material.tinted(crate::shading::vertex::flat_tint(o.mesh, &vertices));
+                    material = material.tinted(crate::shading::faces::flat_tint(o.mesh, &vertices));
                 }
                 How::Flat { p, explanation: explain(p, n, &lighting, &material) }
             }

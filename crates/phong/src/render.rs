@@ -36,7 +36,7 @@ pub struct Renderer {
     stats: FrameStats,
     /// The supersampled image of the last anti-aliased frame.
     samples: Image,
-    /// Whether the next frame leads with clockwise faces ([`Target::clockwise_first`]).
+    /// Whether the next frame leads with clockwise faces ([`crate::raster::Viewport::clockwise_first`]).
     clockwise_first: bool,
     /// The most bin entries a pass holds, when not [`crate::raster::PASS_ENTRIES`] (tests
     /// make passes small to see they change no pixel).
@@ -312,7 +312,7 @@ mod tests {
     use crate::{Material, Mesh, Scene};
     use glam::{DMat4, DVec3, Vec3};
 
-    /// Which side leads (`Target::clockwise_first`) changes only the time a frame takes: a
+    /// Which side leads (`Viewport::clockwise_first`) changes only the time a frame takes: a
     /// sphere from outside, wound inside out (mirrored), and seen from inside, a clipped
     /// torus and a plane seen from behind, in every shading and encoding, come out the
     /// same either way. And a renderer comes to lead with the side that shows.

@@ -607,7 +607,7 @@ enum Made {
 
 #[cfg(test)]
 mod tests {
-    use super::{Screen, Viewport, Vec4};
+    use super::{Screen, Vec4, Viewport};
 
     /// Eight window positions at a time are the scalar ones, bit for bit: random vertices over
     /// the guard band at several image sizes, and vertices whose snapped coordinates fall on

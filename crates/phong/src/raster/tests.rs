@@ -3,8 +3,8 @@
 
 use super::setup::Back;
 use super::{
-    by_id, rasterize_tile, setup_triangles, Barycentrics, Bins, Cull, Planes, Setup, Setups, Viewport, Visibility, EMPTY,
-    NO_PAINT, TILE,
+    by_id, rasterize_tile, setup_triangles, Barycentrics, Bins, Cull, Planes, Setup, Setups, Viewport, Visibility,
+    EMPTY, NO_PAINT, TILE,
 };
 
 fn setups_of(clip: &[Vec4], triangles: &[[u32; 3]], t: Viewport) -> Setups {

@@ -7,11 +7,12 @@
 //! interpolated perspective-correct, from the source triangle's three vertices even when it
 //! was clipped.
 
+use super::faces::{flat_tint, light_late, LATE};
 use super::illumination::{illuminate_groups, illuminate_tinted_groups, illuminate_tinted_x8, illuminate_x8, Vec3x8};
 use crate::color::{srgb_from_linear, to_rgb8_x8, Encoding};
 use crate::frame::Frame;
 use crate::raster::{Barycentrics, ColorPlanes, Plane, Planes, Setup, Setups, Visibility, EMPTY, LANE, TILE};
-use crate::shading::vertex::{EyeSpace, Transformed, Varyings, VertexColors, LATE};
+use crate::shading::vertex::{EyeSpace, Transformed, Varyings, VertexColors};
 use wide::{f32x8, i32x8, CmpEq};
 
 /// What shading a tile needs, shared by every tile of a frame: the frame, the vertex stage's
@@ -477,7 +478,7 @@ impl Shader<'_> {
     /// no runs or lookups, only a store per pixel. (1080p flat sphere, one thread, best of 5
     /// alternating medians: 14.5 -> 12.6 ms, for only 86 -> 82 M instructions: the run ends
     /// were mispredicted branches.) A face the vertex stage left unlit is labelled to be lit
-    /// with the tile's others ([`Transformed::flat_label`]).
+    /// with the tile's others ([`FaceColors::label`](super::faces::FaceColors::label)).
     pub(crate) fn label(&self) -> impl Fn(u32, &Setup) -> u32 + '_ {
         let faces = match &self.transformed.varyings {
             Varyings::Flat(faces) => Some(faces),
@@ -581,16 +582,18 @@ impl Shader<'_> {
             Varyings::Gouraud(g) if self.frame.encoding == Encoding::Linear => Some(g),
             _ => None,
         };
-        colors.map(move |g| move |id, s: &Setup, b: &Barycentrics| {
-            let tri = self.triangles[s.prim as usize];
-            let colors = self.vertex_colors(g, s);
-            let v = |k: usize| colors[tri[k] as usize];
-            let [c0, d1, d2] = self.setups.corners(id, s, [v(0), v(1), v(2)]);
-            let (e, f, g) = (c0 * 255.0 + glam::Vec3::splat(0.5), d1 * 255.0, d2 * 255.0);
-            Planes::new(s, b, |den, n1, n2| {
-                let v = e * den + f * n1 + g * n2;
-                [v.x, v.y, v.z, den]
-            })
+        colors.map(move |g| {
+            move |id, s: &Setup, b: &Barycentrics| {
+                let tri = self.triangles[s.prim as usize];
+                let colors = self.vertex_colors(g, s);
+                let v = |k: usize| colors[tri[k] as usize];
+                let [c0, d1, d2] = self.setups.corners(id, s, [v(0), v(1), v(2)]);
+                let (e, f, g) = (c0 * 255.0 + glam::Vec3::splat(0.5), d1 * 255.0, d2 * 255.0);
+                Planes::new(s, b, |den, n1, n2| {
+                    let v = e * den + f * n1 + g * n2;
+                    [v.x, v.y, v.z, den]
+                })
+            }
         })
     }
 
@@ -620,7 +623,7 @@ impl Shader<'_> {
     }
 
     /// What a textured Gouraud run needs: its tintable and other colours' corners
-    /// ([`Transformed::vertex_rest`]), its texture coordinates, its planes; `None` if the
+    /// ([`VertexColors::rest`]), its texture coordinates, its planes; `None` if the
     /// setup's object has no texture.
     #[inline]
     fn gouraud_texturing(
@@ -672,7 +675,15 @@ impl Shader<'_> {
     /// Phong's tile: runs are interpolated into the batch, which lights them as it fills. A
     /// slot's planes are made on its first run in the tile and kept ([`SlotPlanes`]: the 1080p
     /// sphere's triangles span about seven rows).
-    fn shade_phong(&self, eye: &EyeSpace, vis: &Visibility, batch: &mut Batch, x0: i32, y0: i32, rows: &mut [&mut [u8]]) {
+    fn shade_phong(
+        &self,
+        eye: &EyeSpace,
+        vis: &Visibility,
+        batch: &mut Batch,
+        x0: i32,
+        y0: i32,
+        rows: &mut [&mut [u8]],
+    ) {
         let background = self.background_row();
         batch.phong.start(vis.labels.len());
         // No material yet: the tile's first slot sets it, and whether it is tinted.
@@ -684,7 +695,8 @@ impl Shader<'_> {
                     rows[y][3 * x..3 * end].copy_from_slice(&background[3 * x..3 * end]);
                     continue;
                 };
-                let PhongPlanes { planes: g, material } = *batch.phong.get(slot, || self.phong_planes(eye, vis, slot, id));
+                let PhongPlanes { planes: g, material } =
+                    *batch.phong.get(slot, || self.phong_planes(eye, vis, slot, id));
                 if material != batch.material {
                     self.light_batch(batch, rows);
                     batch.material = material;
@@ -757,11 +769,9 @@ impl Shader<'_> {
         let mesh = self.frame.objects[o].mesh;
         let tri = mesh.triangles[(s.prim - t.first_triangle[o]) as usize];
         let color = (!mesh.colors.is_empty()).then(|| self.setups.corners(id, s, tri.map(|v| mesh.colors[v as usize])));
-        let uv = mesh
-            .texture
-            .as_deref()
-            .filter(|_| !mesh.uvs.is_empty())
-            .map(|tex| (self.setups.corners(id, s, tri.map(|v| mesh.uvs[v as usize])), tex.sampler(self.frame.encoding)));
+        let uv = mesh.texture.as_deref().filter(|_| !mesh.uvs.is_empty()).map(|tex| {
+            (self.setups.corners(id, s, tri.map(|v| mesh.uvs[v as usize])), tex.sampler(self.frame.encoding))
+        });
         Tints { color, uv }
     }
 
@@ -790,7 +800,8 @@ impl Shader<'_> {
         let [p0, p1, p2] = self.setups.corners(id, s, [v(p, 0), v(p, 1), v(p, 2)]);
         let [q0, q1, q2] = self.setups.corners(id, s, [v(q, 0), v(q, 1), v(q, 2)]);
         // Two-sided lighting lights a back with the normal reversed: negated planes.
-        let [q0, q1, q2] = if self.frame.lighting.two_sided && self.shows_back(s) { [-q0, -q1, -q2] } else { [q0, q1, q2] };
+        let [q0, q1, q2] =
+            if self.frame.lighting.two_sided && self.shows_back(s) { [-q0, -q1, -q2] } else { [q0, q1, q2] };
         let planes = Planes::new(s, b, |den, n1, n2| {
             let (p, q) = (p0 * den + p1 * n1 + p2 * n2, q0 * den + q1 * n1 + q2 * n2);
             [p.x, p.y, p.z, q.x, q.y, q.z, den, 0.0]
@@ -860,7 +871,7 @@ impl Shader<'_> {
             // Faces to light first: in a copy of the labels (the visibility is shared).
             batch.labels.clear();
             batch.labels.extend_from_slice(&vis.labels);
-            self.transformed.light_late(self.frame, &mut batch.labels);
+            light_late(self.frame, self.transformed, &mut batch.labels);
             write_flat(&vis.slot, &batch.labels, self.frame.background, rows);
         }
         if !self.textured {
@@ -904,15 +915,24 @@ impl Shader<'_> {
         let (p, n) = t.flat_point_of(&self.frame.objects, prim);
         let n = if label & FLAT_BACK != 0 { -n } else { n };
         let m = self.frame.objects[o].material;
-        let m = if mesh.colors.is_empty() { m } else { m.tinted(super::vertex::flat_tint(mesh, &local)) };
+        let m = if mesh.colors.is_empty() { m } else { m.tinted(flat_tint(mesh, &local)) };
         let zero = glam::Vec3::ZERO;
         let unit = |c: glam::Vec3| c.clamp(zero, glam::Vec3::ONE);
-        let tintable =
-            unit(super::illumination::illuminate(p, n, &self.frame.lighting, &crate::Material { ks: zero, ke: zero, ..m }));
-        let rest =
-            unit(super::illumination::illuminate(p, n, &self.frame.lighting, &crate::Material { ka: zero, kd: zero, ..m }));
+        let tintable = unit(super::illumination::illuminate(
+            p,
+            n,
+            &self.frame.lighting,
+            &crate::Material { ks: zero, ke: zero, ..m },
+        ));
+        let rest = unit(super::illumination::illuminate(
+            p,
+            n,
+            &self.frame.lighting,
+            &crate::Material { ka: zero, kd: zero, ..m },
+        ));
         let uv = local.map(|v| mesh.uvs[v as usize]);
-        let sampler = mesh.texture.as_deref().expect("a textured face's mesh has a texture").sampler(self.frame.encoding);
+        let sampler =
+            mesh.texture.as_deref().expect("a textured face's mesh has a texture").sampler(self.frame.encoding);
         // lambda = M^-1 (x_ndc, y_ndc, 1) for the clip positions' (x, y, w) as M's columns, in
         // f64; barycentrics are lambda over its sum.
         let c = self.triangles[prim as usize].map(|v| t.clip[v as usize].as_dvec4());
@@ -992,7 +1012,8 @@ impl Shader<'_> {
                 .map(encode)
         } else if b.len > 16 {
             let [a, c, d] =
-                illuminate_groups([p(0), p(1), p(2)], [n(0), n(1), n(2)], lit, self.frame.lighting.specular).map(encode);
+                illuminate_groups([p(0), p(1), p(2)], [n(0), n(1), n(2)], lit, self.frame.lighting.specular)
+                    .map(encode);
             [a, c, d, z]
         } else if b.len > 8 {
             let [a, c] = illuminate_groups([p(0), p(1)], [n(0), n(1)], lit, self.frame.lighting.specular).map(encode);
@@ -1117,7 +1138,7 @@ impl Shader<'_> {
             Varyings::Flat(_) => {
                 let mut label = [self.label()(id, s)];
                 if label[0] & LATE != 0 {
-                    t.light_late(self.frame, &mut label);
+                    light_late(self.frame, t, &mut label);
                 }
                 let (p, n) = t.flat_point_of(&self.frame.objects, s.prim);
                 let n = if self.frame.lighting.two_sided && back { -n } else { n };

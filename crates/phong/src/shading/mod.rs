@@ -2,6 +2,7 @@
 //! it is evaluated). Two enums keep "Phong" unambiguous: [`SpecularModel::Phong`] is the
 //! `R.V` term of the illumination model, [`ShadingModel::Phong`] is per-pixel evaluation.
 
+pub(crate) mod faces;
 pub(crate) mod fragment;
 mod illumination;
 pub(crate) mod vertex;
