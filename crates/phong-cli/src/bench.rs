@@ -43,7 +43,7 @@ pub fn run_bench(b: args::BenchArgs) -> Result<()> {
     let median = median_of(&mut ms);
     let (min, max) = (ms[0], ms[ms.len() - 1]);
     let [vertex, setup, bin, tiles] = stages.map(|mut v| median_of(&mut v));
-    let triangles: usize = job.scene.objects.iter().map(|o| o.mesh.triangles.len()).sum();
+    let triangles: usize = job.scene.objects.iter().map(|o| o.mesh.triangles().len()).sum();
     let set_up = renderer.last_frame().triangles_set_up;
     let name = job.scene.objects.iter().map(|o| o.mesh.name.as_str()).collect::<Vec<_>>().join("+");
     let (o, threads) = (&job.options, rayon::current_num_threads());

@@ -4,6 +4,7 @@
 mod args;
 mod bench;
 mod export;
+mod job;
 mod lights;
 mod materials;
 mod output;
@@ -136,8 +137,8 @@ fn run(cli: args::Cli) -> Result<()> {
         args::Command::Render(r) => {
             output::set_threads(r.threads)?;
             match r.plan()? {
-                args::Plan::Single(job) => render::run_job(&job),
-                args::Plan::Batch(batch) => render::run_batch(&r, &batch),
+                job::Plan::Single(job) => render::run_job(&job),
+                job::Plan::Batch(batch) => render::run_batch(&r, &batch),
             }
         }
         args::Command::Bench(b) => bench::run_bench(*b),

@@ -1,7 +1,7 @@
 //! `phong probe`: one pixel explained, as text (English or Spanish) or JSON.
 
+use crate::args::Lang;
 use crate::args::ProbeArgs;
-use crate::sheet::Lang;
 use anyhow::Result;
 use glam::Vec3;
 use phong::probe::{How, Probe};

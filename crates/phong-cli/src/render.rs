@@ -1,6 +1,7 @@
 //! `phong render`: one job (a mesh or a scene to a PNG), or a batch of files.
 
 use crate::args;
+use crate::job;
 use crate::output::{show_progress, write_image};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -8,7 +9,7 @@ use std::time::Instant;
 
 /// Renders `job`, with a warning beside the image when nothing of the scene can show (a
 /// degenerate mesh, or one outside the view), which a blank image would not say.
-pub fn render_job(job: &args::Job) -> Result<(phong::Image, Option<String>)> {
+pub fn render_job(job: &job::Job) -> Result<(phong::Image, Option<String>)> {
     let (image, visible) = render_seen(&job.scene, &job.options)?;
     let blank = (!visible).then(|| {
         let name = job.scene.objects.iter().map(|o| o.mesh.name.as_str()).next().unwrap_or("the scene");
@@ -28,22 +29,22 @@ pub fn render_seen(scene: &phong::Scene, options: &phong::RenderOptions) -> Resu
 }
 
 /// Renders one job and says what it wrote.
-pub fn run_job(job: &args::Job) -> Result<()> {
+pub fn run_job(job: &job::Job) -> Result<()> {
     let start = Instant::now();
     let (image, blank) = render_job(job)?;
     let elapsed = start.elapsed();
     match &job.output {
-        args::Output::Stdout => write_image(&image, Path::new("-"))?,
-        args::Output::File(path) => write_image(&image, path)?,
+        job::Output::Stdout => write_image(&image, Path::new("-"))?,
+        job::Output::File(path) => write_image(&image, path)?,
     }
     if !job.quiet {
         for w in job.warnings.iter().chain(&blank) {
             eprintln!("phong: warning: {}", phong::error::one_line(w));
         }
-        let triangles: usize = job.scene.objects.iter().map(|o| o.mesh.triangles.len()).sum();
+        let triangles: usize = job.scene.objects.iter().map(|o| o.mesh.triangles().len()).sum();
         let dest = match &job.output {
-            args::Output::Stdout => "standard output".to_owned(),
-            args::Output::File(p) => phong::error::shown_path(p),
+            job::Output::Stdout => "standard output".to_owned(),
+            job::Output::File(p) => phong::error::shown_path(p),
         };
         eprintln!(
             "phong: wrote {dest} ({}x{}, {triangles} triangles, {:?} shading, {:.1} ms to render)",
@@ -59,13 +60,13 @@ pub fn run_job(job: &args::Job) -> Result<()> {
 /// Renders every file to its output, files in parallel; one bad file never stops the
 /// others, nor does a panic in one. A progress line on a terminal; the failures, with why, at
 /// the end. Memory stays flat in the number of files: each image is dropped once written.
-pub fn run_batch(render: &args::RenderArgs, batch: &args::Batch) -> Result<()> {
+pub fn run_batch(render: &args::RenderArgs, batch: &job::Batch) -> Result<()> {
     use std::sync::atomic::{AtomicUsize, Ordering};
     let files = &batch.files;
     let progress = show_progress(render.quiet);
     let done = AtomicUsize::new(0);
     let start = Instant::now();
-    // Outputs are unique by name (`args::Batch`); a name that reaches a file this run already
+    // Outputs are unique by name (`job::Batch`); a name that reaches a file this run already
     // wrote by another way (a symlinked folder) is refused, by identity.
     let written = std::sync::Mutex::new(std::collections::HashSet::new());
     // Files go to as many plain threads as the pool has, each taking the next file when done

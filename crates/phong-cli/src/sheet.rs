@@ -1,23 +1,14 @@
 //! `phong sheet` and `phong materials --sheet`: what varies along the rows and the columns,
 //! the scenes of the cells, and their labels in English or Spanish.
 
-use crate::args::{self, parse_f32, parse_vec3, MaterialFlags, RenderArgs};
+use crate::args::{self, parse_f32, parse_vec3, Lang, RenderArgs};
 use crate::output::{secs, set_threads, show_progress, write_image};
 use anyhow::{bail, Context, Result};
-use clap::ValueEnum;
 use phong::figure::{Labels, SheetLayout, Style};
+use phong::MaterialOverrides;
 use phong::{Image, RenderOptions, Scene, ShadingModel, SpecularModel, Terms};
 use std::path::PathBuf;
 use std::time::Instant;
-
-/// The language of the labels.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Lang {
-    /// English.
-    En,
-    /// Spanish, the lecture's.
-    Es,
-}
 
 /// One value along a row or column of a sheet.
 #[derive(Clone, Debug, PartialEq)]
@@ -273,7 +264,7 @@ impl Value {
 
     /// Applies this value to a cell's scene and options; a material gets the material flags
     /// (`--ka`, ...) laid over it, as `--material` does.
-    fn apply(&self, scene: &mut Scene, options: &mut RenderOptions, flags: &MaterialFlags) {
+    fn apply(&self, scene: &mut Scene, options: &mut RenderOptions, flags: &MaterialOverrides) {
         match self {
             Self::Material(row) => scene.objects.iter_mut().for_each(|o| o.material = flags.apply(row.material)),
             Self::Shading(s) => options.shading = *s,

@@ -1,7 +1,8 @@
 //! `phong turntable`: N frames of the camera (or the light) circling the scene, written as an
 //! animated PNG, a GIF, or a numbered PNG sequence, with a progress bar on a terminal.
 
-use crate::args::{self, Job};
+use crate::args;
+use crate::job::Job;
 use crate::output::{secs, set_threads, show_progress};
 use anyhow::{bail, Context, Result};
 use phong::figure::{orbit, AnimationFormat, AnimationWriter, Orbit};

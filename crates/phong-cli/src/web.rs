@@ -4,8 +4,8 @@
 //! float32 and uint32, as phong holds them), the material library and phong's own image of
 //! the first view into it.
 
+use crate::args::Lang;
 use crate::args::WebArgs;
-use crate::sheet::Lang;
 use anyhow::{bail, Context, Result};
 use base64::Engine as _;
 use glam::Vec3;
@@ -54,8 +54,7 @@ pub fn run(w: &WebArgs) -> Result<()> {
     for o in &mut job.scene.objects {
         if o.mesh.textured() {
             textured += 1;
-            let mut mesh = (*o.mesh).clone();
-            (mesh.texture, mesh.uvs) = (None, Vec::new());
+            let mesh = (*o.mesh).clone().without_texture();
             o.mesh = std::sync::Arc::new(mesh);
         }
     }
@@ -115,13 +114,13 @@ fn page_data(scene: &phong::Scene, options: &phong::RenderOptions, lang: Lang, r
         .iter()
         .map(|o| {
             let m = &o.material;
-            let indices: Vec<u8> = o.mesh.triangles.iter().flatten().flat_map(|i| i.to_le_bytes()).collect();
+            let indices: Vec<u8> = o.mesh.triangles().iter().flatten().flat_map(|i| i.to_le_bytes()).collect();
             json!({
                 "name": o.mesh.name,
-                "positions": floats(&o.mesh.positions),
-                "normals": floats(&o.mesh.normals),
+                "positions": floats(o.mesh.positions()),
+                "normals": floats(o.mesh.normals()),
                 // The file's vertex colours, which tint Ka and Kd (docs/model.md), or none.
-                "colors": (!o.mesh.colors.is_empty()).then(|| floats(&o.mesh.colors)),
+                "colors": (!o.mesh.colors().is_empty()).then(|| floats(o.mesh.colors())),
                 "indices": b64(&indices),
                 "model": o.world_from_object.to_cols_array(),
                 "material": {"ka": v3(m.ka), "kd": v3(m.kd), "ks": v3(m.ks), "shininess": m.shininess, "ke": v3(m.ke)},

@@ -99,14 +99,14 @@ fn the_page_draws_what_phong_renders() {
         "ply\nformat ascii 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\n\
 property float nx\nproperty float ny\nproperty float nz\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n\
 element face {}\nproperty list uchar int vertex_indices\nend_header\n",
-        sphere.positions.len(),
-        sphere.triangles.len()
+        sphere.positions().len(),
+        sphere.triangles().len()
     );
-    for (p, n) in sphere.positions.iter().zip(&sphere.normals) {
+    for (p, n) in sphere.positions().iter().zip(sphere.normals()) {
         let c = (*p * 0.5 + glam::Vec3::splat(0.5)) * 255.0;
         ply += &format!("{} {} {} {} {} {} {} {} {}\n", p.x, p.y, p.z, n.x, n.y, n.z, c.x as u8, c.y as u8, c.z as u8);
     }
-    for t in &sphere.triangles {
+    for t in sphere.triangles() {
         ply += &format!("3 {} {} {}\n", t[0], t[1], t[2]);
     }
     std::fs::write(d.join("colored.ply"), ply).unwrap();

@@ -33,8 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let mut plain = textured.clone();
     for o in &mut plain.objects {
-        let mut mesh = (*o.mesh).clone();
-        (mesh.texture, mesh.uvs) = (None, Vec::new());
+        let mesh = (*o.mesh).clone().without_texture();
         o.mesh = std::sync::Arc::new(mesh);
     }
     let options = RenderOptions { width, height, shading, ..RenderOptions::default() };

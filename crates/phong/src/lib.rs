@@ -20,6 +20,7 @@ pub mod material;
 pub mod mesh;
 mod options;
 mod output;
+mod overrides;
 mod pool;
 pub mod probe;
 mod raster;
@@ -43,6 +44,7 @@ pub use options::{
     RenderOptions, DEFAULT_MAX_BIN_ENTRIES, DEFAULT_MAX_FILL, DEFAULT_MAX_IMAGE_BYTES, MAX_AA, MAX_SIZE,
 };
 pub use output::{remove_unfinished_files, write_atomically, Image, Sequence};
+pub use overrides::{CameraOverrides, MaterialOverrides, Overrides};
 pub use raster::Cull;
 pub use render::{render, FrameStats, Renderer};
 pub use scene::{Object, Scene};

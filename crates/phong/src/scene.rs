@@ -95,7 +95,8 @@ impl Scene {
         self
     }
 
-    /// Checks camera, light, background, meshes, materials and transforms.
+    /// Checks camera, lights, background, materials and transforms (each mesh was checked
+    /// when it was made).
     ///
     /// # Errors
     /// The first problem found, naming it.
@@ -118,7 +119,9 @@ impl Scene {
             return Err(Error::invalid("background", format!("{} is not in [0, 1]", self.background)));
         }
         for o in &self.objects {
-            o.mesh.validate()?;
+            // A mesh was checked when it was made (see `Mesh`): a frame need not read its
+            // vertices again. Debug builds, the tests', still do, to catch a maker that forgot.
+            debug_assert!(o.mesh.validate().is_ok(), "{}: {:?}", o.mesh.name, o.mesh.validate());
             o.material.validate().map_err(|e| Error::invalid(&o.mesh.name, e.to_string()))?;
             if !o.world_from_object.is_finite() || o.world_from_object.determinant() == 0.0 {
                 return Err(Error::invalid(&o.mesh.name, "its transform is singular or not finite"));

@@ -40,12 +40,12 @@
 //! translate = [-0.6, 0, 0]
 //! ```
 
-use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::light::{Light, LightKind, LightSpace, Spot, Viewer};
 use crate::material::Material;
 use crate::mesh::Mesh;
 use crate::options::RenderOptions;
+use crate::overrides::{CameraOverrides, MaterialOverrides, Overrides};
 use crate::raster::Cull;
 use crate::scene::{Object, Scene};
 use crate::shading::{ShadingModel, SpecularModel};
@@ -77,23 +77,18 @@ impl Scene {
         let file: SceneFile = toml::from_str(&text)
             .map_err(|e| Error::Scene { path: path.to_owned(), message: format_toml_error(&text, &e) })?;
         let bad = |message: String| Error::Scene { path: path.to_owned(), message };
-        let mut options = RenderOptions::default();
-        if let Some([w, h]) = file.size {
-            (options.width, options.height) = (w, h);
-        }
-        options.shading = file.shading.unwrap_or(options.shading);
-        options.specular = file.specular.unwrap_or(options.specular);
-        options.cull = file.cull.unwrap_or(options.cull);
-
-        let c = file.camera.unwrap_or_default();
-        let d = Camera::default();
-        let camera = Camera {
-            eye: c.eye.map_or(d.eye, Vec3::from),
-            target: c.target.map_or(d.target, Vec3::from),
-            up: c.up.map_or(d.up, Vec3::from),
-            fov_y_deg: c.fov.unwrap_or(d.fov_y_deg),
-            near: c.near.unwrap_or(d.near),
-            far: c.far.unwrap_or(d.far),
+        // The file's settings, laid over the defaults once its objects and lights are read.
+        let settings = Overrides {
+            size: file.size.map(|[w, h]| (w, h)),
+            shading: file.shading,
+            specular: file.specular,
+            cull: file.cull,
+            camera: file.camera.unwrap_or_default(),
+            global_ambient: file.global_ambient.map(Vec3::from),
+            viewer: file.viewer,
+            two_sided: file.two_sided,
+            background: file.background.map(Vec3::from),
+            ..Overrides::default()
         };
         let lights = match file.light {
             None => vec![Light::default()],
@@ -138,13 +133,14 @@ impl Scene {
                 Some(name) => Material::named(name)?,
                 None => Material::default(),
             };
-            let material = Material {
-                ka: o.ka.map_or(base.ka, Vec3::from),
-                kd: o.kd.map_or(base.kd, Vec3::from),
-                ks: o.ks.map_or(base.ks, Vec3::from),
-                shininess: o.shininess.unwrap_or(base.shininess),
-                ke: o.ke.map_or(base.ke, Vec3::from),
+            let fields = MaterialOverrides {
+                ka: o.ka.map(Vec3::from),
+                kd: o.kd.map(Vec3::from),
+                ks: o.ks.map(Vec3::from),
+                shininess: o.shininess,
+                ke: o.ke.map(Vec3::from),
             };
+            let material = fields.apply(base);
             material.validate().map_err(|e| bad(format!("object {} ({}): {e}", i + 1, o.mesh)))?;
             let fit = if o.fit.unwrap_or(true) { mesh.unit_sphere_fit() } else { DMat4::IDENTITY };
             let scale = match o.scale {
@@ -161,15 +157,9 @@ impl Scene {
                 * fit;
             objects.push(Object { mesh, world_from_object, material });
         }
-        let scene = Self {
-            objects,
-            camera,
-            lights,
-            global_ambient: file.global_ambient.map_or(Vec3::ZERO, Vec3::from),
-            viewer: file.viewer.unwrap_or_default(),
-            two_sided: file.two_sided.unwrap_or(false),
-            background: file.background.map_or(Vec3::ZERO, Vec3::from),
-        };
+        let mut scene = Self { lights, ..Self::new(objects) };
+        let mut options = RenderOptions::default();
+        settings.apply(&mut scene, &mut options);
         scene.validate().map_err(|e| bad(e.to_string()))?;
         options.validate().map_err(|e| bad(e.to_string()))?;
         Ok((scene, options))
@@ -266,24 +256,13 @@ struct SceneFile {
     specular: Option<SpecularModel>,
     cull: Option<Cull>,
     background: Option<[f32; 3]>,
-    camera: Option<CameraFile>,
+    camera: Option<CameraOverrides>,
     light: Option<toml::Spanned<toml::Value>>,
     global_ambient: Option<[f32; 3]>,
     viewer: Option<Viewer>,
     two_sided: Option<bool>,
     #[serde(default)]
     object: Vec<ObjectFile>,
-}
-
-#[derive(Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-struct CameraFile {
-    eye: Option<[f32; 3]>,
-    target: Option<[f32; 3]>,
-    up: Option<[f32; 3]>,
-    fov: Option<f32>,
-    near: Option<f32>,
-    far: Option<f32>,
 }
 
 #[derive(Deserialize, Default)]

@@ -10,10 +10,10 @@ use std::path::Path;
 fn plane_obj(dir: &Path, uses: &[(usize, &str)], mtllib: &str) -> std::path::PathBuf {
     let mesh = Mesh::load("plane:8").unwrap();
     let mut text = format!("mtllib {mtllib}\n");
-    for p in &mesh.positions {
+    for p in mesh.positions() {
         text += &format!("v {} {} {}\n", p.x, p.y, p.z);
     }
-    for (i, t) in mesh.triangles.iter().enumerate() {
+    for (i, t) in mesh.triangles().iter().enumerate() {
         for (_, name) in uses.iter().filter(|(at, _)| *at == i) {
             text += &format!("usemtl {name}\n");
         }
@@ -67,7 +67,7 @@ fn two_usemtl_groups_are_two_materials_split_along_the_faces() {
     )
     .unwrap();
     let model = Mesh::load_model(&path, &LoadOptions::default()).unwrap();
-    assert_eq!(model.parts.iter().map(|(m, _)| m.triangles.len()).collect::<Vec<_>>(), [37, 128 - 37]);
+    assert_eq!(model.parts.iter().map(|(m, _)| m.triangles().len()).collect::<Vec<_>>(), [37, 128 - 37]);
     let scene = Scene::from_model(model, Material::default());
     let mut red_alone = scene.clone();
     red_alone.objects.truncate(1);

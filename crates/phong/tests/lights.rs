@@ -86,13 +86,13 @@ fn emission_global_ambient_and_lights_add_up() {
 #[test]
 fn two_sided_lighting_of_a_plane_from_below_is_the_plane_flipped() {
     let plane = Mesh::load("plane:6").unwrap();
-    let mut flipped = plane.clone();
-    for t in &mut flipped.triangles {
-        t.swap(1, 2);
-    }
-    for n in &mut flipped.normals {
-        *n = -*n;
-    }
+    let flipped = Mesh::new(
+        "flipped",
+        plane.positions().to_vec(),
+        plane.normals().iter().map(|&n| -n).collect(),
+        plane.triangles().iter().map(|&[a, b, c]| [a, c, b]).collect(),
+    )
+    .unwrap();
     for shading in [ShadingModel::Flat, ShadingModel::Gouraud, ShadingModel::Phong] {
         let options = RenderOptions { width: 48, height: 40, shading, ..RenderOptions::default() };
         let scene = |mesh: &Mesh, two_sided| {

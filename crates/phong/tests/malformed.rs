@@ -100,7 +100,7 @@ fn file_names_need_not_be_utf8() {
     let path: PathBuf = dir.path().join(std::ffi::OsStr::from_bytes(b"caf\xe9.obj"));
     std::fs::write(&path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
     let mesh = Mesh::load_file(&path, &LoadOptions::default()).unwrap();
-    assert_eq!(mesh.triangles.len(), 1);
+    assert_eq!(mesh.triangles().len(), 1);
     std::fs::write(&path, "v 0 0 0\nf 1 2 3\n").unwrap();
     let e = Mesh::load_file(&path, &LoadOptions::default()).unwrap_err().to_string();
     assert!(e.contains("caf") && e.contains(":2"), "{e}");
@@ -114,4 +114,40 @@ fn the_triangle_guard_refuses_big_files_before_reading_them() {
     let options = LoadOptions { max_triangles: Some(99), ..LoadOptions::default() };
     let e = Mesh::load_file(&path, &options).unwrap_err().to_string();
     assert!(e.contains("100 triangles, over the triangle budget of 99"), "{e}");
+}
+
+/// A mesh made by hand is checked as it is made ([`Mesh::new`], [`Mesh::with_colors`],
+/// [`Mesh::with_texture`]): each rule of docs/model.md's meshes broken once is an error that
+/// names what is wrong, so no frame is handed a mesh it cannot draw.
+#[test]
+fn meshes_made_by_hand_are_checked_as_they_are_made() {
+    use glam::{Vec2, Vec3};
+    let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y];
+    let n = vec![Vec3::Z; 3];
+    let tri = vec![[0, 1, 2]];
+    let ok = Mesh::new("ok", p.clone(), n.clone(), tri.clone()).unwrap();
+    assert_eq!((ok.positions(), ok.normals(), ok.triangles()), (&p[..], &n[..], &tri[..]));
+    let bad = |m: phong::Result<Mesh>| m.unwrap_err().to_string();
+    assert!(matches!(Mesh::new("none", p.clone(), n.clone(), Vec::new()), Err(Error::EmptyMesh { .. })));
+    let e = bad(Mesh::new("past", p.clone(), n.clone(), vec![[0, 1, 3]]));
+    assert!(e.contains("past") && e.contains("[0, 1, 3]") && e.contains("3 vertices"), "{e}");
+    let e = bad(Mesh::new("short", p.clone(), n[..2].to_vec(), tri.clone()));
+    assert!(e.contains("2 normals for 3 vertices"), "{e}");
+    let mut q = p.clone();
+    q[1].y = f32::NAN;
+    assert!(bad(Mesh::new("nan", q, n.clone(), tri.clone())).contains("vertex 2 is"));
+    let mut m = n.clone();
+    m[0].z = f32::INFINITY;
+    assert!(bad(Mesh::new("inf", p.clone(), m, tri.clone())).contains("normal 1 is"));
+    let e = bad(ok.clone().with_colors(vec![Vec3::ONE; 2]));
+    assert!(e.contains("2 colours for 3 vertices"), "{e}");
+    assert!(bad(ok.clone().with_colors(vec![Vec3::ONE, Vec3::NAN, Vec3::ONE])).contains("colour 2 is"));
+    let texture = std::sync::Arc::new(phong::Texture::from_rgb8("t", 1, 1, &[255, 0, 0]).unwrap());
+    let e = bad(ok.clone().with_texture(vec![Vec2::ZERO; 4], texture.clone()));
+    assert!(e.contains("4 texture coordinates for 3 vertices"), "{e}");
+    let e = bad(ok.clone().with_texture(vec![Vec2::ZERO, Vec2::ZERO, Vec2::new(0.0, f32::NAN)], texture.clone()));
+    assert!(e.contains("texture coordinate 3 is"), "{e}");
+    // And what is right draws: textured, then not.
+    let textured = ok.with_texture(vec![Vec2::ZERO; 3], texture).unwrap();
+    assert!(textured.textured() && !textured.without_texture().textured());
 }

@@ -128,10 +128,9 @@ fn a_constant_texture_is_the_tinted_material() {
     write_gltf(&path, &grid(6, 3.0), &png(5, 3, |_, _| rgb), "{}", "");
     let textured = scene(&path);
     let part = &textured.objects[0];
-    assert!(part.mesh.texture.is_some() && part.mesh.uvs.len() == part.mesh.positions.len());
+    assert!(part.mesh.texture().is_some() && part.mesh.uvs().len() == part.mesh.positions().len());
     let mut plain = textured.clone();
-    let mut untextured = (*plain.objects[0].mesh).clone();
-    (untextured.texture, untextured.uvs) = (None, Vec::new());
+    let untextured = (*plain.objects[0].mesh).clone().without_texture();
     plain.objects[0].mesh = std::sync::Arc::new(untextured);
     for encoding in [Encoding::Linear, Encoding::Srgb] {
         let c = Vec3::from(rgb.map(|v| f32::from(v) / 255.0));
@@ -316,7 +315,7 @@ fn unreadable_textures_are_warnings() {
     write_gltf(&path, &grid(1, 1.0), b"not an image", "{}", "");
     let model = Mesh::load_model(&path, &LoadOptions::default()).unwrap();
     let mesh = &model.parts[0].0;
-    assert!(mesh.texture.is_none());
+    assert!(mesh.texture().is_none());
     assert!(mesh.warnings.iter().any(|w| w.contains("image 0") && w.contains("untextured")), "{:?}", mesh.warnings);
     let text = std::fs::read_to_string(&path).unwrap();
     for (uri, what) in [("missing.png", "missing"), ("../outside.png", "outside")] {
@@ -325,7 +324,7 @@ fn unreadable_textures_are_warnings() {
         let p = dir.path().join(format!("{what}.gltf"));
         std::fs::write(&p, format!("{}{uri}{}", &text[..start], &text[end..])).unwrap();
         let model = Mesh::load_model(&p, &LoadOptions::default()).unwrap();
-        assert!(model.parts[0].0.texture.is_none(), "{what}");
+        assert!(model.parts[0].0.texture().is_none(), "{what}");
         assert!(
             model.parts[0].0.warnings.iter().any(|w| w.contains("untextured")),
             "{what}: {:?}",
@@ -373,8 +372,7 @@ fn obj_map_kd_is_read_with_its_options() {
     let constant = write_obj(dir.path(), "constant", "map_Kd tex.png", &png(3, 3, |_, _| rgb));
     let textured = scene(&constant);
     let mut tinted = textured.clone();
-    let mut mesh = (*tinted.objects[0].mesh).clone();
-    (mesh.texture, mesh.uvs) = (None, Vec::new());
+    let mesh = (*tinted.objects[0].mesh).clone().without_texture();
     tinted.objects[0].mesh = std::sync::Arc::new(mesh);
     tinted.objects[0].material = textured.objects[0].material.tinted(Vec3::from(rgb.map(|v| f32::from(v) / 255.0)));
     for shading in SHADINGS {
@@ -395,7 +393,7 @@ fn obj_textures_that_cannot_be_used_are_warnings() {
         let path = write_obj(dir.path(), "bad", map, &image);
         let model = Mesh::load_model(&path, &LoadOptions::default()).unwrap();
         let part = &model.parts[0].0;
-        assert!(part.texture.is_none(), "{map}");
+        assert!(part.texture().is_none(), "{map}");
         assert!(
             part.warnings.iter().any(|w| w.contains(want) && w.contains("untextured")),
             "{map}: {:?}",
@@ -406,7 +404,7 @@ fn obj_textures_that_cannot_be_used_are_warnings() {
     let text = std::fs::read_to_string(&path).unwrap().replace("f 1/1/1 2/2/1 3/3/1 4/4/1", "f 1//1 2//1 3//1 4//1");
     std::fs::write(&path, text).unwrap();
     let model = Mesh::load_model(&path, &LoadOptions::default()).unwrap();
-    assert!(model.parts[0].0.texture.is_none());
+    assert!(model.parts[0].0.texture().is_none());
     assert!(
         model.parts[0].0.warnings.iter().any(|w| w.contains("texture coordinate")),
         "{:?}",
@@ -417,7 +415,7 @@ fn obj_textures_that_cannot_be_used_are_warnings() {
         &LoadOptions { ignore_file_materials: true, ..LoadOptions::default() },
     )
     .unwrap();
-    assert!(off.parts[0].0.texture.is_none() && off.parts[0].0.uvs.is_empty(), "--file-materials off");
+    assert!(off.parts[0].0.texture().is_none() && off.parts[0].0.uvs().is_empty(), "--file-materials off");
 }
 
 /// OBJ texture seams: a vertex whose corners have two coordinates becomes two vertices, with
@@ -434,14 +432,15 @@ fn obj_texture_seams_split_vertices_not_normals() {
     std::fs::write(&path, obj).unwrap();
     let model = Mesh::load_model(&path, &LoadOptions::default()).unwrap();
     let m = &model.parts[0].0;
-    assert!(m.texture.is_some());
-    assert_eq!(m.positions.len(), 6, "vertices 1 and 3 split in two");
-    assert_eq!(m.uvs.len(), 6);
-    for t in &m.triangles {
-        let us: Vec<f32> = t.iter().map(|&v| m.uvs[v as usize].x).collect();
+    assert!(m.texture().is_some());
+    assert_eq!(m.positions().len(), 6, "vertices 1 and 3 split in two");
+    assert_eq!(m.uvs().len(), 6);
+    for t in m.triangles() {
+        let us: Vec<f32> = t.iter().map(|&v| m.uvs()[v as usize].x).collect();
         assert!(us.iter().all(|&u| u < 0.5) || us.iter().all(|&u| u > 0.5), "{us:?}");
     }
-    let n = |p: Vec3| m.positions.iter().zip(&m.normals).filter(|(q, _)| **q == p).map(|(_, n)| *n).collect::<Vec<_>>();
+    let n =
+        |p: Vec3| m.positions().iter().zip(m.normals()).filter(|(q, _)| **q == p).map(|(_, n)| *n).collect::<Vec<_>>();
     let at1 = n(Vec3::ZERO);
     assert!(at1.len() == 2 && at1[0] == at1[1], "one normal at a seam: {at1:?}");
 }
@@ -563,7 +562,7 @@ fn a_jpeg_in_a_glb_buffer_view_is_drawn() {
     let path = dir.path().join("jpeg.glb");
     write_glb(&path, include_bytes!("data/solid.jpg"));
     let model = Mesh::load_model(&path, &LoadOptions::default()).unwrap();
-    assert!(model.parts[0].0.texture.is_some(), "{:?}", model.parts[0].0.warnings);
+    assert!(model.parts[0].0.texture().is_some(), "{:?}", model.parts[0].0.warnings);
     let mut s = scene(&path);
     showing_texels(&mut s);
     let options = RenderOptions { width: 64, height: 64, shading: ShadingModel::Phong, ..RenderOptions::default() };

@@ -21,7 +21,7 @@ fn write_ply(
 ) {
     let mut head = format!(
         "ply\nformat binary_little_endian 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\n",
-        mesh.positions.len()
+        mesh.positions().len()
     );
     if normals {
         head += "property float nx\nproperty float ny\nproperty float nz\n";
@@ -29,13 +29,13 @@ fn write_ply(
     if vertex_color.is_some() {
         head += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
     }
-    head += &format!("element face {}\nproperty list uchar int vertex_indices\n", mesh.triangles.len());
+    head += &format!("element face {}\nproperty list uchar int vertex_indices\n", mesh.triangles().len());
     if face_color.is_some() {
         head += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
     }
     head += "end_header\n";
     let mut bytes = head.into_bytes();
-    for (i, (p, n)) in mesh.positions.iter().zip(&mesh.normals).enumerate() {
+    for (i, (p, n)) in mesh.positions().iter().zip(mesh.normals()).enumerate() {
         bytes.extend(p.to_array().iter().flat_map(|c| c.to_le_bytes()));
         if normals {
             bytes.extend(n.to_array().iter().flat_map(|c| c.to_le_bytes()));
@@ -44,7 +44,7 @@ fn write_ply(
             bytes.extend(c(i));
         }
     }
-    for (f, t) in mesh.triangles.iter().enumerate() {
+    for (f, t) in mesh.triangles().iter().enumerate() {
         bytes.push(3);
         bytes.extend(t.iter().flat_map(|&v| (v as i32).to_le_bytes()));
         if let Some(c) = face_color {
@@ -90,11 +90,11 @@ fn one_vertex_colour_everywhere_is_the_tinted_material() {
         let model = Mesh::load_model(&path, &LoadOptions::default()).unwrap();
         assert_eq!(model.parts[0].1, Some(Material::FOR_COLORS));
         let c = Vec3::new(unit(rgb[0]), unit(rgb[1]), unit(rgb[2]));
-        assert!(model.parts[0].0.colors.iter().all(|&k| k == c));
+        assert!(model.parts[0].0.colors().iter().all(|&k| k == c));
         let colored = Scene::from_model(model, Material::default());
         let plain =
             Mesh::load_file(&path, &LoadOptions { ignore_file_materials: true, ..LoadOptions::default() }).unwrap();
-        assert!(plain.colors.is_empty(), "file materials off drops the colours");
+        assert!(plain.colors().is_empty(), "file materials off drops the colours");
         let mut tinted = colored.clone();
         tinted.objects[0].mesh = std::sync::Arc::new(plain);
         tinted.objects[0].material = Material::FOR_COLORS.tinted(c);
@@ -122,8 +122,9 @@ fn two_face_colours_split_exactly_along_the_faces() {
     scene.objects[0].material.ks = Vec3::ZERO;
     scene.camera.eye = Vec3::new(0.4, 0.9, 2.4);
     let mut alone = scene.clone();
-    let mut reds = plane.clone();
-    reds.triangles.truncate(37);
+    let reds =
+        Mesh::new("reds", plane.positions().to_vec(), plane.normals().to_vec(), plane.triangles()[..37].to_vec());
+    let reds = reds.unwrap();
     alone.objects[0].mesh = std::sync::Arc::new(reds);
     alone.objects[0].material = Material::FOR_COLORS.tinted(Vec3::X);
     alone.objects[0].material.ks = Vec3::ZERO;
@@ -156,7 +157,7 @@ fn the_probe_explains_coloured_pixels() {
     let sphere = Mesh::load("sphere:32x16").unwrap();
     let path = dir.path().join("rainbow.ply");
     let colour = |i: usize| {
-        let p = sphere.positions[i] * 0.5 + Vec3::splat(0.5);
+        let p = sphere.positions()[i] * 0.5 + Vec3::splat(0.5);
         [0, 1, 2].map(|k| (p[k] * 255.0) as u8)
     };
     write_ply(&path, &sphere, true, Some(&colour), None);
@@ -224,7 +225,7 @@ fn gltf_color_0_is_read_in_its_allowed_types() {
     assert_eq!(*material, Some(Material::FOR_COLORS));
     let want = [Vec3::X, Vec3::new(0.0, 0.2, 0.0), Vec3::Z];
     // Each position kept its colour, whatever order the normals' split left them in.
-    for (p, c) in mesh.positions.iter().zip(&mesh.colors) {
+    for (p, c) in mesh.positions().iter().zip(mesh.colors()) {
         let i = [Vec3::ZERO, Vec3::X, Vec3::Y].iter().position(|q| q == p).unwrap();
         assert!((*c - want[i]).abs().max_element() < 1e-6, "{c} for {p}");
     }
@@ -232,7 +233,7 @@ fn gltf_color_0_is_read_in_its_allowed_types() {
         [0.5f32, 0.25, 1.0, 0.5, 0.25, 1.0, 0.5, 0.25, 1.0].iter().flat_map(|c| c.to_le_bytes()).collect();
     let path = gltf_with_colors(dir.path(), "VEC3", 5126, false, &floats);
     let mesh = Mesh::load_file(&path, &LoadOptions::default()).unwrap();
-    assert!(mesh.colors.iter().all(|&c| c == Vec3::new(0.5, 0.25, 1.0)));
+    assert!(mesh.colors().iter().all(|&c| c == Vec3::new(0.5, 0.25, 1.0)));
     let path = gltf_with_colors(dir.path(), "VEC3", 5125, false, &[0; 36]);
     let err = Mesh::load_file(&path, &LoadOptions::default()).unwrap_err().to_string();
     assert!(err.contains("COLOR_0"), "{err}");
@@ -242,21 +243,21 @@ fn gltf_color_0_is_read_in_its_allowed_types() {
 /// its normals (`f v//vn`) if `normals`, under one smoothing group if `smooth`.
 fn write_obj(path: &Path, mesh: &Mesh, normals: bool, smooth: bool, color: &dyn Fn(usize) -> Option<Vec3>) {
     let mut text = String::new();
-    for (i, p) in mesh.positions.iter().enumerate() {
+    for (i, p) in mesh.positions().iter().enumerate() {
         text += &match color(i) {
             Some(c) => format!("v {} {} {} {} {} {}\n", p.x, p.y, p.z, c.x, c.y, c.z),
             None => format!("v {} {} {}\n", p.x, p.y, p.z),
         };
     }
     if normals {
-        for n in &mesh.normals {
+        for n in mesh.normals() {
             text += &format!("vn {} {} {}\n", n.x, n.y, n.z);
         }
     }
     if smooth {
         text += "s 1\n";
     }
-    for t in &mesh.triangles {
+    for t in mesh.triangles() {
         let [a, b, c] = t.map(|v| v + 1);
         text += &if normals { format!("f {a}//{a} {b}//{b} {c}//{c}\n") } else { format!("f {a} {b} {c}\n") };
     }
@@ -276,8 +277,8 @@ fn obj_vertex_colours_follow_every_normal_path() {
         write_obj(&path, &sphere, normals, smooth, &|_| Some(c));
         let model = Mesh::load_model(&path, &LoadOptions::default()).unwrap();
         let mesh = &model.parts[0].0;
-        assert_eq!(mesh.colors.len(), mesh.positions.len(), "normals {normals}, smooth {smooth}");
-        assert!(mesh.colors.iter().all(|&k| k == c));
+        assert_eq!(mesh.colors().len(), mesh.positions().len(), "normals {normals}, smooth {smooth}");
+        assert!(mesh.colors().iter().all(|&k| k == c));
         let colored = Scene::from_model(model, Material::default());
         let mut tinted = colored.clone();
         let plain =
@@ -292,6 +293,6 @@ fn obj_vertex_colours_follow_every_normal_path() {
     let path = dir.path().join("partly.obj");
     write_obj(&path, &sphere, false, false, &|i| (i % 2 == 0).then_some(c));
     let mesh = Mesh::load_file(&path, &LoadOptions::default()).unwrap();
-    assert!(mesh.colors.is_empty());
+    assert!(mesh.colors().is_empty());
     assert!(mesh.warnings.iter().any(|w| w.contains("only some vertices have colours")), "{:?}", mesh.warnings);
 }

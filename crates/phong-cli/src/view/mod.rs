@@ -220,7 +220,7 @@ impl App<'_> {
         let (scene, options) = self.state.frame(w, h);
         match phong::probe::probe(&scene, &options, px.min(w - 1), py.min(h - 1)) {
             Ok(p) => {
-                let text = crate::probe::as_text(&p, &scene, crate::sheet::Lang::En);
+                let text = crate::probe::as_text(&p, &scene, crate::args::Lang::En);
                 let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
                 lines.push("Esc closes this".into());
                 self.probe = Some(lines);

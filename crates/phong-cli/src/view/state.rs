@@ -1,8 +1,9 @@
 //! What the viewer shows, apart from any window: the orbit camera, the light, the lecture's
 //! choices, and how keys and the mouse change them. Pure, so it is tested without a display.
 
-use crate::args::{Job, MaterialFlags};
+use crate::job::Job;
 use glam::Vec3;
+use phong::MaterialOverrides;
 use phong::{RenderOptions, Scene, ShadingModel, SpecularModel, Terms};
 
 /// A key the viewer acts on (translated from the window system's key events).
@@ -76,7 +77,7 @@ pub struct Start {
     /// The terms shown (`--terms`; the entries' lights have all three).
     pub terms: Terms,
     /// `--ka` and the like, laid over any library material the keys pick.
-    pub flags: MaterialFlags,
+    pub flags: MaterialOverrides,
 }
 
 /// Everything the viewer can change.
@@ -241,7 +242,7 @@ mod tests {
         )
         .unwrap();
         let job = args.job_for("cube", Some("-".into())).unwrap();
-        let start = Start { material: None, terms: Terms::ALL, flags: MaterialFlags::default() };
+        let start = Start { material: None, terms: Terms::ALL, flags: MaterialOverrides::default() };
         ViewState::new(vec![Entry { name: "cube".into(), spec: "cube".into(), job }], start)
     }
 

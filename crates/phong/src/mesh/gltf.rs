@@ -945,7 +945,7 @@ fn parts_of(
         Some(s) if loose.is_empty() => s.nodes.clone(),
         _ => (0..nodes.len()).collect(),
     };
-    let mut out = Mesh { name: super::name_from_path(path), ..Mesh::default() };
+    let mut out = Mesh { name: super::name_from_path(path), ..Mesh::blank() };
     let (max_triangles, max_instances) = (options.max_triangles(), options.max_instances());
     let (mut skipped, mut visits, mut triangles) = (0usize, 0u64, 0u64);
     let mut cache: HashMap<(usize, usize), PrimitiveData> = HashMap::new();
@@ -1277,7 +1277,7 @@ mod tests {
             positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
             normals: vec![Vec3::Z; 3],
             triangles: vec![[0, 1, 2]],
-            ..Mesh::default()
+            ..Mesh::blank()
         };
         let text = write_gltf(&m).replace(
             r#""scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}]"#,

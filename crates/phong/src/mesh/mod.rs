@@ -30,25 +30,30 @@ use std::borrow::Cow;
 use std::path::Path;
 
 /// An indexed triangle mesh in object space, front faces counter-clockwise.
-#[derive(Clone, Debug, Default, PartialEq)]
+///
+/// A `Mesh` can always be drawn: every way to make one ([`Mesh::new`], the readers, the
+/// built-in shapes) checks it, and its geometry is read through accessors, so a frame never
+/// checks it again (docs/model.md's mesh rules: at least one triangle, indices in range, one
+/// normal per vertex, every number finite).
+#[derive(Clone, Debug, PartialEq)]
 pub struct Mesh {
     /// A name for messages and output files (the file stem or the built-in's name).
     pub name: String,
     /// Vertex positions.
-    pub positions: Vec<Vec3>,
+    pub(crate) positions: Vec<Vec3>,
     /// One normal per vertex (any length > 0; the renderer normalises).
-    pub normals: Vec<Vec3>,
+    pub(crate) normals: Vec<Vec3>,
     /// Triangles as indices into `positions` and `normals`.
-    pub triangles: Vec<[u32; 3]>,
+    pub(crate) triangles: Vec<[u32; 3]>,
     /// A colour per vertex, or none (empty): the file's vertex colours, which tint the
     /// material's `Ka` and `Kd` (docs/model.md, "Vertex colours"; [`Material::tinted`]).
-    pub colors: Vec<crate::color::Rgb>,
+    pub(crate) colors: Vec<crate::color::Rgb>,
     /// A texture coordinate per vertex, or none (empty), row 0 of the image at `v = 0`
     /// (glTF's convention; OBJ's `vt` are flipped to it on reading).
-    pub uvs: Vec<glam::Vec2>,
+    pub(crate) uvs: Vec<glam::Vec2>,
     /// The colour texture, which tints `Ka` and `Kd` per pixel at the `uvs` (docs/model.md,
     /// "Textures"); drawn only with `uvs`.
-    pub texture: Option<std::sync::Arc<crate::texture::Texture>>,
+    pub(crate) texture: Option<std::sync::Arc<crate::texture::Texture>>,
     /// What the loader fixed or ignored (degenerate triangles dropped, materials not read),
     /// for the user to hear about.
     pub warnings: Vec<String>,
@@ -285,6 +290,15 @@ mod texture {
     }
 }
 
+/// `model`, its parts checked again: they were split from a checked mesh and given their
+/// textures, and a `Mesh` is drawn unchecked.
+fn checked(model: Model) -> Result<Model> {
+    for (part, _) in &model.parts {
+        part.validate()?;
+    }
+    Ok(model)
+}
+
 /// A part of a file with its material; one with vertex colours and no material of its own
 /// gets [`Material::FOR_COLORS`] for them to tint.
 fn with_colors_material(mesh: Mesh, material: Option<Material>) -> (Mesh, Option<Material>) {
@@ -405,7 +419,7 @@ fn split_by_material(mesh: Mesh, per_triangle: &[u32]) -> Vec<(Mesh, u32)> {
     let mut parts: Vec<(Mesh, Vec<u32>)> = order
         .iter()
         .map(|_| {
-            let part = Mesh { name: mesh.name.clone(), ..Mesh::default() };
+            let part = Mesh { name: mesh.name.clone(), ..Mesh::blank() };
             (part, vec![u32::MAX; mesh.positions.len()])
         })
         .collect();
@@ -723,7 +737,7 @@ impl Mesh {
                 None => vec![(mesh, None)],
             };
             let parts = parts.into_iter().map(|(mesh, m)| with_colors_material(mesh, m)).collect();
-            return Ok(Model { fit, parts, up });
+            return checked(Model { fit, parts, up });
         }
         if format != Format::Obj || bytes.is_empty() {
             let mesh = Self::parse(format, Cow::Owned(bytes), path, options)?;
@@ -770,7 +784,7 @@ impl Mesh {
                 with_colors_material(part, looked_up.get(id as usize).copied().flatten())
             })
             .collect();
-        Ok(Model { fit, parts, up })
+        checked(Model { fit, parts, up })
     }
 
     /// Reads a mesh file of any format phong knows, chosen by its content.
@@ -889,9 +903,105 @@ impl Mesh {
         if triangles.is_empty() {
             return Err(Error::EmptyMesh { what: path.display().to_string() });
         }
-        let mesh = Self { name, positions, normals, triangles, colors, warnings, ..Self::default() };
+        let mesh = Self { name, positions, normals, triangles, colors, warnings, ..Self::blank() };
         mesh.validate()?;
         Ok(mesh)
+    }
+
+    /// A mesh of `positions`, one of `normals` per position, and `triangles` indexing them.
+    ///
+    /// # Errors
+    /// [`Error::EmptyMesh`] without triangles; [`Error::Invalid`] for an index out of range,
+    /// a count of normals that is not the count of positions, or a number that is not finite.
+    pub fn new(
+        name: impl Into<String>,
+        positions: Vec<Vec3>,
+        normals: Vec<Vec3>,
+        triangles: Vec<[u32; 3]>,
+    ) -> Result<Self> {
+        let mesh = Self { name: name.into(), positions, normals, triangles, ..Self::blank() };
+        mesh.validate()?;
+        Ok(mesh)
+    }
+
+    /// This mesh with a colour per vertex, which tints its material (docs/model.md, "Vertex
+    /// colours").
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] for a count that is not the count of vertices, or a colour that
+    /// is not finite.
+    pub fn with_colors(self, colors: Vec<crate::color::Rgb>) -> Result<Self> {
+        let mesh = Self { colors, ..self };
+        mesh.validate()?;
+        Ok(mesh)
+    }
+
+    /// This mesh with a colour texture at per-vertex coordinates `uvs` (docs/model.md,
+    /// "Textures").
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] for a count that is not the count of vertices, or a coordinate
+    /// that is not finite.
+    pub fn with_texture(self, uvs: Vec<glam::Vec2>, texture: std::sync::Arc<crate::texture::Texture>) -> Result<Self> {
+        let mesh = Self { uvs, texture: Some(texture), ..self };
+        mesh.validate()?;
+        Ok(mesh)
+    }
+
+    /// This mesh without its texture and texture coordinates.
+    #[must_use]
+    pub fn without_texture(self) -> Self {
+        Self { uvs: Vec::new(), texture: None, ..self }
+    }
+
+    /// Vertex positions.
+    #[must_use]
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+
+    /// One normal per vertex (any length > 0; the renderer normalises).
+    #[must_use]
+    pub fn normals(&self) -> &[Vec3] {
+        &self.normals
+    }
+
+    /// Triangles as indices into [`Mesh::positions`] and [`Mesh::normals`].
+    #[must_use]
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+
+    /// A colour per vertex, or none (empty): the file's vertex colours.
+    #[must_use]
+    pub fn colors(&self) -> &[crate::color::Rgb] {
+        &self.colors
+    }
+
+    /// A texture coordinate per vertex, or none (empty).
+    #[must_use]
+    pub fn uvs(&self) -> &[glam::Vec2] {
+        &self.uvs
+    }
+
+    /// The colour texture, if any (drawn only with [`Mesh::uvs`]).
+    #[must_use]
+    pub fn texture(&self) -> Option<&std::sync::Arc<crate::texture::Texture>> {
+        self.texture.as_ref()
+    }
+
+    /// A mesh of nothing, for the readers to fill (and check).
+    pub(crate) fn blank() -> Self {
+        Self {
+            name: String::new(),
+            positions: Vec::new(),
+            normals: Vec::new(),
+            triangles: Vec::new(),
+            colors: Vec::new(),
+            uvs: Vec::new(),
+            texture: None,
+            warnings: Vec::new(),
+        }
     }
 
     /// Whether the mesh has a texture to draw: one and its coordinates.
@@ -907,11 +1017,11 @@ impl Mesh {
     }
 
     /// Checks that the mesh can be drawn: at least one triangle, indices in range, one normal
-    /// per vertex, every number finite.
+    /// per vertex, every number finite. Every way to make a mesh ends here.
     ///
     /// # Errors
     /// [`Error::EmptyMesh`] or [`Error::Invalid`].
-    pub fn validate(&self) -> Result<()> {
+    pub(crate) fn validate(&self) -> Result<()> {
         if self.triangles.is_empty() {
             return Err(Error::EmptyMesh { what: self.name.clone() });
         }
@@ -921,9 +1031,9 @@ impl Mesh {
                 format!("{} normals for {} vertices", self.normals.len(), self.positions.len()),
             ));
         }
-        // Every frame checks its meshes, so the common case (all is well) is a branch-free
-        // pass the compiler vectorises (the short-circuiting searches were 6% of the 100k
-        // torus's frame), in parallel; the searches run only to name what is wrong.
+        // The common case (all is well) is a branch-free pass the compiler vectorises (the
+        // short-circuiting searches were 6% of the 100k torus's frame, when every frame
+        // checked its meshes), in parallel; the searches run only to name what is wrong.
         let n = self.positions.len();
         let largest =
             self.triangles.as_flattened().par_chunks(CHECK_CHUNK).map(|t| t.iter().fold(0, |m, &i| m.max(i))).max();

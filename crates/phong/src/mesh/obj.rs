@@ -111,14 +111,14 @@ pub(crate) fn parse_obj_parts(
                 if colors.is_empty() { Vec::new() } else { colors.iter().copied().chain(follow(&sources)).collect() };
             let mut positions = positions;
             positions.extend(sources.iter().map(|&v| positions[v as usize]).collect::<Vec<_>>());
-            Mesh { name, positions, normals, triangles, colors, warnings, ..Mesh::default() }
+            Mesh { name, positions, normals, triangles, colors, warnings, ..Mesh::blank() }
         }
         (None, Some(groups)) => {
             let (sources, triangles) = split_by_group(&positions, &triangles, &groups);
             let positions: Vec<Vec3> = sources.iter().map(|&v| positions[v as usize]).collect();
             let colors = follow(&sources);
             let normals = super::area_weighted_normals(&positions, &triangles);
-            Mesh { name, positions, normals, triangles, colors, warnings, ..Mesh::default() }
+            Mesh { name, positions, normals, triangles, colors, warnings, ..Mesh::blank() }
         }
         (None, None) => {
             let crease = options.crease_deg();
@@ -130,7 +130,7 @@ pub(crate) fn parse_obj_parts(
                 !colors.is_empty(),
             );
             let colors = follow(&sources);
-            Mesh { name, positions, normals, triangles, colors, warnings, ..Mesh::default() }
+            Mesh { name, positions, normals, triangles, colors, warnings, ..Mesh::blank() }
         }
     };
     mesh.positions.shrink_to_fit();

@@ -152,7 +152,7 @@ pub(crate) fn parse_off(bytes: &[u8], path: &Path, options: &LoadOptions) -> Res
         }
     }
     let mut mesh = if h.normals {
-        let m = Mesh { name: super::name_from_path(path), positions, normals, triangles, ..Mesh::default() };
+        let m = Mesh { name: super::name_from_path(path), positions, normals, triangles, ..Mesh::blank() };
         if m.triangles.is_empty() {
             return Err(Error::EmptyMesh { what: path.display().to_string() });
         }

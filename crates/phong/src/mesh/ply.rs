@@ -242,7 +242,7 @@ fn finish(path: &Path, payload: Payload, options: &LoadOptions) -> Result<Mesh> 
             if triangles.is_empty() {
                 return Err(Error::EmptyMesh { what: path.display().to_string() });
             }
-            Mesh { name: super::name_from_path(path), positions, normals, triangles, colors, ..Mesh::default() }
+            Mesh { name: super::name_from_path(path), positions, normals, triangles, colors, ..Mesh::blank() }
         }
         // Vertex colours keep the file's own vertices: welding by position alone would
         // merge vertices of different colours.

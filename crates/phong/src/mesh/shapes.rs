@@ -113,7 +113,7 @@ fn mesh(positions: Vec<DVec3>, normals: Vec<DVec3>, triangles: Vec<[u32; 3]>) ->
         positions: positions.into_iter().map(DVec3::as_vec3).collect(),
         normals: normals.into_iter().map(DVec3::as_vec3).collect(),
         triangles,
-        ..Mesh::default()
+        ..Mesh::blank()
     }
 }
 

@@ -86,7 +86,7 @@ pub(super) fn teapot(n: u32) -> Mesh {
             }
         }
     }
-    Mesh { name: String::new(), positions, normals, triangles, ..Mesh::default() }
+    Mesh { name: String::new(), positions, normals, triangles, ..Mesh::blank() }
 }
 
 #[cfg(test)]

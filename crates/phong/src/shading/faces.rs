@@ -44,10 +44,23 @@ impl FaceColors {
 /// Marks, in [`FaceColors::color`], a face not lit yet.
 pub(crate) const UNLIT: u32 = u32::MAX;
 
-/// The bit of a flat label that says its face is still to be lit (a colour has its top byte
-/// clear, and a triangle's index fits in the other bits: see [`FaceColors::label`]).
+// A flat label, what the rasteriser keeps per slot for flat shading, is one of:
+//   0x00bbggrr                     the face's colour as written (the top byte clear);
+//   LATE | prim                    a face still to light (`light_late`);
+//   FLAT_TEXTURED [| FLAT_BACK] | prim   a textured face, formed per pixel after the tile.
+// (Gouraud and Phong label a slot with its setup's id instead.)
+
+/// The bit of a flat label that says its face is still to be lit (see [`FaceColors::label`]).
 pub(crate) const LATE: u32 = 1 << 31;
 const _: () = assert!(crate::raster::MAX_TRIANGLES <= LATE as usize);
+
+/// A flat label's bit for a textured face, `FLAT_TEXTURED | [FLAT_BACK] | prim`: the pixel is
+/// formed after the tile's colours (`Shader::flat_textured_x8`). Colours use the low 24
+/// bits and late faces [`LATE`]; triangle indices stay below `FLAT_BACK`.
+pub(crate) const FLAT_TEXTURED: u32 = 1 << 30;
+/// With two-sided lighting, a textured face that shows its back.
+pub(crate) const FLAT_BACK: u32 = 1 << 29;
+const _: () = assert!(crate::raster::MAX_TRIANGLES <= FLAT_BACK as usize);
 
 /// Replaces each label `LATE | prim` of `labels` by the colour of face `prim`, lit now by
 /// the same eight-wide kernel, eight faces of one object at a time (the last group's
@@ -231,7 +244,7 @@ mod tests {
             normals: vec![Vec3::Z; positions.len()],
             triangles: (0..256).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect(),
             positions,
-            ..Mesh::default()
+            ..Mesh::blank()
         };
         let axis = Vec3::new(1.0, 2.0, 3.0).normalize();
         let view = Mat4::from_scale(Vec3::new(-1.5, 0.5, 2.0))

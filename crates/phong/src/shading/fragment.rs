@@ -7,7 +7,7 @@
 //! interpolated perspective-correct, from the source triangle's three vertices even when it
 //! was clipped.
 
-use super::faces::{flat_tint, light_late, LATE};
+use super::faces::{flat_tint, light_late, FLAT_BACK, FLAT_TEXTURED, LATE};
 use super::illumination::{illuminate_groups, illuminate_tinted_groups, illuminate_tinted_x8, illuminate_x8, Vec3x8};
 use crate::color::{srgb_from_linear, to_rgb8_x8, Encoding};
 use crate::frame::Frame;
@@ -232,14 +232,6 @@ impl PhongLanes {
         (p, q)
     }
 }
-
-/// A flat label's bit for a textured face, `FLAT_TEXTURED | [FLAT_BACK] | prim`: the pixel is
-/// formed after the tile's colours ([`Shader::flat_textured_x8`]). Colours use the low 24
-/// bits and late faces [`LATE`]; triangle indices stay below `FLAT_BACK`.
-const FLAT_TEXTURED: u32 = 1 << 30;
-/// With two-sided lighting, a textured face that shows its back.
-const FLAT_BACK: u32 = 1 << 29;
-const _: () = assert!(crate::raster::MAX_TRIANGLES <= FLAT_BACK as usize);
 
 /// A textured flat face's colours, texture and barycentric map ([`Shader::flat_texturing`]).
 struct FlatTexturing<'a> {
