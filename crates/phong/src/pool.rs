@@ -9,11 +9,9 @@ use std::time::{Duration, Instant};
 /// A rayon thread with nothing to do sleeps after some 30 rounds of looking (tens of us),
 /// and a frame has gaps that long: between its stages, and where one thread finishes its
 /// share before the other. Each sleep costs a wake-up when work comes (a system call and
-/// the wake-up's delay, in these VMs tens of us): `perf stat` counted 12 context switches a
-/// frame on the 512x512 sphere, 2 threads, and 11% of the time in the kernel. Here each
-/// other thread runs one job that takes the frame's work as it comes (`rayon::yield_now`)
-/// and otherwise spins. Frames alternating in one process, 2 threads, 150 pairs: the
-/// 512x512 sphere 0.92-0.97 of the time, the torus 0.94-1.00, the 1080p ones 0.94-1.00.
+/// the wake-up's delay, in these VMs tens of us). Here each other thread runs one job that
+/// takes the frame's work as it comes (`rayon::yield_now`) and otherwise spins
+/// (docs/perf-notes.md, "Keeping the threads awake").
 ///
 /// When frames are drawn in parallel (a batch of files, a contact sheet's cells), the
 /// keepers take the other frames' work too. A keeper gives up after 1 ms with nothing to

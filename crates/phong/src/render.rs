@@ -225,15 +225,10 @@ fn render_with(renderer: &mut Renderer, scene: &Scene, options: &RenderOptions, 
     let bin_done = setup_done + bin_time;
     let setups = &*setups_out;
     // The next frame leads with the other side if this one's showed (the image is the same
-    // either way). Back faces are set up in part, drawn after the front ones and mostly
-    // skipped: right for a closed mesh seen from outside, but on one wound inside out, or
-    // seen from inside, every face that shows is a back face, and the frame took twice as
-    // long (the 20k sphere wound inside out at 512x512, 2 threads: flat 2.4 ms, Gouraud
-    // 2.6 ms, against 1.2 and 1.4 ms for the sphere). Leading with the side that showed,
-    // frames alternating: inside-out sphere 0.56 (512x512 Gouraud) and 0.73 (1080p Phong)
-    // of the time, inside-out torus 0.63. The rule: a quarter as many back faces wrote a
-    // pixel as front faces were drawn (the inside-out sphere: 6052 against 16262 tile
-    // entries, its far side; once turned, 0 against 6446).
+    // either way): back faces are set up in part and drawn after the front ones, which is
+    // right for a closed mesh seen from outside, but on one wound inside out, or seen from
+    // inside, every face that shows is a back face. The rule: a quarter as many back faces
+    // wrote a pixel as front faces were drawn (docs/perf-notes.md, "The side that leads").
     let [first, second] = drawn.map(AtomicUsize::into_inner);
     if options.cull == Cull::None && second > first / 4 {
         *clockwise_first = !*clockwise_first;

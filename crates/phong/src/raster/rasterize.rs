@@ -290,16 +290,9 @@ impl EdgeWalk {
 /// each per row, no divisions and no branches (`G`, fixed, unrolls a row's groups). Returns
 /// `None`, having written nothing, when an edge value over the block might not fit in an
 /// `i32` (a long edge far from the block); the caller then walks the edges. Otherwise,
-/// whether it may have written a pixel (see [`test8`]).
-///
-/// Measured on one thread, best of 5 alternating medians. Instead of walking these edges:
-/// 100k torus at 1080p 36.7 -> 32.0 ms, 20k sphere at 512x512 5.4 -> 4.7 ms (flat). Instead
-/// of testing triangles of a dozen candidates or fewer pixel by pixel (the path it replaced),
-/// it runs more instructions (torus at 512x512: 111 -> 127 M per frame) but mispredicts no
-/// branch: torus at 512x512 19.6 -> 18.0 ms flat and 19.5 -> 17.3 ms Gouraud. Two groups of
-/// eight, for 9 to 16 columns, run more instructions than the walk (1080p Gouraud sphere:
-/// 108 -> 111 M) and still gain 1-7% on the 1080p sphere and torus (best of 9 alternating
-/// medians, 2 threads); three, for up to 24, lost 2-3%.
+/// whether it may have written a pixel (see [`test8`]). It runs more instructions than the
+/// edge walk but mispredicts no branch, which is why small triangles go this way (one or
+/// two groups of eight columns: docs/perf-notes.md, "Narrow triangles").
 #[inline]
 fn narrow<const G: usize, const TIE: bool, const PAINT: bool, const WRITE: bool>(
     vis: &mut Visibility,

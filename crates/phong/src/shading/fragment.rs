@@ -381,12 +381,7 @@ fn run_end(slots: &[u32], start: usize, w: usize, slot: u32) -> usize {
 
 /// Phong pixels lit at once: four groups of eight, whose chains of square roots, divisions
 /// and powers the CPU overlaps ([`illuminate_groups`]: one test for the power, then
-/// straight-line code). Two groups lit one after the other took 0.91 of one group's time
-/// on the 1080p sphere (0.94 at 512x512 and on the 1080p torus). Against that, on the 1080p
-/// sphere with the half vector, groups lit together take: two 0.97 (the median of four
-/// runs of `scripts/ab-versions.sh`), three 0.92 to 0.93, four 0.90 to 0.91 (0.98 to 1.00
-/// of three: within the noise, but never worse on the sphere). Each run: 200 to 300 frame
-/// pairs, 2 threads.
+/// straight-line code; four measured fastest, docs/perf-notes.md, "Phong's batches").
 const BATCH: usize = 32;
 
 /// A batch's room: a run appends eight lanes at a time, at most `BATCH - 1` in.

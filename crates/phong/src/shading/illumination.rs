@@ -236,12 +236,8 @@ fn highlight_cos8(n: Vec3x8, l: Vec3x8, v: Vec3x8, n_dot_l: f32x8, specular: Spe
 /// `exp` clamped to `e^-87` below (a lane that small adds nothing to a colour).
 /// Its relative error is at most 7.1e-6 where `x^s` is over `1e-30`, and 1.8e-6 where it is
 /// over `1e-6` (`tests::pow_unit_is_close_to_f64`; `pow_f32x8`'s: 6.5e-7 and 1.3e-7). The
-/// cosine's own rounding, one ulp raised to the power `s = 128`, is already 7.6e-6.
-/// With the half vector, whose highlights need the power in 41% of the 1080p sphere's groups
-/// of eight, Phong shading takes 0.965 of the time it took with `pow_f32x8` (512x512: 0.979;
-/// the torus: 0.972 and 0.977), and with the mirror vector (18%) about the same; the median
-/// of 150 alternating frame pairs (`scripts/ab-versions.sh`). Of the 29 images of
-/// `scripts/speed-check.sh`, two (Gouraud) differ, in one pixel each, by one level.
+/// cosine's own rounding, one ulp raised to the power `s = 128`, is already 7.6e-6. (What it
+/// saves: docs/perf-notes.md, "The highlight's power".)
 #[inline]
 pub(crate) fn pow_unit(x: f32x8, s: f32x8) -> f32x8 {
     let splat = f32x8::splat;
@@ -353,10 +349,7 @@ impl LitOne {
     /// the error of [`pow_unit`], under 1e-5 of its value, and the product's ulp); the
     /// cutoff is `h_max^(1/s)`, rounded down.
     /// Emerald under the default light: 0.754, where the highlight stops showing (below
-    /// 1/255) at 0.93. On the 1080p sphere the power now runs for 18% of the batches of
-    /// eight, not 51% (41%, not 60%, with the half vector), and a frame takes 12.0 -> 10.6 ms
-    /// (2 threads, best of 9 alternating medians, a slow phase of the machine), with every
-    /// image byte-identical.
+    /// 1/255) at 0.93.
     /// Where some `a` is not positive (plastic's is 0), or `s` is 0 (`pow(x, 0) = 1`), the
     /// cutoff is 0: the power is skipped only where no lane's cosine is positive.
     pub(crate) fn new(light: &Light, m: &Material) -> Self {
