@@ -6,7 +6,7 @@
 use crate::color::Encoding;
 use glam::{Vec2, Vec3};
 use std::sync::{Arc, OnceLock};
-use wide::{f32x8, i32x8, CmpGt};
+use wide::{f32x8, i32x8, CmpGt, CmpLt};
 
 /// What happens to a texture coordinate outside `[0, 1]` (OpenGL's and glTF's wrap modes).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -271,31 +271,25 @@ fn reduce_x8(c: f32x8, wrap: Wrap) -> f32x8 {
     }
 }
 
-/// Texel index `i` of a side of `n` under `wrap` (OpenGL 4.6, 8.14.2), for an `i` made from
-/// a [`reduce_x8`]d coordinate: from -1 to `2 n` (any `i` for clamp).
+/// Texel indices `i` of sides `n` under `wrap` (OpenGL 4.6, 8.14.2), in lanes, for `i` made
+/// from a [`reduce_x8`]d coordinate: from -1 to `n` for repeat, to `2 n` for mirrored repeat
+/// (any `i` for clamp).
 #[inline]
-fn fold(i: i32, n: i32, wrap: Wrap) -> usize {
-    let i = match wrap {
-        Wrap::Repeat if i < 0 => i + n,
-        Wrap::Repeat if i >= n => i - n,
-        Wrap::Repeat => i,
-        Wrap::Clamp => i.clamp(0, n - 1),
-        Wrap::Mirror => {
-            let i = if i < 0 {
-                i + 2 * n
-            } else if i >= 2 * n {
-                i - 2 * n
-            } else {
-                i
-            };
-            if i >= n {
-                2 * n - 1 - i
-            } else {
-                i
-            }
+fn fold_x8(i: i32x8, n: i32x8, wrap: Wrap) -> i32x8 {
+    let (zero, one) = (i32x8::ZERO, i32x8::splat(1));
+    match wrap {
+        Wrap::Repeat => {
+            let i = i + (i.cmp_lt(zero) & n);
+            i - (i.cmp_gt(n - one) & n)
         }
-    };
-    i as usize
+        Wrap::Clamp => i.max(zero).min(n - one),
+        Wrap::Mirror => {
+            let two = n + n;
+            let i = i + (i.cmp_lt(zero) & two);
+            let i = i - (i.cmp_gt(two - one) & two);
+            i.cmp_gt(n - one).blend(two - one - i, i)
+        }
+    }
 }
 
 /// Texel index `i` of a side of `size` under `wrap` (OpenGL 4.6, 8.14.2), for any `i`: the
@@ -346,13 +340,14 @@ impl Sampler<'_> {
         let rho2 = (ax * ax + ay * ay).max(bx * bx + by * by);
         // A step of 0 (a constant coordinate), or none that is finite: magnified.
         let measured = rho2.is_finite() & rho2.cmp_gt(f32x8::ZERO);
-        let lod = measured.blend(f32x8::splat(0.5) * rho2.log2(), f32x8::ZERO);
         // All eight magnified (a texture seen close, most pixels of a 1080p frame): level 0
-        // and the magnifying filter, with no choice lane by lane.
-        if lod.cmp_gt(f32x8::ZERO).none() {
+        // and the magnifying filter, with no choice lane by lane and no logarithm (a lane
+        // whose `lod` is 0 or below is magnified, and `levels_for` gives it the same).
+        if (measured & rho2.cmp_gt(f32x8::ONE)).none() {
             let a = self.bilinear_x8(u, v, &[0; 8], &[self.filter.mag_linear; 8]);
             return a.map(|c| finite.blend(c, f32x8::ZERO));
         }
+        let lod = measured.blend(f32x8::splat(0.5) * rho2.log2(), f32x8::ZERO);
         let lod = lod.to_array();
         let (mut lo, mut hi, mut t, mut linear) = ([0usize; 8], [0usize; 8], [0.0f32; 8], [false; 8]);
         for k in 0..8 {
@@ -426,43 +421,57 @@ impl Sampler<'_> {
         let y = v * hl - half;
         let (fx, fy) = (x.floor(), y.floor());
         let (a, b) = ((x - fx) * on, (y - fy) * on);
-        let (fx, fy) = (fx.to_array(), fy.to_array());
+        // Texel indices in lanes: whole numbers from -1 to twice the side after reduction,
+        // except a clamped coordinate, which is cut to that range first (the clamp folds it
+        // to the same texel), so no lane converts a float out of `i32`'s range.
+        let index = |f: f32x8, side: f32x8| (f.fast_max(f32x8::splat(-1.0)).fast_min(side + side)).round_int();
+        let (i0, j0) = (index(fx, wl), index(fy, hl));
+        let (wi, hi) = (wl.round_int(), hl.round_int());
+        let one = i32x8::splat(1);
+        let (x0, x1) = (fold_x8(i0, wi, self.wrap[0]), fold_x8(i0 + one, wi, self.wrap[0]));
+        let (y0, y1) = (fold_x8(j0, hi, self.wrap[1]), fold_x8(j0 + one, hi, self.wrap[1]));
+        let at = [y0 * wi + x0, y0 * wi + x1, y1 * wi + x0, y1 * wi + x1].map(|i| i.to_array());
         // The four texels of each lane, as loaded: 0x00bbggrr.
         let mut q = [[0u32; 8]; 4];
-        for k in 0..8 {
-            let l = &*self.levels[level[k]];
-            let (wi, hi) = (l.width as i32, l.height as i32);
-            // `as` saturates: a clamped coordinate of 1e30 is the last texel.
-            let (i0, j0) = (fx[k] as i32, fy[k] as i32);
-            let (x0, x1) = (fold(i0, wi, self.wrap[0]), fold(i0.saturating_add(1), wi, self.wrap[0]));
-            let (y0, y1) = (fold(j0, hi, self.wrap[1]), fold(j0.saturating_add(1), hi, self.wrap[1]));
-            let row = l.width as usize;
-            for (n, (x, y)) in [(x0, y0), (x1, y0), (x0, y1), (x1, y1)].into_iter().enumerate() {
-                q[n][k] = u32::from_le_bytes(l.texels[y * row + x]);
+        if uniform {
+            let texels = &self.levels[level[0]].texels;
+            for (q, at) in q.iter_mut().zip(&at) {
+                for k in 0..8 {
+                    q[k] = u32::from_le_bytes(texels[at[k] as usize]);
+                }
+            }
+        } else {
+            for (q, at) in q.iter_mut().zip(&at) {
+                for k in 0..8 {
+                    q[k] = u32::from_le_bytes(self.levels[level[k]].texels[at[k] as usize]);
+                }
             }
         }
-        let words: [i32x8; 4] = [0, 1, 2, 3].map(|n| i32x8::from(as_lanes(&q[n])));
-        let channel = |n: usize, c: usize| -> f32x8 {
-            if self.as_stored {
-                ((words[n] >> (8 * c as i32)) & i32x8::splat(0xFF)).round_float()
-            } else {
-                let mut out = [0.0f32; 8];
-                for (o, t) in out.iter_mut().zip(&q[n]) {
-                    *o = self.decode[((t >> (8 * c)) & 0xFF) as usize];
-                }
-                f32x8::from(out)
-            }
-        };
-        let lerp = |p: f32x8, q: f32x8, t: f32x8| p + (q - p) * t;
-        [0, 1, 2].map(|c| {
-            let m = lerp(lerp(channel(0, c), channel(1, c), a), lerp(channel(2, c), channel(3, c), a), b);
-            if self.as_stored {
-                m / f32x8::splat(255.0)
-            } else {
-                m
-            }
-        })
+        // Channel by channel, written out: as an array `map`, LLVM called the channel's
+        // closure out of line, a call per channel of every eight pixels.
+        if self.as_stored {
+            let words = [as_lanes(&q[0]), as_lanes(&q[1]), as_lanes(&q[2]), as_lanes(&q[3])].map(i32x8::from);
+            let c = |shift: i32| {
+                let byte = |w: i32x8| ((w >> shift) & i32x8::splat(0xFF)).round_float();
+                blend4([byte(words[0]), byte(words[1]), byte(words[2]), byte(words[3])], a, b) / f32x8::splat(255.0)
+            };
+            [c(0), c(8), c(16)]
+        } else {
+            let c = |shift: u32| {
+                let decoded = |q: &[u32; 8]| f32x8::from(q.map(|t| self.decode[((t >> shift) & 0xFF) as usize]));
+                blend4([decoded(&q[0]), decoded(&q[1]), decoded(&q[2]), decoded(&q[3])], a, b)
+            };
+            [c(0), c(8), c(16)]
+        }
     }
+}
+
+/// Bilinear filtering's blend of four texels' channel (`p00, p10, p01, p11`) by the weights
+/// `a` (along x) and `b` (along y): `p + (q - p) t` twice along x, then along y.
+#[inline(always)]
+fn blend4([p00, p10, p01, p11]: [f32x8; 4], a: f32x8, b: f32x8) -> f32x8 {
+    let lerp = |p: f32x8, q: f32x8, t: f32x8| p + (q - p) * t;
+    lerp(lerp(p00, p10, a), lerp(p01, p11, a), b)
 }
 
 /// Texel words as lanes (each below 2^24, so as `i32` the same).
@@ -530,9 +539,22 @@ mod tests {
         assert_eq!(m, [2, 1, 0, 0, 1, 2, 2, 1, 0]);
     }
 
+    /// [`fold_x8`] of one lane.
+    fn fold(i: i32, n: i32, wrap: Wrap) -> usize {
+        fold_x8(i32x8::splat(i), i32x8::splat(n), wrap).to_array()[0] as usize
+    }
+
     #[test]
     fn folding_a_reduced_coordinate_is_the_wrap_of_its_texel() {
         for wrap in [Wrap::Repeat, Wrap::Clamp, Wrap::Mirror] {
+            // Every index a reduced coordinate can make: `[0, 1]` for repeat, `[0, 2]` for
+            // mirrored repeat, cut to `[-1, 2 n]` for clamp.
+            for n in 1..=9 {
+                let top = if wrap == Wrap::Repeat { n } else { 2 * n };
+                for i in -1..=top {
+                    assert_eq!(fold(i, n, wrap), wrap_index(i64::from(i), n as u32, wrap), "{wrap:?} n {n} i {i}");
+                }
+            }
             for n in [1u32, 2, 3, 7, 64] {
                 for k in -400..400 {
                     let c = k as f32 * 0.0137 + 0.0005;
