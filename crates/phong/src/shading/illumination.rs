@@ -303,6 +303,7 @@ fn estrin5(x: f32x8, c: [f32x8; 6]) -> f32x8 {
 /// A material under a frame's lights, as [`illuminate_x8`] takes them, computed once per
 /// material and frame: the lecture's model with its own kernel, or any other.
 #[derive(Clone, Debug)]
+#[expect(clippy::large_enum_variant, reason = "one per object and frame, read in place by the kernels")]
 pub(crate) enum Lit {
     /// One plain point light, no global ambient or emission, a local viewer.
     One(LitOne),
@@ -317,6 +318,15 @@ impl Lit {
             Self::One(LitOne::new(&lighting.lights[0], m))
         } else {
             Self::Many(LitMany::new(lighting, m))
+        }
+    }
+
+    /// This, ready for tinted lanes too: the lecture's kernel then skips the power where no
+    /// tinted lane's highlight can show, as it does for untinted ones.
+    pub(crate) fn for_tints(self) -> Self {
+        match self {
+            Self::One(one) => Self::One(one.with_tint_cutoffs()),
+            many => many,
         }
     }
 }
@@ -337,6 +347,44 @@ pub(crate) struct LitOne {
     shininess: f32,
     /// No lane at or below this cosine needs the power: see [`Lit::new`].
     cutoff: f32,
+    /// For tinted lanes, the cutoffs by the binary exponent of their smallest ambient
+    /// (see [`TintCutoffs`]); none: the power wherever it may show.
+    tinted: Option<TintCutoffs>,
+}
+
+/// How many binary exponents below the untinted ambient's the tinted cutoffs cover (a tint
+/// of 2^-24 and less computes the power).
+const TINT_EXPONENTS: usize = 24;
+
+/// [`LitOne`]'s cutoff for tinted lanes, whose ambient `La (Ka t)` is each lane's own. The
+/// bound of [`LitOne::new`] holds with `a` the smallest of the lanes' ambients, and depends
+/// on `a` only through its ulp, that is its binary exponent: so per channel, a cutoff for
+/// each exponent from the untinted ambient's (a tint is at most 1) down, made once. A lane
+/// of a larger exponent takes the top one's, which is smaller, so still exact.
+#[derive(Clone, Copy, Debug)]
+struct TintCutoffs {
+    /// Per channel, the biased exponent of the untinted `La Ka`; `None` where `Ks Ls` is 0
+    /// (the channel has no highlight to bound).
+    top: [Option<u32>; 3],
+    /// `cutoff[c][j]`: channel `c`'s cutoff for a smallest ambient of exponent `top - j`.
+    cutoff: [[f32; TINT_EXPONENTS]; 3],
+}
+
+impl TintCutoffs {
+    /// The cutoff for lanes whose smallest ambient per channel is `least`.
+    #[inline]
+    fn for_least(&self, least: [f32; 3]) -> f32 {
+        let mut cutoff = 1.0f32;
+        for ((top, cutoffs), least) in self.top.iter().zip(&self.cutoff).zip(least) {
+            let Some(top) = top else { continue };
+            if least.is_nan() || least < f32::MIN_POSITIVE {
+                return 0.0;
+            }
+            let j = top.saturating_sub(least.to_bits() >> 23) as usize;
+            cutoff = cutoff.min(cutoffs.get(j).copied().unwrap_or(0.0));
+        }
+        cutoff
+    }
 }
 
 impl LitOne {
@@ -367,12 +415,6 @@ impl LitOne {
             let half_ulp = f64::from(f32::from_bits(a.to_bits() + 1) - a) / 2.0;
             h_max = h_max.min(half_ulp / ks / 4.0);
         }
-        // Rounded down, so that cutoff^s stays at or below h_max.
-        let exact = cutoff_exact(h_max, f64::from(m.shininess));
-        let mut cutoff = exact as f32;
-        if f64::from(cutoff) > exact {
-            cutoff = f32::from_bits(cutoff.to_bits() - 1); // positive: the next below
-        }
         Self {
             position: light.vector(),
             ambient,
@@ -383,14 +425,50 @@ impl LitOne {
             la: light.la,
             ld: light.ld,
             shininess: m.shininess,
-            cutoff,
+            cutoff: cutoff_below(h_max, m.shininess),
+            tinted: None,
         }
+    }
+
+    /// This, with the cutoffs for tinted lanes ([`TintCutoffs`]): for objects with vertex
+    /// colours or a texture (made only for them, some dozens of powers).
+    fn with_tint_cutoffs(self) -> Self {
+        let mut tc = TintCutoffs { top: [None; 3], cutoff: [[0.0; TINT_EXPONENTS]; 3] };
+        for c in 0..3 {
+            let (a, ks) = (self.ambient[c], f64::from(self.ks_ls[c].abs()));
+            if ks == 0.0 {
+                continue;
+            }
+            if !(f32::MIN_POSITIVE..f32::MAX).contains(&a) {
+                return self; // an ambient of 0 (or not normal) bounds nothing, tinted or not
+            }
+            let top = a.to_bits() >> 23;
+            tc.top[c] = Some(top);
+            for (j, cutoff) in tc.cutoff[c].iter_mut().enumerate() {
+                let Some(e) = top.checked_sub(j as u32).filter(|&e| e >= 1) else { break };
+                // Half an ulp of a normal float of biased exponent e: 2^(e - 127 - 24).
+                let half_ulp = 2f64.powi(e as i32 - 151);
+                *cutoff = cutoff_below(half_ulp / ks / 4.0, self.shininess);
+            }
+        }
+        Self { tinted: Some(tc), ..self }
     }
 
     /// As [`Lit::new`], with the power computed wherever some lane's cosine is positive.
     #[cfg(test)]
     fn without_cutoff(self) -> Self {
-        Self { cutoff: 0.0, ..self }
+        Self { cutoff: 0.0, tinted: None, ..self }
+    }
+}
+
+/// The cosine whose power `s` is at most `h_max`, rounded down (0 for no bound).
+fn cutoff_below(h_max: f64, s: f32) -> f32 {
+    let exact = cutoff_exact(h_max, f64::from(s));
+    let cutoff = exact as f32;
+    if f64::from(cutoff) > exact {
+        f32::from_bits(cutoff.to_bits() - 1) // positive: the next below
+    } else {
+        cutoff
     }
 }
 
@@ -432,8 +510,8 @@ pub(crate) fn illuminate_groups<const K: usize>(
 /// them; each group alone is a chain of about 200 cycles. A lane whose group would have
 /// skipped the power gets the same bits with it (see [`Lit::new`]). With a `tint` per lane,
 /// `La (Ka t)` and `(Kd t) Ld` take the material's products, as [`LitOne::new`] forms them
-/// for [`Material::tinted`], and the power is computed wherever it may show (the cutoff's
-/// bound is the untinted ambient's).
+/// for [`Material::tinted`], and the cutoff is the one for the lanes' smallest tinted
+/// ambient ([`TintCutoffs`]; without them, the power wherever it may show).
 #[inline]
 fn lecture_groups<const K: usize>(
     p: [Vec3x8; K],
@@ -457,12 +535,24 @@ fn lecture_groups<const K: usize>(
     let zero_pow = if lit.shininess == 0.0 { f32x8::ONE } else { f32x8::ZERO };
     // The power only where some lit lane's cosine is above the cutoff; otherwise every
     // lane's colour is what it would be with the power (see `Lit::new`), exactly.
-    let cutoff = f32x8::splat(lit.cutoff);
-    let needed = tint.is_some()
-        || geometry
-            .iter()
-            .fold(f32x8::ZERO, |m, &(n_dot_l, cos)| m | (cos.cmp_gt(cutoff) & n_dot_l.cmp_gt(f32x8::ZERO)))
-            .any();
+    let cutoff = match (tint, &lit.tinted) {
+        (None, _) => lit.cutoff,
+        (Some(_), None) => 0.0,
+        (Some(t), Some(tc)) => {
+            // Each channel's smallest ambient over the lanes, formed as `channel` forms it.
+            let least = |i: usize| {
+                let (la, ka) = (f32x8::splat(lit.la[i]), f32x8::splat(lit.ka[i]));
+                let m = t.iter().fold(f32x8::splat(f32::MAX), |m, t| m.fast_min(la * (ka * t[i])));
+                m.to_array().into_iter().fold(f32::MAX, f32::min)
+            };
+            tc.for_least([least(0), least(1), least(2)])
+        }
+    };
+    let cutoff = f32x8::splat(cutoff);
+    let needed = geometry
+        .iter()
+        .fold(f32x8::ZERO, |m, &(n_dot_l, cos)| m | (cos.cmp_gt(cutoff) & n_dot_l.cmp_gt(f32x8::ZERO)))
+        .any();
     std::array::from_fn(|k| {
         let (n_dot_l, cos) = geometry[k];
         let highlight = if needed { cos.cmp_gt(f32x8::ZERO).blend(pow_unit(cos, s), zero_pow) } else { zero_pow };
@@ -905,6 +995,69 @@ mod tests {
             }
         }
         assert!(below > batches / 2, "{below} of {batches} batches were below the cutoff");
+    }
+
+    /// The tinted lanes' cutoffs change no bit either: random materials under random tints
+    /// (some tiny, some 0), with highlight cosines up to the cutoff of the lanes' smallest
+    /// ambient or a little past it, against the power computed everywhere; and they skip it.
+    #[test]
+    fn skipping_the_power_below_the_tinted_cutoff_changes_no_bit() {
+        let mut seed = 11u64;
+        let mut rnd = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let at = Vec3::new(0.0, 0.0, -3.0);
+        let (mut skipped, mut batches) = (0, 0);
+        for i in 0..300 {
+            let v = |r: &mut dyn FnMut() -> f32, k: f32| Vec3::new(r() * k, r() * k, r() * k);
+            let dim = if rnd() < 0.3 { 1e-3 } else { 0.3 };
+            let m = match i {
+                0..12 => crate::material::LIBRARY[i].material,
+                _ => Material {
+                    ka: v(&mut rnd, dim),
+                    kd: v(&mut rnd, 1.0),
+                    ks: v(&mut rnd, 1.0),
+                    shininess: 128.0 * rnd(),
+                    ke: Vec3::ZERO,
+                },
+            };
+            // A tint scale per batch: whole, halved, dark, nearly black.
+            let scale = [1.0, 0.5, 0.05, 1e-3][i % 4];
+            for spec in [SpecularModel::Phong, SpecularModel::Blinn] {
+                for round in 0..8 {
+                    let t: [[f32; 8]; 3] = std::array::from_fn(|_| {
+                        std::array::from_fn(|_| if rnd() < 0.02 { 0.0 } else { scale * (0.5 + 0.5 * rnd()) })
+                    });
+                    let t = t.map(f32x8::from);
+                    let probe = LitOne::new(&Light::default(), &m).with_tint_cutoffs();
+                    let least = |c: usize| {
+                        t[c].to_array().map(|t| probe.la[c] * (probe.ka[c] * t)).into_iter().fold(f32::MAX, f32::min)
+                    };
+                    let cutoff = probe.tinted.map_or(0.0, |tc| tc.for_least([least(0), least(1), least(2)]));
+                    let reach = if round % 4 == 0 { 1.05 } else { 1.0 };
+                    let e = if round % 2 == 0 { 1e-4 + 0.01 * rnd() } else { rnd() };
+                    let c = (cutoff * reach * rnd()).clamp(1e-4, 0.9999);
+                    let (a, b) = (e.acos(), c.acos());
+                    let (lambda, phi) = match spec {
+                        SpecularModel::Phong => (2.0 * a - b, a - b),
+                        SpecularModel::Blinn => (2.0 * (a + b), a + 2.0 * b),
+                    };
+                    let light = Light::point(at + 1.0e4 * Vec3::new(lambda.sin(), 0.0, lambda.cos()));
+                    let lit = LitOne::new(&light, &m);
+                    let phi: [f32; 8] = std::array::from_fn(|_| phi + 0.004 * (rnd() - 0.5));
+                    let p = [f32x8::splat(at.x), f32x8::splat(at.y), f32x8::splat(at.z)];
+                    let n = [f32x8::from(phi.map(f32::sin)), f32x8::ZERO, f32x8::from(phi.map(f32::cos))];
+                    let bits = |c: Vec3x8| c.map(|c| c.to_array().map(f32::to_bits));
+                    let with = bits(illuminate_tinted_x8(p, n, t, &Lit::One(lit.with_tint_cutoffs()), spec));
+                    let without = bits(illuminate_tinted_x8(p, n, t, &Lit::One(lit.without_cutoff()), spec));
+                    assert_eq!(with, without, "{m:?} {spec:?} tint {scale} e {e} c {c}");
+                    batches += 1;
+                    skipped += usize::from(cutoff > 0.0 && reach == 1.0);
+                }
+            }
+        }
+        assert!(skipped > batches / 3, "{skipped} of {batches} batches could skip the power");
     }
 
     #[test]

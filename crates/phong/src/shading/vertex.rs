@@ -191,7 +191,8 @@ impl Transformed {
                 let e = view * p.extend(1.0);
                 (proj * e, (e.truncate(), nm * *n))
             };
-            let lit = Lit::new(lighting, m);
+            // Tinted lanes (vertex colours, textures) get their own highlight cutoffs.
+            let lit = if mesh.tinted_per_pixel() { Lit::new(lighting, m).for_tints() } else { Lit::new(lighting, m) };
             let two_sided = lighting.two_sided;
             match &mut out.varyings {
                 Varyings::Phong(e) => {
