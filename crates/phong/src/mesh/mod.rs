@@ -144,6 +144,9 @@ enum Contents {
     /// A binary STL file of this many triangles (its size checked against the count), left
     /// open to be welded a block at a time: its bytes are most of the peak memory otherwise.
     BinaryStl(crate::input::InputFile, u64),
+    /// An OBJ file bigger than a window, left open to be read a window at a time
+    /// ([`obj::Source::File`]): its text would be most of the peak memory otherwise.
+    Obj(crate::input::InputFile),
 }
 
 /// How much of a file [`Format::sniff`] and [`unsupported_format`] look at.
@@ -158,9 +161,17 @@ fn read_mesh_file(path: &Path, options: &LoadOptions) -> Result<(Contents, Forma
     let len = input.len();
     // The head decides as the whole file would, unless it is all blank (glTF's `{` may
     // follow): then the file is read whole.
-    if !head.trim_ascii().is_empty() && Format::sniff_head(&head, len) == Format::Stl {
-        if let Some(triangles) = stl::binary_count(&head, len) {
-            return Ok((Contents::BinaryStl(input, triangles), Format::Stl, Format::Stl.up(&head)));
+    if !head.trim_ascii().is_empty() {
+        match Format::sniff_head(&head, len) {
+            Format::Stl => {
+                if let Some(triangles) = stl::binary_count(&head, len) {
+                    return Ok((Contents::BinaryStl(input, triangles), Format::Stl, Format::Stl.up(&head)));
+                }
+            }
+            Format::Obj if len > obj::WINDOW_BYTES as u64 => {
+                return Ok((Contents::Obj(input), Format::Obj, Format::Obj.up(&head)));
+            }
+            _ => {}
         }
     }
     let bytes = input.read_all(None)?;
@@ -706,14 +717,16 @@ impl Mesh {
     /// # Errors
     /// As [`Mesh::load_file`]; more materials than the instance budget.
     pub fn load_model(path: &Path, options: &LoadOptions) -> Result<Model> {
-        let bytes = match read_mesh_file(path, options)? {
+        let (bytes, format, up) = match read_mesh_file(path, options)? {
             (Contents::Bytes(bytes), format, up) => (bytes, format, up),
+            (Contents::Obj(input), _, up) => {
+                return Self::obj_model(obj::Source::File(input, obj::WINDOW_BYTES), path, options, up)
+            }
             (streamed, format, up) => {
                 let mesh = Self::parse_contents(format, streamed, path, options)?;
                 return Ok(Model { fit: mesh.unit_sphere_fit(), parts: vec![with_colors_material(mesh, None)], up });
             }
         };
-        let (bytes, format, up) = bytes;
         #[cfg(feature = "formats")]
         if format == Format::Gltf && !bytes.is_empty() {
             let (mesh, materials) = gltf::parse_gltf_parts(Cow::Owned(bytes), path, options)?;
@@ -743,7 +756,13 @@ impl Mesh {
             let mesh = Self::parse(format, Cow::Owned(bytes), path, options)?;
             return Ok(Model { fit: mesh.unit_sphere_fit(), parts: vec![with_colors_material(mesh, None)], up });
         }
-        let (mut mesh, materials) = obj::parse_obj_parts(&bytes, path, options, !options.ignore_file_materials)?;
+        Self::obj_model(obj::Source::Bytes(&bytes), path, options, up)
+    }
+
+    /// [`Mesh::load_model`] of an OBJ file: its `usemtl` groups in the materials of its MTL
+    /// files, with their textures.
+    fn obj_model(source: obj::Source<'_>, path: &Path, options: &LoadOptions, up: Up) -> Result<Model> {
+        let (mut mesh, materials) = obj::parse_obj_parts(source, path, options, !options.ignore_file_materials)?;
         let fit = mesh.unit_sphere_fit();
         let Some(materials) = materials.filter(|_| !options.ignore_file_materials) else {
             return Ok(Model { fit, parts: vec![with_colors_material(mesh, None)], up });
@@ -811,6 +830,7 @@ impl Mesh {
         match contents {
             Contents::Bytes(bytes) => Self::parse(format, Cow::Owned(bytes), path, options),
             Contents::BinaryStl(input, triangles) => stl::read_binary_file(input, triangles, path, options),
+            Contents::Obj(input) => obj::parse_obj_with(obj::Source::File(input, obj::WINDOW_BYTES), path, options),
         }
     }
 
@@ -854,7 +874,7 @@ impl Mesh {
             Format::ThreeMf => threemf::parse_3mf(&bytes, path, options),
             #[cfg(not(feature = "format-3mf"))]
             Format::ThreeMf => Err(left_out(path, "a ZIP archive (3MF?)", "format-3mf")),
-            Format::Obj => obj::parse_obj_with(&bytes, path, options),
+            Format::Obj => obj::parse_obj_with(obj::Source::Bytes(&bytes), path, options),
         }
     }
 

@@ -6,8 +6,10 @@
 //!
 //! The file is read in chunks of lines in parallel (a 10M-triangle file is 900 MB of text):
 //! a first pass counts each chunk's lines and `v`, `vt` and `vn` statements, so that the
-//! second, which parses, knows what a relative index (`-1`) means in each chunk. Every
-//! error names its line and what was expected there.
+//! second, which parses, knows what a relative index (`-1`) means in each chunk. A big file
+//! is read a window at a time in each pass ([`Source::File`]), so its text is never all in
+//! memory: it would be most of the peak. Every error names its line and what was expected
+//! there.
 
 use super::{LoadOptions, Mesh};
 use crate::error::{Error, Result};
@@ -17,10 +19,89 @@ use std::collections::HashMap;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 
+/// Where OBJ text comes from.
+pub(crate) enum Source<'a> {
+    /// All of it, in memory.
+    Bytes(&'a [u8]),
+    /// A file, read a window of this many bytes at a time (whole lines; [`WINDOW_BYTES`]
+    /// but in tests), once for each pass.
+    File(crate::input::InputFile, usize),
+    /// For tests: a file whose text is the first in the first pass and the second after,
+    /// as one written to while it is read.
+    #[cfg(test)]
+    Changing([&'a [u8]; 2], usize),
+}
+
+/// Bytes of a file a window holds (it is cut at the end of a line, and grows for a line
+/// longer than that). Files of no more than this are read whole.
+pub(crate) const WINDOW_BYTES: usize = 64 << 20;
+
+impl Source<'_> {
+    /// Calls `each` on the text window by window, in order: whole lines, continued lines
+    /// joined ([`continued_lines_joined`]). `buf` keeps a file's window between calls.
+    fn for_windows(&mut self, buf: &mut Vec<u8>, mut each: impl FnMut(&[u8]) -> Result<()>) -> Result<()> {
+        let input = match self {
+            Self::Bytes(bytes) => {
+                let joined = continued_lines_joined(bytes);
+                return each(joined.as_deref().unwrap_or(bytes));
+            }
+            Self::File(input, window) => (input, *window),
+            #[cfg(test)]
+            Self::Changing(texts, pass) => {
+                *pass += 1;
+                return each(texts[(*pass - 1).min(1)]);
+            }
+        };
+        let (input, window) = input;
+        let len = input.len();
+        let (mut offset, mut kept) = (0u64, 0usize);
+        buf.clear();
+        while offset < len || kept > 0 {
+            let want = ((len - offset) as usize).min(window.max(buf.len()));
+            buf.resize(kept + want, 0);
+            input.read_at(offset, &mut buf[kept..])?;
+            offset += want as u64;
+            let at_end = offset == len;
+            // The window ends after the last newline that no `\` continues; a window with
+            // none grows, up to the file (whose size the budget bounds).
+            let cut = if at_end { Some(buf.len()) } else { window_end(buf) };
+            let Some(cut) = cut else {
+                kept = buf.len();
+                continue;
+            };
+            let text = &buf[..cut];
+            let joined = continued_lines_joined(text);
+            each(joined.as_deref().unwrap_or(text))?;
+            buf.copy_within(cut.., 0);
+            kept = buf.len() - cut;
+            buf.truncate(kept);
+            if at_end && kept == 0 {
+                break;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Where a window of text may end: after its last newline whose line does not end with a
+/// continuing `\` (before an optional `\r`); `None` if no such newline.
+fn window_end(text: &[u8]) -> Option<usize> {
+    let mut end = text.len();
+    while let Some(nl) = memchr::memrchr(b'\n', &text[..end]) {
+        let line = &text[..nl];
+        let line = line.strip_suffix(b"\r").unwrap_or(line);
+        if !line.ends_with(b"\\") {
+            return Some(nl + 1);
+        }
+        end = nl;
+    }
+    None
+}
+
 /// Parses OBJ text (`path` is for messages), with the normals `options` asks for where the
 /// file has none.
-pub(crate) fn parse_obj_with(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Mesh> {
-    let (mut mesh, materials) = parse_obj_parts(bytes, path, options, false)?;
+pub(crate) fn parse_obj_with(source: Source<'_>, path: &Path, options: &LoadOptions) -> Result<Mesh> {
+    let (mut mesh, materials) = parse_obj_parts(source, path, options, false)?;
     if materials.is_some() {
         mesh.warnings.push(format!(
             "{}: materials (mtllib) are not read here; phong uses its own",
@@ -32,6 +113,7 @@ pub(crate) fn parse_obj_with(bytes: &[u8], path: &Path, options: &LoadOptions) -
 
 /// What `usemtl` and `mtllib` said: each triangle's material (an index into `names`, or
 /// [`NO_MATERIAL`]) and the material files to look in.
+#[derive(Debug)]
 pub(crate) struct ObjMaterials {
     pub per_triangle: Vec<u32>,
     pub names: Vec<String>,
@@ -45,14 +127,12 @@ pub(crate) struct ObjMaterials {
 /// [`parse_obj_with`], keeping what the file says of materials, where it says something,
 /// and, if `textures`, the texture coordinates their textures would need.
 pub(crate) fn parse_obj_parts(
-    bytes: &[u8],
+    source: Source<'_>,
     path: &Path,
     options: &LoadOptions,
     textures: bool,
 ) -> Result<(Mesh, Option<ObjMaterials>)> {
-    let joined = continued_lines_joined(bytes);
-    let bytes = joined.as_deref().unwrap_or(bytes);
-    let parsed = read(bytes, path, options.max_triangles(), textures)?;
+    let parsed = read(source, path, options.max_triangles(), textures)?;
     let name = super::name_from_path(path);
     let mut warnings = Vec::new();
     if parsed.short_faces > 0 {
@@ -143,7 +223,7 @@ pub(crate) fn parse_obj_parts(
 /// Parses OBJ text as [`parse_obj_with`] with the default options.
 #[cfg(test)]
 pub(crate) fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
-    parse_obj_with(bytes, path, &LoadOptions::default())
+    parse_obj_with(Source::Bytes(bytes), path, &LoadOptions::default())
 }
 
 /// A `\` at the end of a line continues it (the specification allows it). Line numbers stay
@@ -328,9 +408,16 @@ fn count(text: &[u8]) -> Counts {
 
 /// Reads the statements phong draws; on the first line it cannot take, its number and
 /// what was expected there.
-fn read(bytes: &[u8], path: &Path, max_triangles: u64, textures: bool) -> Result<Parsed> {
-    let ranges = chunks(bytes);
-    let counts: Vec<Counts> = ranges.par_iter().map(|r| count(&bytes[r.clone()])).collect();
+fn read(mut source: Source<'_>, path: &Path, max_triangles: u64, textures: bool) -> Result<Parsed> {
+    // The first pass: each window's chunks counted.
+    let mut buf = Vec::new();
+    let (mut counts, mut per_window) = (Vec::new(), Vec::new());
+    source.for_windows(&mut buf, |text| {
+        let ranges = chunks(text);
+        counts.par_extend(ranges.par_iter().map(|r| count(&text[r.clone()])));
+        per_window.push(ranges.len());
+        Ok(())
+    })?;
     // Each chunk's counts before it.
     let mut before = Vec::with_capacity(counts.len());
     let mut sum = Counts::default();
@@ -356,7 +443,7 @@ fn read(bytes: &[u8], path: &Path, max_triangles: u64, textures: bool) -> Result
     let keep_uvs = textures && total.usemtl > 0;
     let mut uvs = vec![glam::Vec2::ZERO; if keep_uvs { total.vt as usize } else { 0 }];
     // Each chunk writes its own vertices, normals and texture coordinates.
-    let mut slices = Vec::with_capacity(ranges.len());
+    let mut slices = Vec::with_capacity(counts.len());
     let (mut rest_p, mut rest_n, mut rest_t) = (positions.as_mut_slice(), normals.as_mut_slice(), uvs.as_mut_slice());
     for c in &counts {
         let (p, tail_p) = rest_p.split_at_mut(c.v as usize);
@@ -366,30 +453,46 @@ fn read(bytes: &[u8], path: &Path, max_triangles: u64, textures: bool) -> Result
         (rest_p, rest_n, rest_t) = (tail_p, tail_n, tail_t);
     }
     let triangles_so_far = AtomicU64::new(0);
-    let chunks: Vec<std::result::Result<Chunk, (usize, String)>> = ranges
-        .par_iter()
-        .zip(slices)
-        .zip(&before)
-        .map(|((range, (p, n, t)), at)| {
-            parse_chunk(&bytes[range.clone()], (p, n, t), at, &total, &triangles_so_far, max_triangles)
-                .map_err(|(line, m)| (at.lines + line + 1, m))
-        })
-        .collect();
-    let mut parts = Vec::with_capacity(chunks.len());
-    for chunk in chunks {
-        match chunk {
-            Ok(c) => parts.push(c),
-            Err((_, m)) if m.starts_with(BUDGET) => {
-                let n = triangles_so_far.load(Ordering::Relaxed);
-                return Err(mesh_error(
-                    path,
-                    None,
-                    format!("over {n} triangles, over the triangle budget of {max_triangles} (raise it with --max-triangles)"),
-                ));
-            }
-            Err((line, m)) => return Err(mesh_error(path, Some(line), m)),
+    // The second pass: each window's chunks parsed into their slices, in parallel.
+    let mut parts = Vec::with_capacity(counts.len());
+    let (mut slices, mut window) = (slices.into_iter(), 0usize);
+    source.for_windows(&mut buf, |text| {
+        let ranges = chunks(text);
+        if per_window.get(window) != Some(&ranges.len()) {
+            return Err(changed(path));
         }
+        window += 1;
+        let first = parts.len();
+        let chunks: Vec<std::result::Result<Chunk, (usize, String)>> = ranges
+            .par_iter()
+            .zip(slices.by_ref().take(ranges.len()).collect::<Vec<_>>())
+            .zip(&before[first..first + ranges.len()])
+            .map(|((range, (p, n, t)), at)| {
+                parse_chunk(&text[range.clone()], (p, n, t), at, &total, &triangles_so_far, max_triangles)
+                    .map_err(|(line, m)| (at.lines + line + 1, m))
+            })
+            .collect();
+        for chunk in chunks {
+            match chunk {
+                Ok(c) => parts.push(c),
+                Err((_, m)) if m.starts_with(BUDGET) => {
+                    let n = triangles_so_far.load(Ordering::Relaxed);
+                    return Err(mesh_error(
+                        path,
+                        None,
+                        format!("over {n} triangles, over the triangle budget of {max_triangles} (raise it with --max-triangles)"),
+                    ));
+                }
+                Err((_, m)) if m == CHANGED => return Err(changed(path)),
+                Err((line, m)) => return Err(mesh_error(path, Some(line), m)),
+            }
+        }
+        Ok(())
+    })?;
+    if parts.len() != counts.len() {
+        return Err(changed(path));
     }
+    drop(buf);
     // An index that referred ahead is an error only if the file never defined it.
     for (c, at) in parts.iter().zip(&before) {
         for (k, (defined, what)) in
@@ -482,6 +585,15 @@ fn read(bytes: &[u8], path: &Path, max_triangles: u64, textures: bool) -> Result
 /// How a chunk says the file went over the triangle budget (the count is the file's).
 const BUDGET: &str = "over the triangle budget";
 
+/// How a chunk says its text is not what the first pass counted (the file changed between
+/// the passes).
+const CHANGED: &str = "changed while it was read";
+
+/// The error for a file whose text changed between the two passes.
+fn changed(path: &Path) -> Error {
+    mesh_error(path, None, "the file changed while it was read; read it again once it is written")
+}
+
 /// Parses one chunk: its vertices and normals into `positions` and `normals`, its faces
 /// fanned into triangles with indices resolved (`at` counts what came before it).
 fn parse_chunk(
@@ -504,14 +616,17 @@ fn parse_chunk(
         match key {
             b"" => {}
             b"v" => {
-                positions[v] = xyz(key, rest, "a vertex position").map_err(|m| (line, m))?;
+                // A slot the first pass counted; none if the file changed since.
+                let slot = positions.get_mut(v).ok_or_else(|| (line, CHANGED.to_owned()))?;
+                *slot = xyz(key, rest, "a vertex position").map_err(|m| (line, m))?;
                 if let Some(color) = vertex_color(rest) {
                     c.colors.push(color);
                 }
                 v += 1;
             }
             b"vn" => {
-                normals[vn] = xyz(key, rest, "a normal").map_err(|m| (line, m))?;
+                let slot = normals.get_mut(vn).ok_or_else(|| (line, CHANGED.to_owned()))?;
+                *slot = xyz(key, rest, "a normal").map_err(|m| (line, m))?;
                 vn += 1;
             }
             b"vt" => {
@@ -520,7 +635,8 @@ fn parse_chunk(
                 if let Some(uvs) = uvs.as_deref_mut() {
                     let mut w = words(rest).map(|w| decimal(w).filter(|x| x.is_finite()).unwrap_or(0.0));
                     let (u, t) = (w.next().unwrap_or(0.0), w.next().unwrap_or(0.0));
-                    uvs[vt as usize] = glam::Vec2::new(u, 1.0 - t);
+                    let slot = uvs.get_mut(vt as usize).ok_or_else(|| (line, CHANGED.to_owned()))?;
+                    *slot = glam::Vec2::new(u, 1.0 - t);
                 }
                 vt += 1;
             }
@@ -599,6 +715,9 @@ fn parse_chunk(
     let all = triangles_so_far.fetch_add((c.triangles.len() - counted) as u64, Ordering::Relaxed);
     if all + (c.triangles.len() - counted) as u64 > max_triangles {
         return Err((0, BUDGET.into()));
+    }
+    if v != positions.len() || vn != normals.len() || uvs.is_some_and(|t| vt as usize != t.len()) {
+        return Err((0, CHANGED.into()));
     }
     Ok(c)
 }
@@ -842,7 +961,7 @@ mod tests {
     }
 
     fn parse_wild(text: &str) -> Result<Mesh> {
-        parse_obj_with(text.as_bytes(), Path::new("t.obj"), &LoadOptions::default())
+        parse_obj_with(Source::Bytes(text.as_bytes()), Path::new("t.obj"), &LoadOptions::default())
     }
 
     /// A `\\` continues a line; faces of fewer than 3 corners are dropped and counted;
@@ -968,7 +1087,7 @@ mod tests {
         let m = parse(&cube(|_| "")).unwrap();
         assert_eq!(m.positions.len(), 24, "each corner splits into its three faces' normals");
         let smooth = parse_obj_with(
-            cube(|_| "").as_bytes(),
+            Source::Bytes(cube(|_| "").as_bytes()),
             Path::new("t.obj"),
             &LoadOptions { crease_deg: Some(180.0), ..LoadOptions::default() },
         )
@@ -995,7 +1114,8 @@ mod tests {
             t += "f 1 2 3\n";
             want.push(if i >= n - 10 || i < n / 3 { 0 } else { 1 });
         }
-        let (_, m) = parse_obj_parts(t.as_bytes(), Path::new("t.obj"), &LoadOptions::default(), false).unwrap();
+        let (_, m) =
+            parse_obj_parts(Source::Bytes(t.as_bytes()), Path::new("t.obj"), &LoadOptions::default(), false).unwrap();
         let m = m.unwrap();
         assert_eq!(
             (m.names.as_slice(), m.mtllibs.as_slice()),
@@ -1029,6 +1149,64 @@ mod tests {
             }
             other => panic!("{other:?}"),
         }
+    }
+
+    /// A file read a window at a time is the file read whole, whatever the window: windows
+    /// of one byte upwards cut every line, a continued line (`\\`, also before CRLF), a
+    /// line far longer than the window, and chunks several to a window; and an error names
+    /// the same line.
+    #[test]
+    fn a_file_read_by_windows_is_the_file_read_whole() {
+        let mut t = format!("# {}\nmtllib a.mtl\nv 0 0 0 1 0 0\nv 1 0 0 0 1 0\r\nv 0 1 0 0 0 1\n", "x".repeat(300));
+        t += "vn 0 0 1\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl red\ns 1\nf 1/1/1 2/2/1 \\\r\n 3/3/1\n";
+        for i in 0..200 {
+            t += &format!(
+                "v {i} 2 0 0.5 0.5 0.5\nv {i} 3 1 1 1 1\nusemtl m{}\ns {}\nf -2/1/1 -1/2/1 1/3/1\n",
+                i % 3,
+                i % 2
+            );
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("w.obj");
+        let options = LoadOptions::default();
+        let read = |source: Source<'_>| {
+            let (m, materials) = parse_obj_parts(source, &path, &options, true).unwrap();
+            let materials = materials.map(|m| (m.per_triangle, m.names, m.mtllibs, m.uvs, m.corner_uvs));
+            (m, materials)
+        };
+        let whole = read(Source::Bytes(t.as_bytes()));
+        assert_eq!(whole.0.triangles().len(), 201);
+        std::fs::write(&path, &t).unwrap();
+        for window in [1, 2, 3, 7, 64, 1000, 1 << 20] {
+            let input = crate::input::InputFile::open(&path, u64::MAX).unwrap();
+            assert!(read(Source::File(input, window)) == whole, "window {window}");
+        }
+        // A bad line, after the long one and the continued one: the same message.
+        t += "f 1 2 x\n";
+        let want = parse_obj_parts(Source::Bytes(t.as_bytes()), &path, &options, true).unwrap_err().to_string();
+        assert!(want.contains(&format!(":{}:", t.lines().count())), "{want}");
+        std::fs::write(&path, &t).unwrap();
+        for window in [1, 5, 100] {
+            let input = crate::input::InputFile::open(&path, u64::MAX).unwrap();
+            let e = parse_obj_parts(Source::File(input, window), &path, &options, true).unwrap_err().to_string();
+            assert_eq!(e, want, "window {window}");
+        }
+    }
+
+    /// A file whose statements change between the two passes (written to while it is read)
+    /// is an error that says so, never a write past what the first pass counted.
+    #[test]
+    fn a_file_that_changes_while_read_is_an_error() {
+        let first = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+        for second in
+            [&b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\n"[..], b"v 0 0 0\nv 1 0 0\nf 1 2 2\n", b"vn 0 0 1\n"]
+        {
+            let source = Source::Changing([first, second], 0);
+            let e = parse_obj_parts(source, Path::new("c.obj"), &LoadOptions::default(), false).unwrap_err();
+            assert!(e.to_string().contains("changed while it was read"), "{e}");
+        }
+        let same = Source::Changing([first, first], 0);
+        assert!(parse_obj_parts(same, Path::new("c.obj"), &LoadOptions::default(), false).is_ok());
     }
 
     /// An index that refers ahead is read when the file defines it later, and an error that
