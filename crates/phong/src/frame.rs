@@ -19,7 +19,7 @@ use crate::options::RenderOptions;
 use crate::raster::{rasterize_tile, setup_triangles, Cull, Setups, Viewport, Visibility, MAX_TRIANGLES};
 use crate::scene::Scene;
 use crate::shading::fragment::{Batch, Shader};
-use crate::shading::vertex::{DrawObject, Eager, Transformed};
+use crate::shading::vertex::{DrawObject, Eager, Transformed, Varyings};
 use crate::shading::{Illumination, ShadingModel};
 
 /// What every stage of one frame reads: the scene in eye space and the frame's choices.
@@ -30,8 +30,8 @@ pub(crate) struct Frame<'a> {
     pub clip_from_view: glam::DMat4,
     /// The lights, the viewer and the specular term, in eye space.
     pub lighting: Illumination,
-    /// Where the illumination is evaluated: the vertex stage reads it once, to choose its
-    /// [`crate::shading::vertex::Varyings`]; the later stages follow those.
+    /// Where the illumination is evaluated: only the vertex stage reads it, once, to choose
+    /// its [`Varyings`]; the stages after it follow those.
     pub shading: ShadingModel,
     pub encoding: Encoding,
     /// The background, encoded as the image's pixels.
@@ -78,8 +78,8 @@ impl<'a> Frame<'a> {
                 width: options.width,
                 height: options.height,
                 cull: options.cull,
-                // Flat shading interpolates nothing.
-                barycentrics: options.shading != ShadingModel::Flat,
+                // Whether setup makes barycentrics is the varyings' to say (`Frame::setup`).
+                barycentrics: true,
                 // With culling, the side left is drawn anyway.
                 clockwise_first: clockwise_first && options.cull == Cull::None,
             },
@@ -101,9 +101,13 @@ impl<'a> Frame<'a> {
         out.fill(self, self.eager());
     }
 
-    /// Clipping and setup of the vertex stage's triangles, into `out`.
+    /// Clipping and setup of the vertex stage's triangles, into `out`: with the
+    /// perspective-correct barycentrics the varyings are interpolated by (flat shading's
+    /// colours per face need none).
     pub(crate) fn setup(&self, vertices: &Transformed, out: &mut Setups) {
-        setup_triangles(&vertices.clip, vertices.triangles(&self.objects), self.viewport, out);
+        let barycentrics = !matches!(vertices.varyings, Varyings::Flat(_));
+        let viewport = Viewport { barycentrics, ..self.viewport };
+        setup_triangles(&vertices.clip, vertices.triangles(&self.objects), viewport, out);
     }
 
     /// The fragment stage for the set-up triangles.
