@@ -929,6 +929,30 @@ mod tests {
         assert_eq!(LitOne::new(&Light::default(), &Material { shininess: 0.0, ..emerald }).cutoff, 0.0);
     }
 
+    /// Eight lanes at `at`, lit from far away in the xz plane so that N.L is about `e` and
+    /// the highlight's cosine about `c` for `spec`, the normals' angles `phi` jittered by
+    /// `jitter` (eight values in [-1/2, 1/2], times 0.004 rad): the light, the points, the
+    /// normals, the angles and the light's angle `lambda` from V. (For R.V, `lambda = 2A -
+    /// C`, `phi = A - C`; for N.H, `lambda = 2A + 2C`, `phi = A + 2C`; `A = acos e`, `C =
+    /// acos c`.)
+    fn lanes_near(
+        at: Vec3,
+        (e, c): (f32, f32),
+        spec: SpecularModel,
+        jitter: [f32; 8],
+    ) -> (Light, Vec3x8, Vec3x8, [f32; 8], f32) {
+        let (a, b) = (e.acos(), c.acos());
+        let (lambda, phi) = match spec {
+            SpecularModel::Phong => (2.0 * a - b, a - b),
+            SpecularModel::Blinn => (2.0 * (a + b), a + 2.0 * b),
+        };
+        let light = Light::point(at + 1.0e4 * Vec3::new(lambda.sin(), 0.0, lambda.cos()));
+        let phi = jitter.map(|j| phi + 0.004 * j);
+        let p = [f32x8::splat(at.x), f32x8::splat(at.y), f32x8::splat(at.z)];
+        let n = [f32x8::from(phi.map(f32::sin)), f32x8::ZERO, f32x8::from(phi.map(f32::cos))];
+        (light, p, n, phi, lambda)
+    }
+
     #[test]
     fn skipping_the_power_below_the_cutoff_changes_no_bit() {
         // Eight lanes at P = (0, 0, -3), so V = +z, lit from the direction at angle `lambda`
@@ -964,16 +988,9 @@ mod tests {
                     let reach = if round % 4 == 0 { 1.05 } else { 1.0 };
                     let e = if round % 2 == 0 { 1e-4 + 0.01 * rnd() } else { rnd() };
                     let c = (cutoff * reach * rnd()).clamp(1e-4, 0.9999);
-                    let (a, b) = (e.acos(), c.acos());
-                    let (lambda, phi) = match spec {
-                        SpecularModel::Phong => (2.0 * a - b, a - b),
-                        SpecularModel::Blinn => (2.0 * (a + b), a + 2.0 * b),
-                    };
-                    let light = Light::point(at + 1.0e4 * Vec3::new(lambda.sin(), 0.0, lambda.cos()));
+                    let jitter = std::array::from_fn(|_| rnd() - 0.5);
+                    let (light, p, n, phi, lambda) = lanes_near(at, (e, c), spec, jitter);
                     let lit = LitOne::new(&light, m);
-                    let phi: [f32; 8] = std::array::from_fn(|_| phi + 0.004 * (rnd() - 0.5));
-                    let p = [f32x8::splat(at.x), f32x8::splat(at.y), f32x8::splat(at.z)];
-                    let n = [f32x8::from(phi.map(f32::sin)), f32x8::ZERO, f32x8::from(phi.map(f32::cos))];
                     let with = illuminate_x8(p, n, &Lit::One(lit), spec).map(|c| c.to_array().map(f32::to_bits));
                     let without = illuminate_x8(p, n, &Lit::One(lit.without_cutoff()), spec)
                         .map(|c| c.to_array().map(f32::to_bits));
@@ -1038,16 +1055,9 @@ mod tests {
                     let reach = if round % 4 == 0 { 1.05 } else { 1.0 };
                     let e = if round % 2 == 0 { 1e-4 + 0.01 * rnd() } else { rnd() };
                     let c = (cutoff * reach * rnd()).clamp(1e-4, 0.9999);
-                    let (a, b) = (e.acos(), c.acos());
-                    let (lambda, phi) = match spec {
-                        SpecularModel::Phong => (2.0 * a - b, a - b),
-                        SpecularModel::Blinn => (2.0 * (a + b), a + 2.0 * b),
-                    };
-                    let light = Light::point(at + 1.0e4 * Vec3::new(lambda.sin(), 0.0, lambda.cos()));
+                    let jitter = std::array::from_fn(|_| rnd() - 0.5);
+                    let (light, p, n, _, _) = lanes_near(at, (e, c), spec, jitter);
                     let lit = LitOne::new(&light, &m);
-                    let phi: [f32; 8] = std::array::from_fn(|_| phi + 0.004 * (rnd() - 0.5));
-                    let p = [f32x8::splat(at.x), f32x8::splat(at.y), f32x8::splat(at.z)];
-                    let n = [f32x8::from(phi.map(f32::sin)), f32x8::ZERO, f32x8::from(phi.map(f32::cos))];
                     let bits = |c: Vec3x8| c.map(|c| c.to_array().map(f32::to_bits));
                     let with = bits(illuminate_tinted_x8(p, n, t, &Lit::One(lit.with_tint_cutoffs()), spec));
                     let without = bits(illuminate_tinted_x8(p, n, t, &Lit::One(lit.without_cutoff()), spec));
