@@ -105,12 +105,11 @@ impl<'a> Prober<'a> {
     /// As [`crate::render`]; [`Error::Invalid`] for anti-aliasing (a pixel is then the mean
     /// of many samples).
     pub fn new(scene: &'a Scene, options: &RenderOptions) -> Result<Self> {
-        options.validate()?;
-        scene.validate()?;
+        // The frame checks the options and the scene first, as `render` does.
+        let frame = Frame::new(scene, options, false)?;
         if options.aa != 1 {
             return Err(Error::invalid("aa", "a probe explains one sample per pixel: leave anti-aliasing off"));
         }
-        let frame = Frame::new(scene, options, false)?;
         let mut transformed = Transformed::default();
         frame.vertex(&mut transformed);
         let mut setups = Setups::default();

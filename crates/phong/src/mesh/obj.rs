@@ -40,7 +40,7 @@ impl Source<'_> {
     /// Calls `each` on the text window by window, in order: whole lines, continued lines
     /// joined ([`continued_lines_joined`]). `buf` keeps a file's window between calls.
     fn for_windows(&mut self, buf: &mut Vec<u8>, mut each: impl FnMut(&[u8]) -> Result<()>) -> Result<()> {
-        let input = match self {
+        let (input, window) = match self {
             Self::Bytes(bytes) => {
                 let joined = continued_lines_joined(bytes);
                 return each(joined.as_deref().unwrap_or(bytes));
@@ -52,11 +52,11 @@ impl Source<'_> {
                 return each(texts[(*pass - 1).min(1)]);
             }
         };
-        let (input, window) = input;
         let len = input.len();
         let (mut offset, mut kept) = (0u64, 0usize);
         buf.clear();
-        while offset < len || kept > 0 {
+        // The last window (at the end of the file) takes all that is left, so none is kept.
+        while offset < len {
             let want = ((len - offset) as usize).min(window.max(buf.len()));
             buf.resize(kept + want, 0);
             input.read_at(offset, &mut buf[kept..])?;
@@ -75,9 +75,6 @@ impl Source<'_> {
             buf.copy_within(cut.., 0);
             kept = buf.len() - cut;
             buf.truncate(kept);
-            if at_end && kept == 0 {
-                break;
-            }
         }
         Ok(())
     }
