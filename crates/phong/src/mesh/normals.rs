@@ -73,6 +73,18 @@ pub(crate) fn crease_normals_from(
         NormalWeighting::Area => cross[c as usize / 3].as_dvec3().length(),
         NormalWeighting::Angle => f64::from(angles[c as usize / 3][c as usize % 3]),
     };
+    // [`normal`] and [`weight`] with one square root where the weight is the length: the
+    // same bits (`normalize_or_zero` multiplies by the length's reciprocal).
+    let unit_and_weight = |c: u32| {
+        let v = cross[c as usize / 3].as_dvec3();
+        let length = v.length();
+        let rcp = length.recip();
+        let unit = if rcp.is_finite() && rcp > 0.0 { v * rcp } else { DVec3::ZERO };
+        match weighting {
+            NormalWeighting::Area => (unit, length),
+            NormalWeighting::Angle => (unit, weight(c)),
+        }
+    };
     // The corners around each vertex, as one flat array with offsets (a vector per vertex
     // cost more memory than the mesh itself), and where each corner went in it.
     let mut offset = vec![0u32; positions.len() + 1];
@@ -136,7 +148,20 @@ pub(crate) fn crease_normals_from(
                 }
                 // Each face's unit normal and weight once, then the pairs.
                 faces.clear();
-                faces.extend(around.iter().map(|&c| (normal(c), weight(c))));
+                faces.extend(around.iter().map(|&c| unit_and_weight(c)));
+                // Where every pair lies within the crease (most vertices of a smooth
+                // surface), every corner's sum is the same sum in the same order.
+                let one_sum = smooth
+                    || faces
+                        .iter()
+                        .enumerate()
+                        .all(|(i, &(nf, _))| faces[i..].iter().all(|&(ng, _)| ng.dot(nf) >= cos_crease));
+                if one_sum {
+                    let sum = faces.iter().fold(DVec3::ZERO, |sum, &(ng, wg)| sum + ng * wg);
+                    let n = emit(sum.normalize_or_zero().as_vec3());
+                    slots[range].fill(n);
+                    continue;
+                }
                 for &(nf, _) in &faces {
                     let mut sum = DVec3::ZERO;
                     for &(ng, wg) in &faces {
@@ -606,11 +631,16 @@ fn weld_one_table(
 
 /// Drops triangles with a repeated vertex or no area; returns how many were dropped.
 pub fn drop_degenerate(positions: &[Vec3], triangles: &mut Vec<[u32; 3]>) -> usize {
-    let before = triangles.len();
-    triangles.retain(|t| {
+    let kept = |t: &[u32; 3]| {
         let [a, b, c] = t.map(|i| positions[i as usize].as_dvec3());
         t[0] != t[1] && t[1] != t[2] && t[0] != t[2] && (b - a).cross(c - a).length_squared() > 0.0
-    });
+    };
+    // Most meshes have none to drop: they are checked in parallel first.
+    if triangles.par_iter().all(kept) {
+        return 0;
+    }
+    let before = triangles.len();
+    triangles.retain(kept);
     before - triangles.len()
 }
 

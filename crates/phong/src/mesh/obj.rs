@@ -354,17 +354,19 @@ fn chunks(bytes: &[u8]) -> Vec<std::ops::Range<usize>> {
 /// The lines of a chunk, `\r` and comments cut, with their numbers in the chunk (from 0).
 fn lines(text: &[u8]) -> impl Iterator<Item = (usize, &[u8])> {
     let mut from = 0;
+    // The next `#` at or after `from`, found again only once a line passes it: most lines
+    // have none, and the chunk is not searched twice.
+    let mut hash = None;
     let ends = memchr::memchr_iter(b'\n', text).chain(std::iter::once(text.len()));
     ends.enumerate().filter_map(move |(n, end)| {
         if from > text.len() {
             return None;
         }
-        let line = &text[from..end];
+        if hash.is_none_or(|h| h < from) {
+            hash = Some(memchr::memchr(b'#', &text[from..]).map_or(text.len(), |i| from + i));
+        }
+        let line = &text[from..end.min(hash.unwrap_or(end))];
         from = end + 1;
-        let line = match memchr::memchr(b'#', line) {
-            Some(i) => &line[..i],
-            None => line,
-        };
         Some((n, line.trim_ascii()))
     })
 }
@@ -377,8 +379,24 @@ fn keyword(line: &[u8]) -> (&[u8], &[u8]) {
     }
 }
 
-fn words(rest: &[u8]) -> impl Iterator<Item = &[u8]> {
-    rest.split(u8::is_ascii_whitespace).filter(|w| !w.is_empty())
+fn words(rest: &[u8]) -> Words<'_> {
+    Words(rest)
+}
+
+/// The words of a statement, split at ASCII whitespace (a plain loop: the faces' corners
+/// are most of a big file).
+struct Words<'a>(&'a [u8]);
+
+impl<'a> Iterator for Words<'a> {
+    type Item = &'a [u8];
+
+    fn next(&mut self) -> Option<&'a [u8]> {
+        let start = self.0.iter().position(|b| !b.is_ascii_whitespace())?;
+        let rest = &self.0[start..];
+        let end = rest.iter().position(u8::is_ascii_whitespace).unwrap_or(rest.len());
+        self.0 = &rest[end..];
+        Some(&rest[..end])
+    }
 }
 
 /// The first pass over a chunk. It classifies lines with the same functions as the second,
@@ -387,7 +405,14 @@ fn count(text: &[u8]) -> Counts {
     let mut c = Counts::default();
     for (_, line) in lines(text) {
         c.lines += 1;
-        match keyword(line).0 {
+        // The statements of nearly every line, told by their first bytes.
+        let key = match line {
+            [b'v', b' ', ..] => b"v",
+            [b'f', b' ', ..] => b"f",
+            [b'v', b'n', b' ', ..] => b"vn".as_slice(),
+            _ => keyword(line).0,
+        };
+        match key {
             b"v" => c.v += 1,
             b"vt" => c.vt += 1,
             b"vn" => c.vn += 1,
@@ -615,15 +640,16 @@ fn parse_chunk(
             b"v" => {
                 // A slot the first pass counted; none if the file changed since.
                 let slot = positions.get_mut(v).ok_or_else(|| (line, CHANGED.to_owned()))?;
-                *slot = xyz(key, rest, "a vertex position").map_err(|m| (line, m))?;
-                if let Some(color) = vertex_color(rest) {
+                let (p, more) = xyz(key, rest, "a vertex position").map_err(|m| (line, m))?;
+                *slot = p;
+                if let Some(color) = more.and_then(vertex_color) {
                     c.colors.push(color);
                 }
                 v += 1;
             }
             b"vn" => {
                 let slot = normals.get_mut(vn).ok_or_else(|| (line, CHANGED.to_owned()))?;
-                *slot = xyz(key, rest, "a normal").map_err(|m| (line, m))?;
+                *slot = xyz(key, rest, "a normal").map_err(|m| (line, m))?.0;
                 vn += 1;
             }
             b"vt" => {
@@ -724,9 +750,10 @@ const NONE: u32 = u32::MAX;
 
 /// The three numbers of a `v` or `vn` statement (a `v` may add a weight or a colour).
 /// The colour of a vertex written `v x y z r g b` (the extension MeshLab and scanners
-/// write), each channel clamped to [0, 1]; none for `v x y z` and `v x y z w`.
-fn vertex_color(rest: &[u8]) -> Option<Vec3> {
-    let mut words = words(rest).skip(3);
+/// write), each channel clamped to [0, 1], from the words after `x y z`; none for `v x y z`
+/// and `v x y z w`.
+fn vertex_color(after_xyz: &[u8]) -> Option<Vec3> {
+    let mut words = words(after_xyz);
     let mut rgb = [0.0f32; 3];
     for slot in &mut rgb {
         let w = words.next()?;
@@ -736,14 +763,23 @@ fn vertex_color(rest: &[u8]) -> Option<Vec3> {
     words.next().is_none().then_some(Vec3::from_array(rgb))
 }
 
-fn xyz(key: &[u8], rest: &[u8], what: &str) -> std::result::Result<Vec3, String> {
-    let key = String::from_utf8_lossy(key);
+/// The three numbers of a `v` or `vn` statement, and what follows them if anything does.
+fn xyz<'a>(key: &[u8], rest: &'a [u8], what: &str) -> std::result::Result<(Vec3, Option<&'a [u8]>), String> {
     let mut out = [0.0f32; 3];
-    let mut words = words(rest);
+    let mut rest = rest;
     for (k, slot) in out.iter_mut().enumerate() {
-        let Some(w) = words.next() else {
-            return Err(format!("'{key}' has {k} numbers; expected {what} x y z"));
+        let w = match rest.iter().position(u8::is_ascii_whitespace) {
+            Some(end) => {
+                let w = &rest[..end];
+                rest = rest[end..].trim_ascii_start();
+                w
+            }
+            None => std::mem::take(&mut rest),
         };
+        if w.is_empty() {
+            let key = String::from_utf8_lossy(key);
+            return Err(format!("'{key}' has {k} numbers; expected {what} x y z"));
+        }
         let shown = || crate::error::quoted(&String::from_utf8_lossy(w));
         match decimal(w).or_else(|| std::str::from_utf8(w).ok().and_then(|w| w.parse::<f32>().ok())) {
             Some(x) if x.is_finite() => *slot = x,
@@ -751,7 +787,7 @@ fn xyz(key: &[u8], rest: &[u8], what: &str) -> std::result::Result<Vec3, String>
             None => return Err(format!("{} is not a number; expected {what} x y z", shown())),
         }
     }
-    Ok(Vec3::from_array(out))
+    Ok((Vec3::from_array(out), (!rest.is_empty()).then_some(rest)))
 }
 
 /// A plain decimal (`-0.25`, `1e-3`) as the nearest `f32`, by the exact fast path:
@@ -879,10 +915,16 @@ fn integer(field: &[u8]) -> Option<i64> {
         [b'+', rest @ ..] => (false, rest),
         _ => (false, field),
     };
-    if digits.is_empty() || digits.len() > 18 || !digits.iter().all(u8::is_ascii_digit) {
+    if digits.is_empty() || digits.len() > 18 {
         return None;
     }
-    let n = digits.iter().fold(0i64, |n, &d| n * 10 + i64::from(d - b'0'));
+    let mut n = 0i64;
+    for &d in digits {
+        if !d.is_ascii_digit() {
+            return None;
+        }
+        n = n * 10 + i64::from(d - b'0');
+    }
     Some(if negative { -n } else { n })
 }
 

@@ -11,6 +11,7 @@ use crate::error::{Error, Result};
 use glam::Vec3;
 use ply_rs_bw::parser::Parser;
 use ply_rs_bw::ply::{DefaultElement, Encoding, Property, PropertyAccess, PropertyType, ScalarType};
+use rayon::prelude::*;
 use std::path::Path;
 
 fn scalar_bytes(t: &ScalarType) -> u64 {
@@ -342,6 +343,31 @@ fn binary(
         }
         // Colours where all three channels are there, for the vertices or the faces.
         let colored = if vertex { has(7) && has(8) && has(9) } else { face && has(10) && has(11) && has(12) };
+        // Records of one size (every vertex; faces when each has three corners) are read
+        // in parallel; anything else, or anything wrong, is read item by item below, which
+        // also names the first bad item.
+        if let Some(layout) = Layout::of(&props).filter(|_| vertex || (face && !colored)) {
+            let records = layout.stride.checked_mul(def.count).and_then(|n| payload.get(at..at.checked_add(n)?));
+            let read = records.and_then(|records| {
+                if vertex {
+                    let p = layout.vec3(records, 0, big)?;
+                    let n = if normals.is_some() { Some(layout.vec3(records, 3, big)?) } else { None };
+                    let c = if colored { Some(layout.colors(records, big)) } else { None };
+                    Some(Fixed::Vertices(p, n, c))
+                } else {
+                    let fits = def.count as u64 <= max_triangles;
+                    layout.triangles(records, positions.len(), big).filter(|_| fits).map(Fixed::Triangles)
+                }
+            });
+            if let Some(read) = read {
+                match read {
+                    Fixed::Vertices(p, n, c) => (positions, normals, colors) = (p, n, c.unwrap_or_default()),
+                    Fixed::Triangles(t) => triangles.extend(t),
+                }
+                at += layout.stride * def.count;
+                continue;
+            }
+        }
         let mut corners: Vec<i64> = Vec::new();
         for i in 0..def.count {
             let mut value = [0.0f64; 6];
@@ -408,6 +434,108 @@ fn binary(
         }
     }
     Ok(Payload { positions, normals, triangles, colors, face_colors })
+}
+
+/// A scalar of type `t` at the start of `b` (which holds at least its bytes).
+#[inline(always)]
+fn scalar(t: &ScalarType, b: &[u8], big: bool) -> f64 {
+    macro_rules! num {
+        ($ty:ty) => {{
+            let a = b[..size_of::<$ty>()].try_into().unwrap_or_default();
+            f64::from(if big { <$ty>::from_be_bytes(a) } else { <$ty>::from_le_bytes(a) })
+        }};
+    }
+    match t {
+        ScalarType::Char => num!(i8),
+        ScalarType::UChar => num!(u8),
+        ScalarType::Short => num!(i16),
+        ScalarType::UShort => num!(u16),
+        ScalarType::Int => num!(i32),
+        ScalarType::UInt => num!(u32),
+        ScalarType::Float => num!(f32),
+        ScalarType::Double => num!(f64),
+    }
+}
+
+/// What an element of fixed-size records gave.
+enum Fixed {
+    /// Positions, normals (when the vertices have them), colours (when asked for).
+    Vertices(Vec<Vec3>, Option<Vec<Vec3>>, Option<Vec<Vec3>>),
+    Triangles(Vec<[u32; 3]>),
+}
+
+/// An element whose records all take the same bytes: scalars only, or scalars and one
+/// corner list taken to hold three corners (each record's count is checked).
+struct Layout<'a> {
+    stride: usize,
+    /// Where each role's value starts in a record ([`binary`]'s roles 0..13; the last
+    /// property of a role wins, as item by item).
+    fields: [Option<(usize, &'a ScalarType)>; 13],
+    /// The corner list: where its count starts, the count's type and the corners' type.
+    corners: Option<(usize, &'a ScalarType, &'a ScalarType)>,
+}
+
+impl<'a> Layout<'a> {
+    fn of(props: &[(&'a PropertyType, Option<usize>)]) -> Option<Self> {
+        let mut layout = Self { stride: 0, fields: [None; 13], corners: None };
+        for &(t, role) in props {
+            match t {
+                PropertyType::Scalar(t) => {
+                    if let Some(k) = role.filter(|&k| k != 6) {
+                        layout.fields[k] = Some((layout.stride, t));
+                    }
+                    layout.stride += scalar_bytes(t) as usize;
+                }
+                PropertyType::List(count, item) if role == Some(6) && layout.corners.is_none() => {
+                    layout.corners = Some((layout.stride, count, item));
+                    layout.stride += (scalar_bytes(count) + 3 * scalar_bytes(item)) as usize;
+                }
+                PropertyType::List(..) => return None,
+            }
+        }
+        (layout.stride > 0).then_some(layout)
+    }
+
+    /// Roles `first..first + 3` of every record, when all three are there and finite.
+    fn vec3(&self, records: &[u8], first: usize, big: bool) -> Option<Vec<Vec3>> {
+        let [Some(x), Some(y), Some(z)] = [0, 1, 2].map(|k| self.fields[first + k]) else { return None };
+        let v: Vec<Vec3> = records
+            .par_chunks_exact(self.stride)
+            .map(|r| {
+                let c = [x, y, z].map(|(at, t)| scalar(t, &r[at..], big) as f32);
+                Vec3::from_array(c)
+            })
+            .collect();
+        v.par_iter().all(|v| v.is_finite()).then_some(v)
+    }
+
+    fn colors(&self, records: &[u8], big: bool) -> Vec<Vec3> {
+        let channels = [7, 8, 9].map(|k| self.fields[k]);
+        records
+            .par_chunks_exact(self.stride)
+            .map(|r| clamped(channels.map(|c| c.map_or(0.0, |(at, t)| scalar(t, &r[at..], big) * color_scale(t)))))
+            .collect()
+    }
+
+    /// Every record's three corners, when each has three, all below `vertices`.
+    fn triangles(&self, records: &[u8], vertices: usize, big: bool) -> Option<Vec<[u32; 3]>> {
+        let (at, count, item) = self.corners?;
+        let (size, first) = (scalar_bytes(item) as usize, at + scalar_bytes(count) as usize);
+        let t: Vec<[u32; 3]> = records
+            .par_chunks_exact(self.stride)
+            .map(|r| {
+                let corner = |k: usize| scalar(item, &r[first + k * size..], big);
+                let c = [corner(0), corner(1), corner(2)];
+                let fine = scalar(count, &r[at..], big) == 3.0 && c.iter().all(|&i| i >= 0.0 && i < vertices as f64);
+                if fine {
+                    c.map(|i| i as u32)
+                } else {
+                    [u32::MAX; 3]
+                }
+            })
+            .collect();
+        t.par_iter().all(|t| t[0] != u32::MAX).then_some(t)
+    }
 }
 
 /// A vertex: x y z nx ny nz, and which of them the file gave (bit k for value k); its
@@ -617,5 +745,192 @@ property float quality\nelement material 1\nproperty list uchar float rgb\nend_h
         for cut in 1..payload {
             assert!(parse_ply(&binary[..binary.len() - cut], Path::new("c.ply"), &LoadOptions::default()).is_err());
         }
+    }
+
+    /// A PLY file of a grid's vertices and triangles (a quad where `quad` says), ASCII or
+    /// binary, in the layouts scanners and exporters write.
+    #[allow(clippy::too_many_arguments)]
+    fn grid_file(
+        format: &str,
+        double: bool,
+        normals: bool,
+        colors: bool,
+        count: &str,
+        index: &str,
+        quad: Option<usize>,
+        bad: Option<(usize, f64)>,
+    ) -> Vec<u8> {
+        let (w, h) = (7usize, 5usize);
+        let big = format == "binary_big_endian";
+        let mut faces: Vec<Vec<u32>> = Vec::new();
+        for y in 0..h - 1 {
+            for x in 0..w - 1 {
+                let i = (y * w + x) as u32;
+                if quad == Some(faces.len()) {
+                    faces.push(vec![i, i + 1, i + 1 + w as u32, i + w as u32]);
+                } else {
+                    faces.push(vec![i, i + 1, i + 1 + w as u32]);
+                    faces.push(vec![i, i + 1 + w as u32, i + w as u32]);
+                }
+            }
+        }
+        let real = if double { "double" } else { "float" };
+        let mut header = format!("ply\nformat {format} 1.0\nelement vertex {}\n", w * h);
+        for p in ["x", "y", "z"] {
+            header += &format!("property {real} {p}\n");
+        }
+        if normals {
+            header += "property float nx\nproperty float ny\nproperty float nz\n";
+        }
+        if colors {
+            header += "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar alpha\n";
+        }
+        header += &format!("element face {}\nproperty uchar flags\nproperty list {count} {index} vertex_indices\nproperty float quality\nend_header\n", faces.len());
+        let mut ascii = header.clone();
+        let mut bytes = header.into_bytes();
+        let mut put = |v: f64, t: &str| {
+            let b: Vec<u8> = match t {
+                "float" => {
+                    if big {
+                        (v as f32).to_be_bytes().to_vec()
+                    } else {
+                        (v as f32).to_le_bytes().to_vec()
+                    }
+                }
+                "double" => {
+                    if big {
+                        v.to_be_bytes().to_vec()
+                    } else {
+                        v.to_le_bytes().to_vec()
+                    }
+                }
+                "uchar" => vec![v as u8],
+                "int" => {
+                    if big {
+                        (v as i32).to_be_bytes().to_vec()
+                    } else {
+                        (v as i32).to_le_bytes().to_vec()
+                    }
+                }
+                "uint" => {
+                    if big {
+                        (v as u32).to_be_bytes().to_vec()
+                    } else {
+                        (v as u32).to_le_bytes().to_vec()
+                    }
+                }
+                "ushort" => {
+                    if big {
+                        (v as u16).to_be_bytes().to_vec()
+                    } else {
+                        (v as u16).to_le_bytes().to_vec()
+                    }
+                }
+                _ => unreachable!("{t}"),
+            };
+            bytes.extend(b);
+        };
+        for i in 0..w * h {
+            let (x, y) = ((i % w) as f64 * 0.25, (i / w) as f64 * 0.5);
+            let z = if double { 0.1 * (x * 7.0).sin() } else { f64::from((0.1 * (x * 7.0).sin()) as f32) };
+            let mut xyz = [x, y, z];
+            if let Some((v, value)) = bad.filter(|&(v, _)| v == i) {
+                (xyz[1], _) = (value, v);
+            }
+            let row: Vec<String> = xyz.iter().map(|c| c.to_string()).collect();
+            ascii += &row.join(" ");
+            xyz.iter().for_each(|&c| put(c, real));
+            if normals {
+                ascii += " 0 0 1";
+                [0.0, 0.0, 1.0].iter().for_each(|&c| put(c, "float"));
+            }
+            if colors {
+                let c = [(i * 37 % 256) as f64, (i * 91 % 256) as f64, 255.0, 128.0];
+                ascii += &format!(" {} {} {} {}", c[0], c[1], c[2], c[3]);
+                c.iter().for_each(|&c| put(c, "uchar"));
+            }
+            ascii += "\n";
+        }
+        for f in &faces {
+            let list: Vec<String> = f.iter().map(u32::to_string).collect();
+            ascii += &format!("3 {} {} 0.5\n", f.len(), list.join(" "));
+            put(3.0, "uchar");
+            put(f.len() as f64, count);
+            f.iter().for_each(|&i| put(f64::from(i), index));
+            put(0.5, "float");
+        }
+        if format == "ascii" {
+            ascii.into_bytes()
+        } else {
+            bytes
+        }
+    }
+
+    /// Files of fixed-size records (read in parallel) give what the ASCII reader gives for
+    /// the same mesh: either endianness, float and double coordinates, normals, colours
+    /// with alpha, other scalars around the corner list, a quad among the triangles (read
+    /// item by item from there).
+    #[test]
+    fn fixed_size_records_read_as_the_ascii_file() {
+        for (double, normals, colors, count, index, quad) in [
+            (false, false, false, "uchar", "int", None),
+            (false, true, false, "uchar", "uint", None),
+            (true, false, true, "uchar", "int", None),
+            (false, true, true, "int", "ushort", None),
+            (false, false, true, "uchar", "int", Some(9)),
+            (true, true, false, "ushort", "uint", Some(0)),
+        ] {
+            let file = |format| grid_file(format, double, normals, colors, count, index, quad, None);
+            let ascii = parse_ply(&file("ascii"), Path::new("a.ply"), &LoadOptions::default()).unwrap();
+            for format in ["binary_little_endian", "binary_big_endian"] {
+                let what = format!("{format} {double} {normals} {colors} {count} {index} {quad:?}");
+                let b = parse_ply(&file(format), Path::new("b.ply"), &LoadOptions::default()).unwrap();
+                assert_eq!(b.triangles.len(), 48, "{what}");
+                assert_eq!(ascii.positions, b.positions, "{what}");
+                assert_eq!(ascii.normals, b.normals, "{what}");
+                assert_eq!(ascii.triangles, b.triangles, "{what}");
+                assert_eq!(ascii.colors, b.colors, "{what}");
+                assert_eq!(b.colors.is_empty(), !colors, "{what}");
+            }
+        }
+    }
+
+    /// The parallel reader takes the fixed records, and hands a face of four corners back.
+    #[test]
+    fn only_faces_of_three_corners_are_fixed_records() {
+        let header = |format: &str| {
+            ply_rs_bw::parser::Parser::<DefaultElement>::new().read_header(&mut std::io::Cursor::new(format)).unwrap()
+        };
+        let h = header("ply\nformat binary_little_endian 1.0\nelement face 2\nproperty uchar flags\nproperty list uchar uint vertex_indices\nend_header\n");
+        let face = &h.elements["face"];
+        let props: Vec<(&PropertyType, Option<usize>)> =
+            face.properties.values().map(|p| (&p.data_type, (p.name == "vertex_indices").then_some(6))).collect();
+        let layout = Layout::of(&props).unwrap();
+        assert_eq!(layout.stride, 1 + 1 + 12);
+        let record = |n: u8, c: [u32; 3]| [vec![0u8, n], c.iter().flat_map(|i| i.to_le_bytes()).collect()].concat();
+        let fine = [record(3, [0, 1, 2]), record(3, [2, 1, 3])].concat();
+        assert_eq!(layout.triangles(&fine, 4, false), Some(vec![[0, 1, 2], [2, 1, 3]]));
+        assert_eq!(layout.triangles(&fine, 3, false), None, "an index past the vertices");
+        let quad = [record(3, [0, 1, 2]), record(4, [2, 1, 3])].concat();
+        assert_eq!(layout.triangles(&quad, 4, false), None);
+    }
+
+    /// A bad item among fixed records is named as item by item names it.
+    #[test]
+    fn bad_fixed_records_are_named() {
+        let options = LoadOptions::default();
+        for (bad, expected) in
+            [(f64::NAN, "vertex 12: y = NaN, not finite"), (f64::INFINITY, "vertex 12: y = inf, not finite")]
+        {
+            let file = grid_file("binary_little_endian", true, false, false, "uchar", "int", None, Some((11, bad)));
+            let e = parse_ply(&file, Path::new("n.ply"), &options).unwrap_err().to_string();
+            assert!(e.contains(expected), "{e}");
+        }
+        let mut file = grid_file("binary_little_endian", false, false, false, "uchar", "int", None, None);
+        // The last face's last corner (before its quality) points past the 35 vertices.
+        let at = file.len() - 8;
+        file[at..at + 4].copy_from_slice(&99i32.to_le_bytes());
+        let e = parse_ply(&file, Path::new("i.ply"), &options).unwrap_err().to_string();
+        assert!(e.contains("face 48: vertex index 99 is not in 0..35"), "{e}");
     }
 }

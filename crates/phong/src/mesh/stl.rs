@@ -9,6 +9,7 @@
 use super::{LoadOptions, Mesh};
 use crate::error::{Error, Result};
 use glam::Vec3;
+use rayon::prelude::*;
 use std::borrow::Cow;
 use std::path::Path;
 
@@ -116,7 +117,7 @@ const RECORD: usize = 50;
 
 /// A welded file as a mesh: its corners' indices three to a triangle.
 fn from_welded((positions, remap): (Vec<Vec3>, Vec<u32>), path: &Path, options: &LoadOptions) -> Result<Mesh> {
-    let tris = remap.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
+    let tris = remap.par_chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
     drop(remap);
     Mesh::from_welded(path, positions, tris, options)
 }
