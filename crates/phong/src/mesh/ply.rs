@@ -283,6 +283,19 @@ fn binary(
     path: &Path,
     max_triangles: u64,
 ) -> Result<Payload> {
+    binary_by(header, payload, big, path, max_triangles, true)
+}
+
+/// [`binary`], with fixed-size records read in parallel if `fixed` (the tests compare the
+/// two ways).
+fn binary_by(
+    header: &ply_rs_bw::ply::Header,
+    payload: &[u8],
+    big: bool,
+    path: &Path,
+    max_triangles: u64,
+    fixed: bool,
+) -> Result<Payload> {
     let bad = |message: String| Error::Mesh { path: path.to_owned(), line: None, message };
     let read = |t: &ScalarType, at: usize| -> Option<f64> {
         let b = payload.get(at..at + scalar_bytes(t) as usize)?;
@@ -346,7 +359,7 @@ fn binary(
         // Records of one size (every vertex; faces when each has three corners) are read
         // in parallel; anything else, or anything wrong, is read item by item below, which
         // also names the first bad item.
-        if let Some(layout) = Layout::of(&props).filter(|_| vertex || (face && !colored)) {
+        if let Some(layout) = Layout::of(&props).filter(|_| fixed && (vertex || (face && !colored))) {
             let records = layout.stride.checked_mul(def.count).and_then(|n| payload.get(at..at.checked_add(n)?));
             let read = records.and_then(|records| {
                 if vertex {
@@ -932,5 +945,68 @@ property float quality\nelement material 1\nproperty list uchar float rgb\nend_h
         file[at..at + 4].copy_from_slice(&99i32.to_le_bytes());
         let e = parse_ply(&file, Path::new("i.ply"), &options).unwrap_err().to_string();
         assert!(e.contains("face 48: vertex index 99 is not in 0..35"), "{e}");
+    }
+
+    /// Random damage to files of fixed-size records (bytes changed, cut, or a header count
+    /// raised or lowered) reads the same in parallel as item by item: the same mesh, or the
+    /// same error.
+    #[test]
+    fn damaged_fixed_records_read_as_item_by_item() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let files = [
+            grid_file("binary_little_endian", false, true, true, "uchar", "int", None, None),
+            grid_file("binary_big_endian", true, false, false, "uchar", "uint", None, None),
+            grid_file("binary_little_endian", false, false, true, "ushort", "ushort", Some(3), None),
+        ];
+        let (mut same_mesh, mut same_error) = (0, 0);
+        for round in 0..1500 {
+            let mut file = files[round % files.len()].clone();
+            let start = payload_start(&file).unwrap();
+            match next() % 4 {
+                0 => {
+                    for _ in 0..1 + next() % 4 {
+                        let at = start + (next() as usize) % (file.len() - start);
+                        file[at] = next() as u8;
+                    }
+                }
+                1 => file.truncate(start + (next() as usize) % (file.len() - start)),
+                2 => {
+                    // A vertex index byte made large or negative (the low byte of an index).
+                    let at = file.len() - 1 - (next() as usize) % 200;
+                    file[at] = [0xff, 0x80, 0x7f, 0x23][next() as usize % 4];
+                }
+                _ => {
+                    let text = String::from_utf8_lossy(&file[..start]).into_owned();
+                    let (from, to) = if next() % 2 == 0 { ("vertex 35", "vertex 34") } else { ("face 48", "face 47") };
+                    let header =
+                        text.replacen(from, to, 1).replacen("face 47", "face 46", usize::from(next() % 3 == 0));
+                    file = [header.as_bytes(), &file[start..]].concat();
+                }
+            }
+            let mut reader = std::io::BufReader::new(file.as_slice());
+            let Ok(header) = Parser::<DefaultElement>::new().read_header(&mut reader) else { continue };
+            let start = payload_start(&file).unwrap();
+            let big = matches!(header.encoding, Encoding::BinaryBigEndian);
+            let read = |fixed| {
+                binary_by(&header, &file[start..], big, Path::new("d.ply"), 1000, fixed)
+                    .map(|p| (p.positions, p.normals, p.triangles, p.colors, p.face_colors))
+                    .map_err(|e| e.to_string())
+            };
+            let (parallel, items) = (read(true), read(false));
+            assert_eq!(parallel, items, "round {round}");
+            if parallel.is_ok() {
+                same_mesh += 1
+            } else {
+                same_error += 1
+            }
+        }
+        // Both outcomes were compared many times.
+        assert!(same_mesh > 200 && same_error > 200, "{same_mesh} meshes, {same_error} errors");
     }
 }
