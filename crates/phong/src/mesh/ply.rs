@@ -375,7 +375,8 @@ fn binary_by(
             if let Some(read) = read {
                 match read {
                     Fixed::Vertices(p, n, c) => (positions, normals, colors) = (p, n, c.unwrap_or_default()),
-                    Fixed::Triangles(t) => triangles.extend(t),
+                    // (The only face element: its triangles are moved, not copied.)
+                    Fixed::Triangles(t) => triangles = t,
                 }
                 at += layout.stride * def.count;
                 continue;
