@@ -665,12 +665,15 @@ fn parse_chunk(
             }
             b"f" => {
                 corners.clear();
-                for corner in words(rest) {
-                    if corners.len() as u64 > max_triangles + 2 {
-                        return Err((line, BUDGET.into()));
+                let known = [at.v + v as u64, at.vt + vt, at.vn + vn as u64];
+                if !(plain_face(rest, known, &mut corners) && corners.len() as u64 <= max_triangles + 2) {
+                    corners.clear();
+                    for corner in words(rest) {
+                        if corners.len() as u64 > max_triangles + 2 {
+                            return Err((line, BUDGET.into()));
+                        }
+                        corners.push(self::corner(corner, known, total, line, &mut c.ahead).map_err(|m| (line, m))?);
                     }
-                    let known = [at.v + v as u64, at.vt + vt, at.vn + vn as u64];
-                    corners.push(self::corner(corner, known, total, line, &mut c.ahead).map_err(|m| (line, m))?);
                 }
                 if corners.len() < 3 {
                     c.short_faces += 1;
@@ -855,6 +858,47 @@ fn decimal(w: &[u8]) -> Option<f32> {
     Some(if negative { -x } else { x })
 }
 
+/// The corners of a face whose corners are all plain `v`, `v/vt`, `v//vn` or `v/vt/vn`,
+/// unsigned and already defined (`known` counts what came before), as [`corner`] reads them,
+/// in one pass over the bytes: nearly every face of a big file, and most of its time. `false`
+/// for anything else, which [`corner`] reads (and names, if it is wrong).
+fn plain_face(rest: &[u8], known: [u64; 3], corners: &mut Vec<(u32, u32, u32)>) -> bool {
+    let (n, mut i) = (rest.len(), 0);
+    loop {
+        while i < n && rest[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        if i == n {
+            return true;
+        }
+        let mut resolved = [NONE; 3];
+        for (k, slot) in resolved.iter_mut().enumerate() {
+            if k > 0 {
+                if i < n && rest[i] == b'/' {
+                    i += 1;
+                } else {
+                    break;
+                }
+            }
+            let (start, mut value) = (i, 0u64);
+            while i < n && rest[i].is_ascii_digit() {
+                value = value.wrapping_mul(10).wrapping_add(u64::from(rest[i] - b'0'));
+                i += 1;
+            }
+            match i - start {
+                // An empty texture coordinate or normal field: none.
+                0 if k > 0 => continue,
+                1..=18 if value >= 1 && value <= known[k] => *slot = (value - 1) as u32,
+                _ => return false,
+            }
+        }
+        if i < n && !rest[i].is_ascii_whitespace() {
+            return false;
+        }
+        corners.push((resolved[0], resolved[2], resolved[1]));
+    }
+}
+
 /// One face corner, `v`, `v/vt`, `v//vn` or `v/vt/vn`: its position, normal and texture
 /// coordinate (or [`NONE`]) as indices from 0 into the file's. `known` counts what came
 /// before it.
@@ -1005,6 +1049,67 @@ mod tests {
 
     /// A `\\` continues a line; faces of fewer than 3 corners are dropped and counted;
     /// an error after a continued line still names the file's own line.
+    /// The one-pass face reader reads what the corner-by-corner reader reads, and hands it
+    /// everything else: random faces of plain and odd corners (signs, zeros, indices ahead,
+    /// extra fields, letters, overlong numbers, tabs).
+    #[test]
+    fn plain_faces_read_as_corner_by_corner() {
+        let tokens = [
+            "1",
+            "2",
+            "3",
+            "4",
+            "5",
+            "12",
+            "0",
+            "-1",
+            "+2",
+            "/",
+            "//",
+            " ",
+            " ",
+            "\t",
+            "9",
+            "a",
+            "1234567890123456789012",
+            "007",
+            "3/",
+        ];
+        let known = [5u64, 3, 4];
+        let total = Counts { v: 10, vt: 10, vn: 10, ..Counts::default() };
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let (mut plain, mut handed) = (0, 0);
+        for _ in 0..20_000 {
+            let mut face = String::new();
+            for _ in 0..1 + seed % 12 {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                face += tokens[(seed % tokens.len() as u64) as usize];
+            }
+            let face = face.replace("\\t", "\t");
+            let mut fast = Vec::new();
+            let mut ahead = [None, None, None];
+            let slow: std::result::Result<Vec<_>, String> =
+                words(face.as_bytes()).map(|w| corner(w, known, &total, 0, &mut ahead)).collect();
+            if plain_face(face.as_bytes(), known, &mut fast) {
+                plain += 1;
+                assert_eq!(Ok(fast), slow, "{face:?}");
+                assert!(ahead.iter().all(Option::is_none), "{face:?}");
+            } else {
+                handed += 1;
+                // Handed on: something the full reader refuses, or reads with a sign, a zero,
+                // an index ahead or an overlong number.
+                let odd = ["-", "+", "a", "123456789012345678901"].iter().any(|t| face.contains(t));
+                assert!(slow.is_err() || odd || ahead.iter().any(Option::is_some), "{face:?}");
+            }
+        }
+        assert!(plain > 1000 && handed > 1000, "{plain} plain, {handed} handed on");
+        let mut c = Vec::new();
+        assert!(plain_face(b"1//4 2//4\t3//1 ", known, &mut c));
+        assert_eq!(c, vec![(0, 3, NONE), (1, 3, NONE), (2, 0, NONE)]);
+    }
+
     #[test]
     fn continued_lines_and_short_faces_are_read() {
         let m = parse_wild("v 0 0 0\nv 1 \\\n 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 \\\r\n 3\nf 2 4\nf 3\nf 2 4 3\n").unwrap();
