@@ -14,6 +14,7 @@ use super::{LoadOptions, Mesh};
 use crate::error::{Error, Result};
 use base64::Engine;
 use glam::{Mat3, Mat4, Quat, Vec3};
+use rayon::prelude::*;
 use serde::Deserialize;
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
@@ -863,6 +864,37 @@ fn parse_root<'a>(json: &'a [u8], path: &Path) -> Result<Root<'a>> {
     Ok(root)
 }
 
+/// Characters of base64 decoded as one parallel piece (a multiple of four, so that each
+/// piece decodes alone).
+const BASE64_PIECE: usize = 4 << 20;
+
+/// A data URI's base64, decoded in parallel pieces of `piece` characters: the decoder runs
+/// on one core at about 1 GB/s, and a 10M-triangle `.gltf` carries 320 MB of it. Anything
+/// the pieces do not all take (a bad character, padding before the end, a length that is not
+/// a multiple of four) is decoded again whole, for the decoder's own verdict and message.
+fn decode_base64(b64: &str, piece: usize) -> std::result::Result<Vec<u8>, base64::DecodeError> {
+    let engine = &base64::engine::general_purpose::STANDARD;
+    let bytes = b64.as_bytes();
+    if bytes.len() <= piece || bytes.len() % 4 != 0 || piece % 4 != 0 {
+        return engine.decode(b64);
+    }
+    let out_piece = piece / 4 * 3;
+    let mut out = vec![0u8; bytes.len() / 4 * 3];
+    let written: Vec<Option<usize>> = out
+        .par_chunks_mut(out_piece)
+        .zip(bytes.par_chunks(piece))
+        .map(|(o, i)| engine.decode_slice(i, o).ok())
+        .collect();
+    let (last, whole) = written.split_last().expect("more than one piece");
+    match last {
+        Some(n) if whole.iter().all(|&w| w == Some(out_piece)) => {
+            out.truncate(whole.len() * out_piece + n);
+            Ok(out)
+        }
+        _ => engine.decode(b64),
+    }
+}
+
 /// Every buffer's bytes: the GLB chunk `bin`, decoded data URIs, or files beside the model.
 fn read_buffers<'a>(
     root: &Root<'_>,
@@ -886,9 +918,8 @@ fn read_buffers<'a>(
                     .split_once(";base64,")
                     .map(|(_, d)| d)
                     .ok_or_else(|| bad(format!("buffer {i}: a data URI that is not base64")))?;
-                let decoded = base64::engine::general_purpose::STANDARD
-                    .decode(b64)
-                    .map_err(|e| bad(format!("buffer {i}: a data URI: {e}")))?;
+                let decoded =
+                    decode_base64(b64, BASE64_PIECE).map_err(|e| bad(format!("buffer {i}: a data URI: {e}")))?;
                 std::borrow::Cow::Owned(decoded)
             }
             Some(uri) => {
@@ -1192,6 +1223,46 @@ pub fn glb(json: &[u8], bin: &[u8]) -> Vec<u8> {
 
 #[cfg(test)]
 mod tests {
+
+    /// Base64 decoded in pieces gives what the decoder gives the whole: the same bytes, or
+    /// the same error (bad characters, padding in the middle, cut lengths).
+    #[test]
+    fn base64_in_pieces_decodes_as_whole() {
+        use base64::Engine;
+        let engine = &base64::engine::general_purpose::STANDARD;
+        let mut seed = 0x1234_5678_9abc_def1u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let (mut decoded, mut refused) = (0, 0);
+        for round in 0..3000 {
+            let data: Vec<u8> = (0..next() % 200).map(|_| next() as u8).collect();
+            let mut text = engine.encode(&data).into_bytes();
+            match next() % 5 {
+                0 if !text.is_empty() => {
+                    let at = (next() as usize) % text.len();
+                    text[at] = b"=-*A \n"[(next() % 6) as usize];
+                }
+                1 => text.truncate(text.len().saturating_sub((next() % 4) as usize)),
+                _ => {}
+            }
+            let text = String::from_utf8(text).unwrap();
+            let whole = engine.decode(&text).map_err(|e| e.to_string());
+            for piece in [4, 8, 12, 64] {
+                let pieces = decode_base64(&text, piece).map_err(|e| e.to_string());
+                assert_eq!(pieces, whole, "round {round}, pieces of {piece}: {text:?}");
+            }
+            if whole.is_ok() {
+                decoded += 1
+            } else {
+                refused += 1
+            }
+        }
+        assert!(decoded > 500 && refused > 500, "{decoded} decoded, {refused} refused");
+    }
     use super::*;
     use crate::mesh::builtin;
 
