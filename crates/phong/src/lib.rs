@@ -50,3 +50,14 @@ pub use render::{render, FrameStats, Renderer};
 pub use scene::{Object, Scene};
 pub use shading::{ShadingModel, SpecularModel};
 pub use texture::Texture;
+
+/// The tests' pseudo-random numbers: xorshift64, the same sequence for a seed on every run.
+#[cfg(test)]
+pub(crate) fn xorshift(mut seed: u64) -> impl FnMut() -> u64 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    }
+}

@@ -1230,13 +1230,7 @@ mod tests {
     fn base64_in_pieces_decodes_as_whole() {
         use base64::Engine;
         let engine = &base64::engine::general_purpose::STANDARD;
-        let mut seed = 0x1234_5678_9abc_def1u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = crate::xorshift(0x1234_5678_9abc_def1u64);
         let (mut decoded, mut refused) = (0, 0);
         for round in 0..3000 {
             let data: Vec<u8> = (0..next() % 200).map(|_| next() as u8).collect();

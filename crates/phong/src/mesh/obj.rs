@@ -1077,15 +1077,12 @@ mod tests {
         ];
         let known = [5u64, 3, 4];
         let total = Counts { v: 10, vt: 10, vn: 10, ..Counts::default() };
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = crate::xorshift(0x9e37_79b9_7f4a_7c15);
         let (mut plain, mut handed) = (0, 0);
         for _ in 0..20_000 {
             let mut face = String::new();
-            for _ in 0..1 + seed % 12 {
-                seed ^= seed << 13;
-                seed ^= seed >> 7;
-                seed ^= seed << 17;
-                face += tokens[(seed % tokens.len() as u64) as usize];
+            for _ in 0..1 + next() % 12 {
+                face += tokens[(next() % tokens.len() as u64) as usize];
             }
             let face = face.replace("\\t", "\t");
             let mut fast = Vec::new();

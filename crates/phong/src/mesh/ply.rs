@@ -299,22 +299,7 @@ fn binary_by(
     let bad = |message: String| Error::Mesh { path: path.to_owned(), line: None, message };
     let read = |t: &ScalarType, at: usize| -> Option<f64> {
         let b = payload.get(at..at + scalar_bytes(t) as usize)?;
-        macro_rules! num {
-            ($ty:ty) => {{
-                let a = b.try_into().ok()?;
-                f64::from(if big { <$ty>::from_be_bytes(a) } else { <$ty>::from_le_bytes(a) })
-            }};
-        }
-        Some(match t {
-            ScalarType::Char => num!(i8),
-            ScalarType::UChar => num!(u8),
-            ScalarType::Short => num!(i16),
-            ScalarType::UShort => num!(u16),
-            ScalarType::Int => num!(i32),
-            ScalarType::UInt => num!(u32),
-            ScalarType::Float => num!(f32),
-            ScalarType::Double => num!(f64),
-        })
+        Some(scalar(t, b, big))
     };
     let (mut positions, mut normals, mut triangles) = (Vec::new(), None, Vec::new());
     let (mut colors, mut face_colors) = (Vec::new(), Vec::new());
@@ -802,44 +787,23 @@ property float quality\nelement material 1\nproperty list uchar float rgb\nend_h
         header += &format!("element face {}\nproperty uchar flags\nproperty list {count} {index} vertex_indices\nproperty float quality\nend_header\n", faces.len());
         let mut ascii = header.clone();
         let mut bytes = header.into_bytes();
+        macro_rules! ordered {
+            ($x:expr) => {
+                if big {
+                    $x.to_be_bytes().to_vec()
+                } else {
+                    $x.to_le_bytes().to_vec()
+                }
+            };
+        }
         let mut put = |v: f64, t: &str| {
             let b: Vec<u8> = match t {
-                "float" => {
-                    if big {
-                        (v as f32).to_be_bytes().to_vec()
-                    } else {
-                        (v as f32).to_le_bytes().to_vec()
-                    }
-                }
-                "double" => {
-                    if big {
-                        v.to_be_bytes().to_vec()
-                    } else {
-                        v.to_le_bytes().to_vec()
-                    }
-                }
+                "float" => ordered!((v as f32)),
+                "double" => ordered!(v),
                 "uchar" => vec![v as u8],
-                "int" => {
-                    if big {
-                        (v as i32).to_be_bytes().to_vec()
-                    } else {
-                        (v as i32).to_le_bytes().to_vec()
-                    }
-                }
-                "uint" => {
-                    if big {
-                        (v as u32).to_be_bytes().to_vec()
-                    } else {
-                        (v as u32).to_le_bytes().to_vec()
-                    }
-                }
-                "ushort" => {
-                    if big {
-                        (v as u16).to_be_bytes().to_vec()
-                    } else {
-                        (v as u16).to_le_bytes().to_vec()
-                    }
-                }
+                "int" => ordered!((v as i32)),
+                "uint" => ordered!((v as u32)),
+                "ushort" => ordered!((v as u16)),
                 _ => unreachable!("{t}"),
             };
             bytes.extend(b);
@@ -953,13 +917,7 @@ property float quality\nelement material 1\nproperty list uchar float rgb\nend_h
     /// same error.
     #[test]
     fn damaged_fixed_records_read_as_item_by_item() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = crate::xorshift(0x2545_f491_4f6c_dd1du64);
         let files = [
             grid_file("binary_little_endian", false, true, true, "uchar", "int", None, None),
             grid_file("binary_big_endian", true, false, false, "uchar", "uint", None, None),

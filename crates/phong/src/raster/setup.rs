@@ -614,13 +614,8 @@ mod tests {
     /// halves of 1/256 pixel (where rounding away from zero shows).
     #[test]
     fn window_positions_in_lanes_are_the_scalar_ones() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut rnd = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut next = crate::xorshift(0x2545_f491_4f6c_dd1du64);
+        let mut rnd = || (next() >> 40) as f32 / (1u64 << 24) as f32;
         for (width, height) in [(512, 512), (1920, 1080), (7, 3), (16384, 16384)] {
             let viewport = Viewport { width, height, ..Viewport::default() };
             for round in 0..200 {

@@ -1202,13 +1202,7 @@ mod tests {
 
     #[test]
     fn flat_pixels_are_their_slots_colours_at_every_row_width() {
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            x
-        };
+        let mut next = crate::xorshift(0x9e37_79b9_7f4a_7c15u64);
         let background = [7, 8, 9];
         for w in 1..=TILE {
             for labels_len in [0, 1, 5] {
