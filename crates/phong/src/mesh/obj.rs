@@ -403,14 +403,19 @@ impl<'a> Iterator for Words<'a> {
 /// which writes a vertex in the slot this pass counted for it.
 fn count(text: &[u8]) -> Counts {
     let mut c = Counts::default();
-    for (_, line) in lines(text) {
+    let mut from = 0;
+    for end in memchr::memchr_iter(b'\n', text).chain(std::iter::once(text.len())) {
+        let raw = &text[from..end];
+        from = end + 1;
         c.lines += 1;
-        // The statements of nearly every line, told by their first bytes.
-        let key = match line {
+        // Nearly every line of a big file is told by its first bytes, with no search for a
+        // comment and no trim: what `lines` would cut cannot change its keyword.
+        let key: &[u8] = match raw {
             [b'v', b' ', ..] => b"v",
             [b'f', b' ', ..] => b"f",
-            [b'v', b'n', b' ', ..] => b"vn".as_slice(),
-            _ => keyword(line).0,
+            [b'v', b'n', b' ', ..] => b"vn",
+            [b'v', b't', b' ', ..] => b"vt",
+            _ => keyword(cut(raw)).0,
         };
         match key {
             b"v" => c.v += 1,
@@ -426,6 +431,11 @@ fn count(text: &[u8]) -> Counts {
         c.lines -= 1;
     }
     c
+}
+
+/// A line as [`lines`] gives it: its comment cut, its ends trimmed.
+fn cut(line: &[u8]) -> &[u8] {
+    memchr::memchr(b'#', line).map_or(line, |i| &line[..i]).trim_ascii()
 }
 
 /// Reads the statements phong draws; on the first line it cannot take, its number and
@@ -1105,6 +1115,35 @@ mod tests {
         let mut c = Vec::new();
         assert!(plain_face(b"1//4 2//4\t3//1 ", known, &mut c));
         assert_eq!(c, vec![(0, 3, NONE), (1, 3, NONE), (2, 0, NONE)]);
+    }
+
+    /// The counting pass counts what the parse reads: random lines of statements, comments,
+    /// blanks, tabs and carriage returns, counted both ways.
+    #[test]
+    fn the_first_pass_counts_as_the_parse_classifies() {
+        let tokens =
+            ["v", "vn", "vt", "f", "s", "usemtl", "#", " ", " ", "\t", "\r", "1", "x", "\n", "\n", "vp", "mtllib"];
+        let mut next = crate::xorshift(0x5851_f42d_4c95_7f2d);
+        for round in 0..5000 {
+            let text: String = (0..next() % 40).map(|_| tokens[(next() % tokens.len() as u64) as usize]).collect();
+            let text = text.as_bytes();
+            let mut want = Counts::default();
+            for (_, line) in lines(text) {
+                want.lines += 1;
+                match keyword(line).0 {
+                    b"v" => want.v += 1,
+                    b"vt" => want.vt += 1,
+                    b"vn" => want.vn += 1,
+                    b"s" => want.s += 1,
+                    b"usemtl" => want.usemtl += 1,
+                    _ => {}
+                }
+            }
+            want.lines -= usize::from(text.last() == Some(&b'\n'));
+            let got = count(text);
+            let fields = |c: &Counts| (c.lines, c.v, c.vt, c.vn, c.s, c.usemtl);
+            assert_eq!(fields(&got), fields(&want), "round {round}: {:?}", String::from_utf8_lossy(text));
+        }
     }
 
     #[test]
