@@ -162,10 +162,11 @@ pub(crate) fn crease_normals_from(
                     slots[range].fill(n);
                     continue;
                 }
+                // (Not smooth here: a smooth vertex has one sum.)
                 for &(nf, _) in &faces {
                     let mut sum = DVec3::ZERO;
                     for &(ng, wg) in &faces {
-                        if smooth || ng.dot(nf) >= cos_crease {
+                        if ng.dot(nf) >= cos_crease {
                             sum += ng * wg;
                         }
                     }

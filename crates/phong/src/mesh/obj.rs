@@ -305,6 +305,20 @@ struct Counts {
     usemtl: u64,
 }
 
+impl Counts {
+    /// Counts a statement of keyword `key`.
+    fn add(&mut self, key: &[u8]) {
+        match key {
+            b"v" => self.v += 1,
+            b"vt" => self.vt += 1,
+            b"vn" => self.vn += 1,
+            b"s" => self.s += 1,
+            b"usemtl" => self.usemtl += 1,
+            _ => {}
+        }
+    }
+}
+
 /// What the second pass makes of a chunk.
 #[derive(Default)]
 struct Chunk {
@@ -417,14 +431,7 @@ fn count(text: &[u8]) -> Counts {
             [b'v', b't', b' ', ..] => b"vt",
             _ => keyword(cut(raw)).0,
         };
-        match key {
-            b"v" => c.v += 1,
-            b"vt" => c.vt += 1,
-            b"vn" => c.vn += 1,
-            b"s" => c.s += 1,
-            b"usemtl" => c.usemtl += 1,
-            _ => {}
-        }
+        c.add(key);
     }
     // A chunk ends with its last line's newline: the empty "line" after it is not one.
     if text.last() == Some(&b'\n') {
@@ -761,7 +768,6 @@ fn parse_chunk(
 /// A corner without a normal.
 const NONE: u32 = u32::MAX;
 
-/// The three numbers of a `v` or `vn` statement (a `v` may add a weight or a colour).
 /// The colour of a vertex written `v x y z r g b` (the extension MeshLab and scanners
 /// write), each channel clamped to [0, 1], from the words after `x y z`; none for `v x y z`
 /// and `v x y z w`.
@@ -776,7 +782,8 @@ fn vertex_color(after_xyz: &[u8]) -> Option<Vec3> {
     words.next().is_none().then_some(Vec3::from_array(rgb))
 }
 
-/// The three numbers of a `v` or `vn` statement, and what follows them if anything does.
+/// The three numbers of a `v` or `vn` statement, and what follows them if anything does (a
+/// `v` may add a weight or a colour).
 fn xyz<'a>(key: &[u8], rest: &'a [u8], what: &str) -> std::result::Result<(Vec3, Option<&'a [u8]>), String> {
     let mut out = [0.0f32; 3];
     let mut rest = rest;
@@ -1057,8 +1064,6 @@ mod tests {
         parse_obj_with(Source::Bytes(text.as_bytes()), Path::new("t.obj"), &LoadOptions::default())
     }
 
-    /// A `\\` continues a line; faces of fewer than 3 corners are dropped and counted;
-    /// an error after a continued line still names the file's own line.
     /// The one-pass face reader reads what the corner-by-corner reader reads, and hands it
     /// everything else: random faces of plain and odd corners (signs, zeros, indices ahead,
     /// extra fields, letters, overlong numbers, tabs).
@@ -1130,14 +1135,7 @@ mod tests {
             let mut want = Counts::default();
             for (_, line) in lines(text) {
                 want.lines += 1;
-                match keyword(line).0 {
-                    b"v" => want.v += 1,
-                    b"vt" => want.vt += 1,
-                    b"vn" => want.vn += 1,
-                    b"s" => want.s += 1,
-                    b"usemtl" => want.usemtl += 1,
-                    _ => {}
-                }
+                want.add(keyword(line).0);
             }
             want.lines -= usize::from(text.last() == Some(&b'\n'));
             let got = count(text);
@@ -1146,6 +1144,8 @@ mod tests {
         }
     }
 
+    /// A `\\` continues a line; faces of fewer than 3 corners are dropped and counted;
+    /// an error after a continued line still names the file's own line.
     #[test]
     fn continued_lines_and_short_faces_are_read() {
         let m = parse_wild("v 0 0 0\nv 1 \\\n 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 \\\r\n 3\nf 2 4\nf 3\nf 2 4 3\n").unwrap();

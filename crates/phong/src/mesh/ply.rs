@@ -326,15 +326,10 @@ fn binary_by(
             def.properties.values().map(|p| (&p.data_type, role(&p.name))).collect();
         let has = |k: usize| props.iter().any(|(t, r)| *r == Some(k) && matches!(t, PropertyType::Scalar(_)));
         let vertex = def.name == "vertex";
-        if vertex {
-            if !(has(0) && has(1) && has(2)) {
-                return Err(bad("vertex 1: x, y and z are not all numbers".into()));
-            }
-            positions.reserve_exact(def.count);
-            if has(3) && has(4) && has(5) {
-                normals = Some(Vec::with_capacity(def.count));
-            }
+        if vertex && !(has(0) && has(1) && has(2)) {
+            return Err(bad("vertex 1: x, y and z are not all numbers".into()));
         }
+        let with_normals = vertex && has(3) && has(4) && has(5);
         let face = def.name == "face";
         if face && !props.iter().any(|(t, r)| *r == Some(6) && matches!(t, PropertyType::List(..))) {
             return Err(bad("face 1: no list 'vertex_indices'".into()));
@@ -349,7 +344,7 @@ fn binary_by(
             let read = records.and_then(|records| {
                 if vertex {
                     let p = layout.vec3(records, 0, big)?;
-                    let n = if normals.is_some() { Some(layout.vec3(records, 3, big)?) } else { None };
+                    let n = if with_normals { Some(layout.vec3(records, 3, big)?) } else { None };
                     let c = if colored { Some(layout.colors(records, big)) } else { None };
                     Some(Fixed::Vertices(p, n, c))
                 } else {
@@ -365,6 +360,12 @@ fn binary_by(
                 }
                 at += layout.stride * def.count;
                 continue;
+            }
+        }
+        if vertex {
+            positions.reserve_exact(def.count);
+            if with_normals {
+                normals = Some(Vec::with_capacity(def.count));
             }
         }
         let mut corners: Vec<i64> = Vec::new();
